@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.18)
+project(ewa VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EWA_BUILD_TESTS "Build the tests" ON)
+option(EWA_BUILD_BENCH "Build the benchmarks" ON)
+option(EWA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(OpenCL REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+
+if(EWA_SANITIZE)
+    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Kernel sources embedded as C++ strings; editing a .cl (or the shared header) rebuilds.
+set(EWA_KERNELS gather pyramid)
+set(EWA_KERNEL_SOURCES)
+foreach(k IN LISTS EWA_KERNELS)
+    set(out "${CMAKE_CURRENT_BINARY_DIR}/kernels/${k}_cl.cpp")
+    add_custom_command(
+        OUTPUT "${out}"
+        COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/kernels/${k}.cl
+                -DOUT=${out} -DNAME=ewa_kernel_${k} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernel.cmake
+        DEPENDS kernels/${k}.cl kernels/common.cl kernels/ewa_shared.h cmake/EmbedKernel.cmake
+        COMMENT "Embedding kernels/${k}.cl")
+    list(APPEND EWA_KERNEL_SOURCES "${out}")
+endforeach()
+
+add_library(ewa
+    src/cl_runtime.cpp
+    src/gather.cpp
+    src/gather_cl.cpp
+    src/pyramid.cpp
+    src/reference.cpp
+    src/validate.cpp
+    ${EWA_KERNEL_SOURCES})
+add_library(ewa::ewa ALIAS ewa)
+target_include_directories(ewa PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+target_link_libraries(ewa PUBLIC ${OpenCV_LIBS} PRIVATE OpenCL::OpenCL)
+target_compile_options(ewa PRIVATE -Wall -Wextra -Wpedantic)
+
+# Procedural scenes for the demo, tests and benchmarks (not part of the installed library).
+add_library(ewa_scenes STATIC src/scenes/scenes.cpp)
+target_link_libraries(ewa_scenes PUBLIC ${OpenCV_LIBS})
+target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
+
+add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp src/cli/options.cpp)
+target_link_libraries(ewa-warp PRIVATE ewa ewa_scenes)
+target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
+
+include(GNUInstallDirs)
+install(TARGETS ewa ewa-warp EXPORT ewaTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ewa DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ewaTargets NAMESPACE ewa:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/ewaConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/ewaConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ewaConfig.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
+
+if(EWA_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(EWA_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+endif()

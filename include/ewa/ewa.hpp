@@ -1,0 +1,40 @@
+// ewa: image warping without aliasing, by Gaussian EWA (Elliptical Weighted Average)
+// filtering on OpenCL.
+//
+// What it does: warps an image by a homography (warpPerspective) or a general inverse map
+// (remap) and filters every output pixel with a Gaussian whose ellipse follows the local
+// Jacobian of the warp (Greene & Heckbert 1986, Heckbert 1989). Minified regions are
+// antialiased (no moire at the horizon), magnified regions are smoothly reconstructed.
+// A Gaussian source pyramid bounds the cost per pixel at any minification.
+// What it does not do: colour management or linear light; 2-channel or 64-bit images.
+//
+// Example:
+//     #include <ewa/ewa.hpp>
+//     cv::Mat src = cv::imread("in.png", cv::IMREAD_UNCHANGED), dst;
+//     cv::Matx33d M = cv::getPerspectiveTransform(from_pts, to_pts);
+//     ewa::Params params;                       // Gaussian, pyramid on
+//     ewa::warpPerspective(src, dst, M, cv::Size(1280, 720), 0, cv::BORDER_CONSTANT,
+//                          cv::Scalar(), params);
+//     cv::imwrite("out.png", dst);
+//
+// Coordinates: OpenCV's. Pixel (i, j) has its centre at (x = i, y = j), so ewa and
+// cv::warpPerspective put the same content at the same place for the same M.
+//
+// Errors: every bad argument throws cv::Exception (StsBadArg, StsBadSize,
+// StsUnsupportedFormat, StsOutOfRange, StsBadFlag) naming the problem; OpenCL failures
+// throw cv::Exception(OpenCLApiCallError) naming the call and the error (and, for kernel
+// builds, the build log); a machine with no OpenCL platform gets OpenCLInitError saying how
+// to install PoCL. No NaN or Inf ever reaches dst.
+//
+// Threads: calls may run from several threads at once; they share one context and its
+// in-order queue, each call with its own kernel objects and buffers.
+#pragma once
+
+#include "ewa/context.hpp"
+#include "ewa/gather.hpp"
+#include "ewa/params.hpp"
+
+namespace ewa {
+// Library version, as the CLI's --version prints it.
+constexpr const char* kVersion = "0.1.0";
+}  // namespace ewa

@@ -1,0 +1,67 @@
+/* Constants and argument structs shared by the OpenCL kernels and the host.
+ *
+ * Plain C, included by both: the kernels get it inlined at embed time
+ * (cmake/EmbedKernel.cmake), the host includes it from src/. Only 4-byte
+ * members (float, int), so the layout is the same on both sides; the host
+ * static_asserts the sizes.
+ */
+#ifndef EWA_SHARED_H
+#define EWA_SHARED_H
+
+/* Border modes: the values of cv::BorderTypes, so they pass through unchanged. */
+#define EWA_BORDER_CONSTANT 0
+#define EWA_BORDER_REPLICATE 1
+#define EWA_BORDER_REFLECT 2
+#define EWA_BORDER_WRAP 3
+#define EWA_BORDER_REFLECT_101 4
+#define EWA_BORDER_TRANSPARENT 5
+
+/* How the kernel gets the inverse map. */
+#define EWA_MAP_HOMOGRAPHY 0
+#define EWA_MAP_REMAP 1
+
+/* Deepest pyramid the gather can address (a 2^23-texel side still fits). */
+#define EWA_MAX_LEVELS 24
+
+/* A pixel is beyond the horizon when p2 <= EWA_HORIZON_EPS * (|N20 x| + |N21 y| + |N22|):
+ * relative to the terms that cancel, so that a horizon lying exactly on a row of pixel
+ * centres is not decided by float rounding noise. */
+#define EWA_HORIZON_EPS 1e-5f
+
+/* Source positions beyond this many texels from the origin are treated as beyond the
+ * horizon: integer texel indices stay far from overflow and float positions keep
+ * sub-texel meaning at the level that samples them. */
+#define EWA_COORD_LIMIT 16777216.0f
+
+/* Level selection: the level is chosen so that the ellipse's minor axis variance there
+ * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
+#define EWA_LEVEL_TARGET_VAR 1.0f
+
+/* Arguments of ewa_gather, passed by value as one struct. */
+typedef struct {
+    float N[9];          /* destination -> source homography, row-major, sign-normalised */
+    float border[4];     /* border value, per channel, in the source's units */
+    float sigma_r2;      /* reconstruction variance R = sigma_r^2 (texels^2) */
+    float sigma_h2;      /* prefilter variance H = sigma_h^2 (pixels^2) */
+    float cutoff2;       /* r^2: Mahalanobis cut-off of the kernel */
+    float max_aniso2;    /* A^2: largest allowed lmax / lmin (pyramid path) */
+    int dst_rows;
+    int dst_cols;
+    int dst_step;        /* in elements of the destination type */
+    int dst_offset;      /* in elements */
+    int map_step;        /* remap: step of the float2 map, in float2 elements */
+    int num_levels;      /* 1 for the exact filter */
+    int level_rows[EWA_MAX_LEVELS];
+    int level_cols[EWA_MAX_LEVELS];
+    int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */
+    int level_offset[EWA_MAX_LEVELS]; /* in elements */
+} ewa_gather_args;
+
+/* Arguments of ewa_pyr_down: one level from the one below. */
+typedef struct {
+    float border[4];
+    int src_rows, src_cols, src_step, src_offset; /* steps/offsets in floats */
+    int dst_rows, dst_cols, dst_step, dst_offset;
+} ewa_pyr_args;
+
+#endif /* EWA_SHARED_H */

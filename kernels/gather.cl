@@ -1,0 +1,231 @@
+// Backward EWA gathering (DESIGN.md sections 3 and 5): one work-item per output pixel.
+// Build options, besides those of common.cl:
+//   DST_T, CONVERT_DST  destination element type and its saturating conversion from float
+//   MAP_KIND            EWA_MAP_HOMOGRAPHY or EWA_MAP_REMAP
+//   PYRAMID             0: exact filter on the source (SRC_T = source type);
+//                       1: levels of a float pyramid (SRC_T = float)
+//   COUNT_TEXELS        1: also write the number of texels visited per pixel
+#include "common.cl"
+#include "ewa_shared.h"
+
+// The inverse map at output pixel (x, y): source position u and Jacobian K = du/dx.
+// Returns false when the pixel has no source point (beyond the horizon, invalid map).
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY
+inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
+                            float2* u, float4* K) {
+    const float* N = args->N;
+    float fx = (float)x, fy = (float)y;
+    float p2 = N[6] * fx + N[7] * fy + N[8];
+    if (!(p2 > EWA_HORIZON_EPS * (fabs(N[6] * fx) + fabs(N[7] * fy) + fabs(N[8])))) return false;
+    float uu = (N[0] * fx + N[1] * fy + N[2]) / p2;
+    float vv = (N[3] * fx + N[4] * fy + N[5]) / p2;
+    if (!(fabs(uu) < EWA_COORD_LIMIT && fabs(vv) < EWA_COORD_LIMIT)) return false;
+    *u = (float2)(uu, vv);
+    // Exact derivatives of the projective map (DESIGN.md 3.2); K = (du/dx, du/dy, dv/dx, dv/dy).
+    *K = (float4)(N[0] - uu * N[6], N[1] - uu * N[7], N[3] - vv * N[6], N[4] - vv * N[7]) / p2;
+    return true;
+}
+#else
+inline bool ewa_map_valid(float2 m) {
+    return fabs(m.x) < EWA_COORD_LIMIT && fabs(m.y) < EWA_COORD_LIMIT;  // false for NaN
+}
+
+// One column of K by central differences along one axis, one-sided where a neighbour is
+// missing or invalid, zero where both are.
+inline float2 ewa_map_derivative(__global const float2* map, int idx, int pos, int n, int stride,
+                                 float2 centre) {
+    bool has_prev = pos > 0 && ewa_map_valid(map[idx - stride]);
+    bool has_next = pos + 1 < n && ewa_map_valid(map[idx + stride]);
+    if (has_prev && has_next) return 0.5f * (map[idx + stride] - map[idx - stride]);
+    if (has_next) return map[idx + stride] - centre;
+    if (has_prev) return centre - map[idx - stride];
+    return (float2)(0.f);
+}
+
+inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
+                            float2* u, float4* K) {
+    int idx = y * args->map_step + x;
+    float2 m = map[idx];
+    if (!ewa_map_valid(m)) return false;
+    *u = m;
+    float2 d_dx = ewa_map_derivative(map, idx, x, args->dst_cols, 1, m);
+    float2 d_dy = ewa_map_derivative(map, idx, y, args->dst_rows, args->map_step, m);
+    *K = (float4)(d_dx.x, d_dy.x, d_dx.y, d_dy.y);
+    return true;
+}
+#endif
+
+// Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
+// Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
+// cancellation). The weight is the Gaussian shifted to reach zero at the cut-off
+// (exp(-q/2) - exp(-r^2/2)), so it is continuous there. Adds to *acc and returns the weight
+// sum. Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
+inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
+                              float v, float V00, float V01, float V11, float det, float cutoff2,
+                              float4 border, float4* acc, int* texels) {
+    float a = V11 / det, b = -V01 / det, c = V00 / det;
+    float w_cut = exp(-0.5f * cutoff2);
+    float half_v = sqrt(cutoff2 * V11);
+    int j0 = (int)ceil(v - half_v), j1 = (int)floor(v + half_v);
+#if BORDER == EWA_BORDER_TRANSPARENT
+    j0 = max(j0, 0);
+    j1 = min(j1, rows - 1);
+#endif
+    float wsum = 0.f;
+    float4 sum = (float4)(0.f);
+    for (int j = j0; j <= j1; ++j) {
+        // The texels of row j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2.
+        float dj = (float)j - v;
+        float disc = b * b * dj * dj - a * (c * dj * dj - cutoff2);
+        if (disc < 0.f) continue;
+        float s = sqrt(disc);
+        int i0 = (int)ceil(u + (-b * dj - s) / a), i1 = (int)floor(u + (-b * dj + s) / a);
+        int row = ewa_border_index(j, rows);
+#if BORDER == EWA_BORDER_TRANSPARENT
+        i0 = max(i0, 0);
+        i1 = min(i1, cols - 1);
+#endif
+        for (int i = i0; i <= i1; ++i) {
+            float di = (float)i - u;
+            float q = a * di * di + 2.f * b * di * dj + c * dj * dj;
+            float w = fmax(exp(-0.5f * q) - w_cut, 0.f);
+            int col = ewa_border_index(i, cols);
+            if (row >= 0 && col >= 0) {
+                sum += w * ewa_load(level, row * step + col * CN);
+                wsum += w;
+            } else if (BORDER == EWA_BORDER_CONSTANT) {
+                sum += w * border;
+                wsum += w;
+            }
+        }
+        *texels += max(i1 - i0 + 1, 0);
+    }
+    *acc = sum;
+    return wsum;
+}
+
+// Filters level L with V given in level-0 texels^2 (pyramid path): V_L = V / 4^L minus the
+// variance the pyramid already applied, floored at the reconstruction variance.
+// Writes the normalised result to *out; returns false when no texel had weight.
+inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args* args, int L,
+                             float2 u, float V00, float V01, float V11, float4 border, float4* out,
+                             int* texels) {
+    float scale = ldexp(1.f, -2 * L);  // 4^-L
+    float prefiltered = (1.f - scale) / 3.f;
+    float v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
+    // Smallest eigenvalue of the level's V, floored at sigma_r^2.
+    float mean = 0.5f * (v00 + v11);
+    float lmin = mean - hypot(0.5f * (v00 - v11), v01);
+    float lift = fmax(args->sigma_r2 - lmin, 0.f);
+    v00 += lift;
+    v11 += lift;
+    float inv = ldexp(1.f, -L);
+    float4 acc;
+    float wsum =
+        ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
+                         args->level_step[L], u.x * inv, u.y * inv, v00, v01, v11,
+                         v00 * v11 - v01 * v01, args->cutoff2, border, &acc, texels);
+    if (!(wsum > 0.f)) return false;
+    *out = acc / wsum;
+    return true;
+}
+
+inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
+    dst[idx] = CONVERT_DST(f.x);
+#if CN > 1
+    dst[idx + 1] = CONVERT_DST(f.y);
+    dst[idx + 2] = CONVERT_DST(f.z);
+#endif
+#if CN > 3
+    dst[idx + 3] = CONVERT_DST(f.w);
+#endif
+}
+
+__kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
+                         __global const float2* map, __global int* texel_counts,
+                         const ewa_gather_args args) {
+    int x = get_global_id(0);
+    int y = get_global_id(1);
+    if (x >= args.dst_cols || y >= args.dst_rows) return;
+    int dst_idx = args.dst_offset + y * args.dst_step + x * CN;
+    float4 border = vload4(0, args.border);
+    int texels = 0;
+
+    // Inverse map and its Jacobian.
+    float2 u;
+    float4 K;
+    bool have = ewa_inverse_map(&args, map, x, y, &u, &K);
+
+    // Source-space variance V = K H K^T + R (DESIGN.md 3.3).
+    float V00 = args.sigma_h2 * (K.x * K.x + K.y * K.y) + args.sigma_r2;
+    float V01 = args.sigma_h2 * (K.x * K.z + K.y * K.w);
+    float V11 = args.sigma_h2 * (K.z * K.z + K.w * K.w) + args.sigma_r2;
+    // |V| without cancellation: sigma_h^4 |K|^2 + sigma_h^2 sigma_r^2 |K|_F^2 + sigma_r^4.
+    float detK = K.x * K.w - K.y * K.z;
+    float detV =
+        args.sigma_h2 * args.sigma_h2 * detK * detK + args.sigma_r2 * (V00 + V11 - args.sigma_r2);
+    have = have && isfinite(V00 + V11 + detV);
+
+    float4 result = border;
+    bool hit = false;
+#if PYRAMID
+    if (have) {
+        // Eigenvalues of V; lmin from |V| / lmax, which does not cancel.
+        float lmax = 0.5f * (V00 + V11) + hypot(0.5f * (V00 - V11), V01);
+        float lmin = detV / lmax;
+        // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias):
+        // V' = alpha (V - lmin I) + lmin' I keeps the major axis and its direction.
+        if (lmax > args.max_aniso2 * lmin) {
+            float lmin_new = lmax / args.max_aniso2;
+            float alpha = (lmax - lmin_new) / (lmax - lmin);
+            V00 = alpha * (V00 - lmin) + lmin_new;
+            V11 = alpha * (V11 - lmin) + lmin_new;
+            V01 *= alpha;
+            lmin = lmin_new;
+        }
+        // Level where the minor axis variance is ~EWA_LEVEL_TARGET_VAR texels^2.
+        int top = args.num_levels - 1;
+        float level = fmax(0.5f * log2(lmin / EWA_LEVEL_TARGET_VAR), 0.f);
+        int L0 = min((int)floor(level), top);
+        float t = L0 < top ? level - (float)L0 : 0.f;
+        if (L0 == top && level > (float)top) {
+            // Past the top level: shrink the ellipse to the size level `top` would have
+            // at its finest use; there is no coarser average to fetch.
+            float shrink = exp2(2.f * ((float)top - level));
+            V00 *= shrink;
+            V01 *= shrink;
+            V11 *= shrink;
+        }
+        float4 fine, coarse;
+        bool has_fine =
+            ewa_sample_level(levels, &args, L0, u, V00, V01, V11, border, &fine, &texels);
+        bool has_coarse = t > 0.f && ewa_sample_level(levels, &args, L0 + 1, u, V00, V01, V11,
+                                                      border, &coarse, &texels);
+        if (has_fine && has_coarse) {
+            result = mix(fine, coarse, t);
+        } else if (has_fine || has_coarse) {
+            result = has_fine ? fine : coarse;
+        }
+        hit = has_fine || has_coarse;
+    }
+#else
+    if (have && sqrt(args.cutoff2 * V00) < EWA_COORD_LIMIT &&
+        sqrt(args.cutoff2 * V11) < EWA_COORD_LIMIT) {
+        float4 acc;
+        float wsum = ewa_filter_level(levels + args.level_offset[0], args.level_rows[0],
+                                      args.level_cols[0], args.level_step[0], u.x, u.y, V00, V01,
+                                      V11, detV, args.cutoff2, border, &acc, &texels);
+        if (wsum > 0.f) {
+            result = acc / wsum;
+            hit = true;
+        }
+    }
+#endif
+#if COUNT_TEXELS
+    texel_counts[y * args.dst_cols + x] = texels;
+#endif
+#if BORDER == EWA_BORDER_TRANSPARENT
+    if (!hit) return;  // a pixel with no weight keeps what dst held
+#endif
+    ewa_store(dst, dst_idx, result);
+}

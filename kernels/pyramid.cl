@@ -1,0 +1,57 @@
+// Source pyramid for the gather (DESIGN.md section 5).
+// Build options: SRC_T, CN, BORDER (see common.cl). Levels are float, CN channels,
+// continuous rows.
+#include "common.cl"
+#include "ewa_shared.h"
+
+// Level 0: the source converted to float, element for element.
+__kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_offset, int rows,
+                              int cols, __global float* dst) {
+    int x = get_global_id(0);
+    int y = get_global_id(1);
+    if (x >= cols || y >= rows) return;
+    __global const SRC_T* s = src + src_offset + y * src_step + x * CN;
+    __global float* d = dst + (y * cols + x) * CN;
+    for (int c = 0; c < CN; ++c) d[c] = convert_float(s[c]);
+}
+
+// Level L+1 from level L: the 5x5 binomial [1 4 6 4 1]/16 (separable) centred on level-L
+// texel (2x, 2y), honouring the border mode: CONSTANT taps read the border value,
+// TRANSPARENT taps are dropped and the rest renormalised.
+__kernel void ewa_pyr_down(__global const float* src, __global float* dst,
+                           const ewa_pyr_args args) {
+    int x = get_global_id(0);
+    int y = get_global_id(1);
+    if (x >= args.dst_cols || y >= args.dst_rows) return;
+
+    const float taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16};
+    float4 border = vload4(0, args.border);
+    float4 acc = (float4)(0.f);
+    float wsum = 0.f;
+    for (int b = 0; b < 5; ++b) {
+        int j = ewa_border_index(2 * y + b - 2, args.src_rows);
+        for (int a = 0; a < 5; ++a) {
+            float w = taps[a] * taps[b];
+            int i = ewa_border_index(2 * x + a - 2, args.src_cols);
+            if (i >= 0 && j >= 0) {
+                __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
+                float4 f = (float4)(p[0], 0.f, 0.f, 0.f);
+                if (CN > 1) f.y = p[1];
+                if (CN > 2) f.z = p[2];
+                if (CN > 3) f.w = p[3];
+                acc += w * f;
+                wsum += w;
+            } else if (BORDER == EWA_BORDER_CONSTANT) {
+                acc += w * border;
+                wsum += w;
+            }
+        }
+    }
+    // wsum > 0 always: the centre tap (2x, 2y) lies inside level L by construction.
+    acc /= wsum;
+    __global float* d = dst + args.dst_offset + y * args.dst_step + x * CN;
+    d[0] = acc.x;
+    if (CN > 1) d[1] = acc.y;
+    if (CN > 2) d[2] = acc.z;
+    if (CN > 3) d[3] = acc.w;
+}

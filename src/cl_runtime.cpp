@@ -1,0 +1,170 @@
+#include "cl_runtime.hpp"
+
+#include <cstdlib>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace ewa {
+namespace detail {
+
+const char* clErrorName(cl_int code) {
+    switch (code) {
+#define EWA_CL_ERROR(name) \
+    case name:             \
+        return #name;
+        EWA_CL_ERROR(CL_DEVICE_NOT_FOUND)
+        EWA_CL_ERROR(CL_DEVICE_NOT_AVAILABLE)
+        EWA_CL_ERROR(CL_COMPILER_NOT_AVAILABLE)
+        EWA_CL_ERROR(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+        EWA_CL_ERROR(CL_OUT_OF_RESOURCES)
+        EWA_CL_ERROR(CL_OUT_OF_HOST_MEMORY)
+        EWA_CL_ERROR(CL_PROFILING_INFO_NOT_AVAILABLE)
+        EWA_CL_ERROR(CL_MEM_COPY_OVERLAP)
+        EWA_CL_ERROR(CL_IMAGE_FORMAT_MISMATCH)
+        EWA_CL_ERROR(CL_IMAGE_FORMAT_NOT_SUPPORTED)
+        EWA_CL_ERROR(CL_BUILD_PROGRAM_FAILURE)
+        EWA_CL_ERROR(CL_MAP_FAILURE)
+        EWA_CL_ERROR(CL_MISALIGNED_SUB_BUFFER_OFFSET)
+        EWA_CL_ERROR(CL_COMPILE_PROGRAM_FAILURE)
+        EWA_CL_ERROR(CL_LINK_PROGRAM_FAILURE)
+        EWA_CL_ERROR(CL_INVALID_VALUE)
+        EWA_CL_ERROR(CL_INVALID_DEVICE_TYPE)
+        EWA_CL_ERROR(CL_INVALID_PLATFORM)
+        EWA_CL_ERROR(CL_INVALID_DEVICE)
+        EWA_CL_ERROR(CL_INVALID_CONTEXT)
+        EWA_CL_ERROR(CL_INVALID_QUEUE_PROPERTIES)
+        EWA_CL_ERROR(CL_INVALID_COMMAND_QUEUE)
+        EWA_CL_ERROR(CL_INVALID_HOST_PTR)
+        EWA_CL_ERROR(CL_INVALID_MEM_OBJECT)
+        EWA_CL_ERROR(CL_INVALID_BINARY)
+        EWA_CL_ERROR(CL_INVALID_BUILD_OPTIONS)
+        EWA_CL_ERROR(CL_INVALID_PROGRAM)
+        EWA_CL_ERROR(CL_INVALID_PROGRAM_EXECUTABLE)
+        EWA_CL_ERROR(CL_INVALID_KERNEL_NAME)
+        EWA_CL_ERROR(CL_INVALID_KERNEL_DEFINITION)
+        EWA_CL_ERROR(CL_INVALID_KERNEL)
+        EWA_CL_ERROR(CL_INVALID_ARG_INDEX)
+        EWA_CL_ERROR(CL_INVALID_ARG_VALUE)
+        EWA_CL_ERROR(CL_INVALID_ARG_SIZE)
+        EWA_CL_ERROR(CL_INVALID_KERNEL_ARGS)
+        EWA_CL_ERROR(CL_INVALID_WORK_DIMENSION)
+        EWA_CL_ERROR(CL_INVALID_WORK_GROUP_SIZE)
+        EWA_CL_ERROR(CL_INVALID_WORK_ITEM_SIZE)
+        EWA_CL_ERROR(CL_INVALID_GLOBAL_OFFSET)
+        EWA_CL_ERROR(CL_INVALID_EVENT_WAIT_LIST)
+        EWA_CL_ERROR(CL_INVALID_EVENT)
+        EWA_CL_ERROR(CL_INVALID_OPERATION)
+        EWA_CL_ERROR(CL_INVALID_BUFFER_SIZE)
+        EWA_CL_ERROR(CL_INVALID_GLOBAL_WORK_SIZE)
+        EWA_CL_ERROR(CL_PLATFORM_NOT_FOUND_KHR)
+#undef EWA_CL_ERROR
+        default:
+            return "unknown OpenCL error";
+    }
+}
+
+void rethrowClError(const cl::Error& e) {
+    CV_Error(cv::Error::OpenCLApiCallError, cv::format("ewa: OpenCL call %s failed: %s (%d)",
+                                                       e.what(), clErrorName(e.err()), e.err()));
+}
+
+}  // namespace detail
+
+namespace {
+
+const char* const kNoPlatformHelp =
+    "ewa: no OpenCL platform found. Install an OpenCL runtime, for example PoCL on the CPU "
+    "(Debian/Ubuntu: apt-get install pocl-opencl-icd ocl-icd-libopencl1), or run "
+    "scripts/setup.sh";
+
+// All devices of all platforms, in platform order.
+std::vector<std::pair<cl::Platform, cl::Device>> allDevices() {
+    std::vector<cl::Platform> platforms;
+    try {
+        cl::Platform::get(&platforms);
+    } catch (const cl::Error&) {
+        platforms.clear();  // the ICD loader found no platform (CL_PLATFORM_NOT_FOUND_KHR)
+    }
+    if (platforms.empty()) {
+        CV_Error(cv::Error::OpenCLInitError, kNoPlatformHelp);
+    }
+    std::vector<std::pair<cl::Platform, cl::Device>> out;
+    for (const cl::Platform& p : platforms) {
+        std::vector<cl::Device> devices;
+        try {
+            p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+        } catch (const cl::Error& e) {
+            if (e.err() != CL_DEVICE_NOT_FOUND) throw;
+        }
+        for (const cl::Device& d : devices) out.emplace_back(p, d);
+    }
+    if (out.empty()) CV_Error(cv::Error::OpenCLInitError, kNoPlatformHelp);
+    return out;
+}
+
+// EWA_DEVICE: a global index ("1") or a substring of the device name ("skylake").
+std::pair<cl::Platform, cl::Device> chooseDevice() {
+    auto devices = allDevices();
+    const char* want = std::getenv("EWA_DEVICE");
+    if (want == nullptr || *want == '\0') return devices.front();
+    std::string wanted(want);
+    char* end = nullptr;
+    long index = std::strtol(want, &end, 10);
+    if (end != want && *end == '\0') {
+        if (index < 0 || index >= static_cast<long>(devices.size())) {
+            CV_Error(cv::Error::OpenCLInitError,
+                     cv::format("ewa: EWA_DEVICE=%s but there are %zu OpenCL devices", want,
+                                devices.size()));
+        }
+        return devices[index];
+    }
+    std::string names;
+    for (const auto& pd : devices) {
+        std::string name = pd.second.getInfo<CL_DEVICE_NAME>();
+        if (name.find(wanted) != std::string::npos) return pd;
+        names += "\n  " + name;
+    }
+    CV_Error(cv::Error::OpenCLInitError,
+             "ewa: no OpenCL device name contains EWA_DEVICE=" + wanted + "; devices:" + names);
+}
+
+}  // namespace
+
+cl::Program Context::Impl::program(const char* source, const std::string& options) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto key = std::make_pair(source, options);
+    auto it = programs_.find(key);
+    if (it != programs_.end()) return it->second;
+    cl::Program program(context, std::string(source));
+    try {
+        program.build(std::vector<cl::Device>{device}, options.c_str());
+    } catch (const cl::Error& e) {
+        std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
+        CV_Error(cv::Error::OpenCLApiCallError,
+                 cv::format("ewa: clBuildProgram failed: %s (%d)\noptions: %s\nbuild log:\n%s",
+                            detail::clErrorName(e.err()), e.err(), options.c_str(), log.c_str()));
+    }
+    programs_.emplace(key, program);
+    return program;
+}
+
+Context::Context(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Context::~Context() = default;
+
+Context& Context::instance() {
+    static Context* ctx = detail::withClErrors([] {
+        auto impl = std::make_unique<Impl>();
+        auto pd = chooseDevice();
+        impl->platform = pd.first;
+        impl->device = pd.second;
+        impl->context = cl::Context(impl->device);
+        impl->queue = cl::CommandQueue(impl->context, impl->device, CL_QUEUE_PROFILING_ENABLE);
+        return new Context(std::move(impl));  // lives until exit, like OpenCV's default context
+    });
+    return *ctx;
+}
+
+std::string Context::deviceName() const { return impl_->device.getInfo<CL_DEVICE_NAME>(); }
+std::string Context::platformName() const { return impl_->platform.getInfo<CL_PLATFORM_NAME>(); }
+
+}  // namespace ewa

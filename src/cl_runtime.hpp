@@ -1,0 +1,53 @@
+// OpenCL plumbing behind ewa::Context: error translation and the program cache.
+#pragma once
+
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#define CL_HPP_ENABLE_EXCEPTIONS
+#include <CL/opencl.hpp>
+#include <map>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include "ewa/context.hpp"
+
+namespace ewa {
+
+struct Context::Impl {
+    cl::Platform platform;
+    cl::Device device;
+    cl::Context context;
+    cl::CommandQueue queue;
+
+    // The program for (source, build options), built at first use and kept. Thread-safe.
+    cl::Program program(const char* source, const std::string& options);
+
+  private:
+    std::mutex mutex_;
+    std::map<std::pair<const char*, std::string>, cl::Program> programs_;
+};
+
+namespace detail {
+
+// "CL_INVALID_VALUE" for -30, and so on; "unknown OpenCL error" otherwise.
+const char* clErrorName(cl_int code);
+
+// Runs fn, turning cl::Error into cv::Exception(OpenCLApiCallError) that names the call and
+// the error code.
+template <typename Fn>
+auto withClErrors(Fn&& fn) -> decltype(fn());
+
+[[noreturn]] void rethrowClError(const cl::Error& e);
+
+template <typename Fn>
+auto withClErrors(Fn&& fn) -> decltype(fn()) {
+    try {
+        return fn();
+    } catch (const cl::Error& e) {
+        rethrowClError(e);
+    }
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,18 @@
+// ewa-warp --demo: the built-in ground-plane scene, rendered by ewa and by OpenCV.
+#pragma once
+
+#include <string>
+
+#include "options.hpp"
+
+namespace ewa_cli {
+
+// Writes DIR/demo_ewa.png, DIR/demo_bilinear.png and DIR/demo_side_by_side.png; prints
+// what it wrote and the time each renderer took. Returns the exit status.
+int runDemo(const Options& options);
+
+// Writes img to path atomically: a temporary file in the same folder, then rename.
+// Throws UsageError when the extension has no encoder or the file cannot be written.
+void writeImageAtomically(const std::string& path, const cv::Mat& img);
+
+}  // namespace ewa_cli

@@ -1,0 +1,86 @@
+// Public gather entry points: validate, describe the call as a GatherSpec, dispatch.
+#include "ewa/gather.hpp"
+
+#include "gather_spec.hpp"
+
+namespace ewa {
+
+namespace {
+
+void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spec,
+         cv::Mat* counts) {
+    // TRANSPARENT keeps dst's pixels where nothing lands, so dst is only (re)created when
+    // its size or type differs, exactly as cv::warpPerspective does.
+    dst_.create(spec.dsize, src.type());
+    cv::Mat dst = dst_.getMat();
+    if (spec.params.backend == Backend::Reference) {
+        detail::gatherReference(src, dst, spec, counts);
+    } else {
+        detail::gatherOpenCL(src, dst, spec, counts);
+    }
+}
+
+detail::GatherSpec homographySpec(const cv::Mat& src, cv::InputArray M, cv::Size dsize, int flags,
+                                  int borderMode, const cv::Scalar& borderValue,
+                                  const Params& params) {
+    detail::checkSource(src);
+    detail::checkParams(params);
+    detail::checkBorder(borderMode, borderValue);
+    detail::GatherSpec spec;
+    spec.homography = true;
+    spec.N = detail::inverseHomography(M, flags, src.size());
+    spec.dsize = dsize.empty() ? src.size() : dsize;
+    if (dsize.width < 0 || dsize.height < 0) spec.dsize = dsize;  // refused just below
+    detail::checkDstSize(spec.dsize);
+    spec.border = borderMode;
+    spec.border_value = borderValue;
+    spec.params = params;
+    return spec;
+}
+
+// src may alias dst (in place): the source must then be read from a copy.
+cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
+    if (dst.kind() == cv::_InputArray::MAT || dst.kind() == cv::_InputArray::UMAT) {
+        cv::Mat d = dst.getMat();
+        if (!d.empty() && d.datastart == src.datastart) return src.clone();
+    }
+    return src;
+}
+
+}  // namespace
+
+void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
+                     int flags, int borderMode, const cv::Scalar& borderValue,
+                     const Params& params) {
+    cv::Mat src = src_.getMat();
+    detail::GatherSpec spec = homographySpec(src, M, dsize, flags, borderMode, borderValue, params);
+    run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
+}
+
+void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,
+           int borderMode, const cv::Scalar& borderValue, const Params& params) {
+    cv::Mat src = src_.getMat();
+    detail::checkSource(src);
+    detail::checkParams(params);
+    detail::checkBorder(borderMode, borderValue);
+    detail::GatherSpec spec;
+    spec.homography = false;
+    spec.map = detail::packMap(map1, map2);
+    spec.dsize = spec.map.size();
+    spec.border = borderMode;
+    spec.border_value = borderValue;
+    spec.params = params;
+    run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
+}
+
+void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputArray M,
+                       cv::Size dsize, int flags, int borderMode, const Params& params) {
+    cv::Mat src = src_.getMat();
+    detail::GatherSpec spec =
+        homographySpec(src, M, dsize, flags, borderMode, cv::Scalar(), params);
+    cv::Mat dst, counts;
+    run(src, dst, spec, &counts);
+    counts.copyTo(counts_);
+}
+
+}  // namespace ewa

@@ -1,0 +1,42 @@
+// What one gather call computes, after validation: shared by the OpenCL launcher and the
+// CPU reference.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "ewa/params.hpp"
+
+namespace ewa {
+namespace detail {
+
+struct GatherSpec {
+    bool homography = true;  // false: remap with `map`
+    cv::Matx33d N;           // destination -> source, scaled and signed so visible <=> p2 > 0
+    cv::Mat map;             // remap: CV_32FC2, dsize, continuous
+    cv::Size dsize;
+    int border = cv::BORDER_CONSTANT;
+    cv::Scalar border_value;
+    Params params;
+};
+
+// Checks src and params; throws cv::Exception naming the problem.
+void checkSource(const cv::Mat& src);
+void checkParams(const Params& p);
+void checkBorder(int borderMode, const cv::Scalar& borderValue);
+void checkDstSize(cv::Size dsize);
+
+// N from M (source -> destination, or destination -> source with WARP_INVERSE_MAP),
+// validated (3x3, float, finite, not singular) and normalised for the kernels.
+cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size);
+
+// One CV_32FC2 map from remap's (map1, map2) pair; validated against each other.
+cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
+
+// Runs the gather: spec.params.backend picks OpenCL or the reference. dst must already
+// have dsize and src's type (TRANSPARENT keeps its pixels). counts, when non-null, receives
+// the texels visited per pixel (CV_32SC1).
+void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts);
+void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts);
+
+}  // namespace detail
+}  // namespace ewa

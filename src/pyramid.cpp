@@ -1,0 +1,77 @@
+#include "pyramid.hpp"
+
+#include <string>
+
+#include "kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+PyramidLayout pyramidLayout(cv::Size size, int channels) {
+    PyramidLayout layout;
+    for (;;) {
+        layout.sizes.push_back(size);
+        layout.offsets.push_back(layout.total_floats);
+        layout.total_floats += static_cast<size_t>(size.area()) * channels;
+        if ((size.width == 1 && size.height == 1) ||
+            static_cast<int>(layout.sizes.size()) == EWA_MAX_LEVELS) {
+            break;
+        }
+        size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);
+    }
+    return layout;
+}
+
+std::string elementTypeName(int depth) {
+    switch (depth) {
+        case CV_8U:
+            return "uchar";
+        case CV_16U:
+            return "ushort";
+        default:
+            return "float";
+    }
+}
+
+cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
+                        size_t src_step_elems, const PyramidLayout& layout, int border,
+                        const cv::Scalar& border_value) {
+    int cn = CV_MAT_CN(type);
+    std::string options = "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(CV_MAT_DEPTH(type)) +
+                          " -DCN=" + std::to_string(cn) + " -DBORDER=" + std::to_string(border);
+    cl::Program program = ctx.program(ewa_kernel_pyramid, options);
+    cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, layout.total_floats * sizeof(float));
+
+    cv::Size s0 = layout.sizes[0];
+    cl::Kernel convert(program, "ewa_pyr_convert");
+    convert.setArg(0, src_buf);
+    convert.setArg(1, static_cast<cl_int>(src_step_elems));
+    convert.setArg(2, static_cast<cl_int>(0));
+    convert.setArg(3, static_cast<cl_int>(s0.height));
+    convert.setArg(4, static_cast<cl_int>(s0.width));
+    convert.setArg(5, levels);
+    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height));
+
+    ewa_pyr_args args{};
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(border_value[c]);
+    for (size_t L = 1; L < layout.sizes.size(); ++L) {
+        cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
+        args.src_rows = s.height;
+        args.src_cols = s.width;
+        args.src_step = s.width * cn;
+        args.src_offset = static_cast<int>(layout.offsets[L - 1]);
+        args.dst_rows = d.height;
+        args.dst_cols = d.width;
+        args.dst_step = d.width * cn;
+        args.dst_offset = static_cast<int>(layout.offsets[L]);
+        cl::Kernel down(program, "ewa_pyr_down");
+        down.setArg(0, levels);
+        down.setArg(1, levels);
+        down.setArg(2, sizeof(args), &args);
+        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height));
+    }
+    return levels;
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,32 @@
+// Device-side source pyramid (DESIGN.md 5): float levels, CN channels, in one buffer.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "cl_runtime.hpp"
+
+namespace ewa {
+namespace detail {
+
+struct PyramidLayout {
+    std::vector<cv::Size> sizes;  // level L's size; level 0 is the source's
+    std::vector<size_t> offsets;  // first float of level L in the buffer
+    size_t total_floats = 0;
+};
+
+// Levels halve (rounding up) until both sides are 1: level L+1 texel i sits on level-L texel
+// 2i, so level-L texel i is at source position i * 2^L.
+PyramidLayout pyramidLayout(cv::Size size, int channels);
+
+// OpenCL C element type for a cv depth: uchar, ushort or float.
+std::string elementTypeName(int depth);
+
+// Builds every level of src_buf (src's layout, type `type`) into a new float buffer.
+cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
+                        size_t src_step_elems, const PyramidLayout& layout, int border,
+                        const cv::Scalar& border_value);
+
+}  // namespace detail
+}  // namespace ewa

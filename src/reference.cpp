@@ -1,0 +1,322 @@
+// The CPU reference of the gather: the kernels' algorithm in plain C++ double precision,
+// one helper per kernel helper, with the same names and argument order
+// (kernels/common.cl, kernels/gather.cl, kernels/pyramid.cl). The tests' oracle.
+#include <cmath>
+#include <vector>
+
+#include "gather_spec.hpp"
+#include "kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+namespace {
+
+struct Vec4 {
+    double v[4] = {0, 0, 0, 0};
+    Vec4& operator+=(const Vec4& o) {
+        for (int c = 0; c < 4; ++c) v[c] += o.v[c];
+        return *this;
+    }
+};
+Vec4 operator*(double w, const Vec4& a) {
+    Vec4 r;
+    for (int c = 0; c < 4; ++c) r.v[c] = w * a.v[c];
+    return r;
+}
+
+// A level: CN doubles per texel, continuous.
+struct Level {
+    int rows = 0, cols = 0, cn = 0;
+    std::vector<double> data;
+    Vec4 at(int row, int col) const {
+        Vec4 f;
+        for (int c = 0; c < cn; ++c)
+            f.v[c] = data[(static_cast<size_t>(row) * cols + col) * cn + c];
+        return f;
+    }
+};
+
+int ewa_border_index(int i, int n, int border) {
+    switch (border) {
+        case EWA_BORDER_REPLICATE:
+            return std::min(std::max(i, 0), n - 1);
+        case EWA_BORDER_REFLECT: {
+            int period = 2 * n, k = i % period;
+            k = k < 0 ? k + period : k;
+            return k < n ? k : period - 1 - k;
+        }
+        case EWA_BORDER_REFLECT_101: {
+            if (n == 1) return 0;
+            int period = 2 * n - 2, k = i % period;
+            k = k < 0 ? k + period : k;
+            return k < n ? k : period - k;
+        }
+        case EWA_BORDER_WRAP: {
+            int k = i % n;
+            return k < 0 ? k + n : k;
+        }
+        default:
+            return (i >= 0 && i < n) ? i : -1;
+    }
+}
+
+// K = (du/dx, du/dy, dv/dx, dv/dy).
+bool ewa_inverse_map_homography(const cv::Matx33d& N, int x, int y, double u[2], double K[4]) {
+    const double* n = N.val;
+    double p2 = n[6] * x + n[7] * y + n[8];
+    if (!(p2 > EWA_HORIZON_EPS * (std::abs(n[6] * x) + std::abs(n[7] * y) + std::abs(n[8])))) {
+        return false;
+    }
+    u[0] = (n[0] * x + n[1] * y + n[2]) / p2;
+    u[1] = (n[3] * x + n[4] * y + n[5]) / p2;
+    if (!(std::abs(u[0]) < EWA_COORD_LIMIT && std::abs(u[1]) < EWA_COORD_LIMIT)) return false;
+    K[0] = (n[0] - u[0] * n[6]) / p2;
+    K[1] = (n[1] - u[0] * n[7]) / p2;
+    K[2] = (n[3] - u[1] * n[6]) / p2;
+    K[3] = (n[4] - u[1] * n[7]) / p2;
+    return true;
+}
+
+bool ewa_map_valid(const cv::Vec2f& m) {
+    return std::abs(m[0]) < EWA_COORD_LIMIT && std::abs(m[1]) < EWA_COORD_LIMIT;
+}
+
+cv::Vec2d ewa_map_derivative(const cv::Mat& map, int x, int y, int dx, int dy) {
+    cv::Vec2d centre = map.at<cv::Vec2f>(y, x);
+    int pos = dx ? x : y, n = dx ? map.cols : map.rows;
+    bool has_prev = pos > 0 && ewa_map_valid(map.at<cv::Vec2f>(y - dy, x - dx));
+    bool has_next = pos + 1 < n && ewa_map_valid(map.at<cv::Vec2f>(y + dy, x + dx));
+    cv::Vec2d prev = has_prev ? cv::Vec2d(map.at<cv::Vec2f>(y - dy, x - dx)) : centre;
+    cv::Vec2d next = has_next ? cv::Vec2d(map.at<cv::Vec2f>(y + dy, x + dx)) : centre;
+    if (has_prev && has_next) return 0.5 * (next - prev);
+    return next - prev;  // one-sided, or zero when neither neighbour is valid
+}
+
+bool ewa_inverse_map_remap(const cv::Mat& map, int x, int y, double u[2], double K[4]) {
+    cv::Vec2f m = map.at<cv::Vec2f>(y, x);
+    if (!ewa_map_valid(m)) return false;
+    u[0] = m[0];
+    u[1] = m[1];
+    cv::Vec2d d_dx = ewa_map_derivative(map, x, y, 1, 0);
+    cv::Vec2d d_dy = ewa_map_derivative(map, x, y, 0, 1);
+    K[0] = d_dx[0];
+    K[1] = d_dy[0];
+    K[2] = d_dx[1];
+    K[3] = d_dy[1];
+    return true;
+}
+
+double ewa_filter_level(const Level& level, double u, double v, double V00, double V01, double V11,
+                        double det, double cutoff2, int border, const Vec4& bval, Vec4* acc,
+                        int* texels) {
+    double a = V11 / det, b = -V01 / det, c = V00 / det;
+    double w_cut = std::exp(-0.5 * cutoff2);
+    double half_v = std::sqrt(cutoff2 * V11);
+    int j0 = static_cast<int>(std::ceil(v - half_v)), j1 = static_cast<int>(std::floor(v + half_v));
+    if (border == EWA_BORDER_TRANSPARENT) {
+        j0 = std::max(j0, 0);
+        j1 = std::min(j1, level.rows - 1);
+    }
+    double wsum = 0;
+    Vec4 sum;
+    for (int j = j0; j <= j1; ++j) {
+        double dj = j - v;
+        double disc = b * b * dj * dj - a * (c * dj * dj - cutoff2);
+        if (disc < 0) continue;
+        double s = std::sqrt(disc);
+        int i0 = static_cast<int>(std::ceil(u + (-b * dj - s) / a));
+        int i1 = static_cast<int>(std::floor(u + (-b * dj + s) / a));
+        int row = ewa_border_index(j, level.rows, border);
+        if (border == EWA_BORDER_TRANSPARENT) {
+            i0 = std::max(i0, 0);
+            i1 = std::min(i1, level.cols - 1);
+        }
+        for (int i = i0; i <= i1; ++i) {
+            double di = i - u;
+            double q = a * di * di + 2 * b * di * dj + c * dj * dj;
+            double w = std::max(std::exp(-0.5 * q) - w_cut, 0.0);
+            int col = ewa_border_index(i, level.cols, border);
+            if (row >= 0 && col >= 0) {
+                sum += w * level.at(row, col);
+                wsum += w;
+            } else if (border == EWA_BORDER_CONSTANT) {
+                sum += w * bval;
+                wsum += w;
+            }
+        }
+        *texels += std::max(i1 - i0 + 1, 0);
+    }
+    *acc = sum;
+    return wsum;
+}
+
+bool ewa_sample_level(const std::vector<Level>& levels, const GatherSpec& spec, int L,
+                      const double u[2], double V00, double V01, double V11, const Vec4& bval,
+                      Vec4* out, int* texels) {
+    double scale = std::ldexp(1.0, -2 * L);
+    double prefiltered = (1 - scale) / 3;
+    double v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
+    double lmin = 0.5 * (v00 + v11) - std::hypot(0.5 * (v00 - v11), v01);
+    double sigma_r2 = spec.params.sigma_r * spec.params.sigma_r;
+    double lift = std::max(sigma_r2 - lmin, 0.0);
+    v00 += lift;
+    v11 += lift;
+    double inv = std::ldexp(1.0, -L), cutoff2 = spec.params.cutoff * spec.params.cutoff;
+    Vec4 acc;
+    double wsum = ewa_filter_level(levels[L], u[0] * inv, u[1] * inv, v00, v01, v11,
+                                   v00 * v11 - v01 * v01, cutoff2, spec.border, bval, &acc, texels);
+    if (!(wsum > 0)) return false;
+    *out = (1 / wsum) * acc;
+    return true;
+}
+
+// ewa_pyr_down: level L+1 from level L.
+Level ewa_pyr_down(const Level& src, int border, const Vec4& bval) {
+    static const double taps[5] = {1 / 16., 4 / 16., 6 / 16., 4 / 16., 1 / 16.};
+    Level dst;
+    dst.rows = (src.rows + 1) / 2;
+    dst.cols = (src.cols + 1) / 2;
+    dst.cn = src.cn;
+    dst.data.resize(static_cast<size_t>(dst.rows) * dst.cols * dst.cn);
+    for (int y = 0; y < dst.rows; ++y) {
+        for (int x = 0; x < dst.cols; ++x) {
+            Vec4 acc;
+            double wsum = 0;
+            for (int b = 0; b < 5; ++b) {
+                int j = ewa_border_index(2 * y + b - 2, src.rows, border);
+                for (int a = 0; a < 5; ++a) {
+                    double w = taps[a] * taps[b];
+                    int i = ewa_border_index(2 * x + a - 2, src.cols, border);
+                    if (i >= 0 && j >= 0) {
+                        acc += w * src.at(j, i);
+                        wsum += w;
+                    } else if (border == EWA_BORDER_CONSTANT) {
+                        acc += w * bval;
+                        wsum += w;
+                    }
+                }
+            }
+            for (int c = 0; c < dst.cn; ++c) {
+                dst.data[(static_cast<size_t>(y) * dst.cols + x) * dst.cn + c] = acc.v[c] / wsum;
+            }
+        }
+    }
+    return dst;
+}
+
+std::vector<Level> buildLevels(const cv::Mat& src, const GatherSpec& spec, const Vec4& bval) {
+    Level base;
+    base.rows = src.rows;
+    base.cols = src.cols;
+    base.cn = src.channels();
+    cv::Mat as_double;
+    src.convertTo(as_double, CV_64F);
+    base.data.assign(as_double.ptr<double>(),
+                     as_double.ptr<double>() + as_double.total() * base.cn);
+    std::vector<Level> levels{base};
+    while (spec.params.pyramid && (levels.back().rows > 1 || levels.back().cols > 1) &&
+           levels.size() < EWA_MAX_LEVELS) {
+        levels.push_back(ewa_pyr_down(levels.back(), spec.border, bval));
+    }
+    return levels;
+}
+
+// One output pixel, as ewa_gather computes it. Returns false when nothing had weight.
+bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x, int y,
+                 const Vec4& bval, Vec4* result, int* texels) {
+    double u[2], K[4];
+    bool have = spec.homography ? ewa_inverse_map_homography(spec.N, x, y, u, K)
+                                : ewa_inverse_map_remap(spec.map, x, y, u, K);
+    if (!have) return false;
+    const Params& p = spec.params;
+    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r, cutoff2 = p.cutoff * p.cutoff;
+    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
+    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
+    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
+    double detK = K[0] * K[3] - K[1] * K[2];
+    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
+    if (!std::isfinite(V00 + V11 + detV)) return false;
+
+    if (!p.pyramid) {
+        if (!(std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
+              std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT)) {
+            return false;
+        }
+        Vec4 acc;
+        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV, cutoff2,
+                                       spec.border, bval, &acc, texels);
+        if (!(wsum > 0)) return false;
+        *result = (1 / wsum) * acc;
+        return true;
+    }
+    double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
+    double lmin = detV / lmax;
+    double max_aniso2 = p.max_anisotropy * p.max_anisotropy;
+    if (lmax > max_aniso2 * lmin) {
+        double lmin_new = lmax / max_aniso2;
+        double alpha = (lmax - lmin_new) / (lmax - lmin);
+        V00 = alpha * (V00 - lmin) + lmin_new;
+        V11 = alpha * (V11 - lmin) + lmin_new;
+        V01 *= alpha;
+        lmin = lmin_new;
+    }
+    int top = static_cast<int>(levels.size()) - 1;
+    double level = std::max(0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR), 0.0);
+    int L0 = std::min(static_cast<int>(std::floor(level)), top);
+    double t = L0 < top ? level - L0 : 0.0;
+    if (L0 == top && level > top) {
+        double shrink = std::exp2(2 * (top - level));
+        V00 *= shrink;
+        V01 *= shrink;
+        V11 *= shrink;
+    }
+    Vec4 fine, coarse;
+    bool has_fine = ewa_sample_level(levels, spec, L0, u, V00, V01, V11, bval, &fine, texels);
+    bool has_coarse =
+        t > 0 && ewa_sample_level(levels, spec, L0 + 1, u, V00, V01, V11, bval, &coarse, texels);
+    if (has_fine && has_coarse) {
+        *result = (1 - t) * fine;
+        *result += t * coarse;
+    } else if (has_fine || has_coarse) {
+        *result = has_fine ? fine : coarse;
+    }
+    return has_fine || has_coarse;
+}
+
+template <typename T>
+void storePixel(cv::Mat& dst, int x, int y, const Vec4& f) {
+    T* d = dst.ptr<T>(y) + x * dst.channels();
+    for (int c = 0; c < dst.channels(); ++c) d[c] = cv::saturate_cast<T>(f.v[c]);
+}
+
+}  // namespace
+
+void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts) {
+    Vec4 bval;
+    for (int c = 0; c < 4; ++c) bval.v[c] = spec.border_value[c];
+    std::vector<Level> levels = buildLevels(src, spec, bval);
+    if (counts) counts->create(dst.size(), CV_32SC1);
+    for (int y = 0; y < dst.rows; ++y) {
+        for (int x = 0; x < dst.cols; ++x) {
+            Vec4 result = bval;
+            int texels = 0;
+            bool hit = gatherPixel(levels, spec, x, y, bval, &result, &texels);
+            if (counts) counts->at<int>(y, x) = texels;
+            if (!hit && spec.border == cv::BORDER_TRANSPARENT) continue;
+            switch (dst.depth()) {
+                case CV_8U:
+                    storePixel<uchar>(dst, x, y, result);
+                    break;
+                case CV_16U:
+                    storePixel<ushort>(dst, x, y, result);
+                    break;
+                default:
+                    storePixel<float>(dst, x, y, result);
+            }
+        }
+    }
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,180 @@
+// Argument checks for the public entry points: each failure names the argument and the
+// problem, as a cv::Exception with OpenCV's error code for it.
+#include <cmath>
+
+#include "ewa/gather.hpp"
+#include "gather_spec.hpp"
+
+namespace ewa {
+namespace detail {
+
+namespace {
+
+// Largest source side: texel indices and positions stay exact in float (EWA_COORD_LIMIT).
+constexpr int kMaxSourceSide = 1 << 23;
+// Largest source, in bytes: element offsets are 32-bit ints in the kernels.
+constexpr double kMaxSourceBytes = 2147483647.0;
+// |det| of M, relative to the product of its row norms, below which M counts as singular.
+constexpr double kSingularRelDet = 1e-12;
+
+bool finite(double x) { return std::isfinite(x); }
+
+}  // namespace
+
+void checkSource(const cv::Mat& src) {
+    if (src.empty()) CV_Error(cv::Error::StsBadArg, "ewa: src is empty");
+    int depth = src.depth();
+    if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
+        CV_Error(cv::Error::StsUnsupportedFormat,
+                 cv::format("ewa: src depth %s is not supported; use CV_8U, CV_16U or CV_32F",
+                            cv::depthToString(depth)));
+    }
+    int cn = src.channels();
+    if (cn != 1 && cn != 3 && cn != 4) {
+        CV_Error(cv::Error::StsUnsupportedFormat,
+                 cv::format("ewa: src has %d channels; 1, 3 or 4 are supported", cn));
+    }
+    if (src.dims != 2) CV_Error(cv::Error::StsBadArg, "ewa: src must be a 2D image");
+    if (src.rows > kMaxSourceSide || src.cols > kMaxSourceSide ||
+        static_cast<double>(src.total()) * src.elemSize() > kMaxSourceBytes) {
+        CV_Error(cv::Error::StsBadSize,
+                 cv::format("ewa: src %dx%d is too large (at most %d per side and 2 GiB)", src.cols,
+                            src.rows, kMaxSourceSide));
+    }
+}
+
+void checkParams(const Params& p) {
+    auto positive = [](double v, const char* name) {
+        if (!(finite(v) && v > 0)) {
+            CV_Error(cv::Error::StsOutOfRange,
+                     cv::format("ewa: Params::%s = %g; it must be finite and > 0", name, v));
+        }
+    };
+    positive(p.sigma_r, "sigma_r");
+    positive(p.sigma_h, "sigma_h");
+    positive(p.cutoff, "cutoff");
+    if (!(finite(p.max_anisotropy) && p.max_anisotropy >= 1)) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: Params::max_anisotropy = %g; it must be finite and >= 1",
+                            p.max_anisotropy));
+    }
+    if (p.backend != Backend::OpenCL && p.backend != Backend::Reference) {
+        CV_Error(cv::Error::StsBadArg, "ewa: Params::backend is not a known Backend");
+    }
+}
+
+void checkBorder(int borderMode, const cv::Scalar& borderValue) {
+    switch (borderMode) {
+        case cv::BORDER_CONSTANT:
+        case cv::BORDER_REPLICATE:
+        case cv::BORDER_REFLECT:
+        case cv::BORDER_WRAP:
+        case cv::BORDER_REFLECT_101:
+        case cv::BORDER_TRANSPARENT:
+            break;
+        default:
+            CV_Error(cv::Error::StsBadFlag,
+                     cv::format("ewa: borderMode %d is not supported; use CONSTANT, REPLICATE, "
+                                "REFLECT, REFLECT_101, WRAP or TRANSPARENT",
+                                borderMode));
+    }
+    for (int c = 0; c < 4; ++c) {
+        if (!finite(borderValue[c])) {
+            CV_Error(cv::Error::StsBadArg, "ewa: borderValue has a NaN or infinite entry");
+        }
+    }
+}
+
+void checkDstSize(cv::Size dsize) {
+    if (dsize.width <= 0 || dsize.height <= 0) {
+        CV_Error(cv::Error::StsBadSize,
+                 cv::format("ewa: dsize %dx%d must be positive", dsize.width, dsize.height));
+    }
+    if (dsize.width > kMaxSide || dsize.height > kMaxSide ||
+        static_cast<long long>(dsize.width) * dsize.height > kMaxPixels) {
+        CV_Error(cv::Error::StsBadSize,
+                 cv::format("ewa: dsize %dx%d is above the limit (%d per side, %lld pixels)",
+                            dsize.width, dsize.height, kMaxSide, kMaxPixels));
+    }
+}
+
+cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
+    cv::Mat M = M_.getMat();
+    if (M.empty()) CV_Error(cv::Error::StsBadArg, "ewa: M is empty");
+    if (M.rows != 3 || M.cols != 3 || M.channels() != 1) {
+        CV_Error(cv::Error::StsBadSize,
+                 cv::format("ewa: M must be 3x3 single-channel, got %dx%dx%d", M.rows, M.cols,
+                            M.channels()));
+    }
+    if (M.depth() != CV_32F && M.depth() != CV_64F) {
+        CV_Error(
+            cv::Error::StsUnsupportedFormat,
+            cv::format("ewa: M must be CV_32F or CV_64F, got %s", cv::depthToString(M.depth())));
+    }
+    cv::Matx33d given;
+    M.convertTo(cv::Mat(given, false), CV_64F);
+    for (int i = 0; i < 9; ++i) {
+        if (!finite(given.val[i])) CV_Error(cv::Error::StsBadArg, "ewa: M has a NaN or Inf entry");
+    }
+    double row_norms = 1;
+    for (int r = 0; r < 3; ++r) row_norms *= cv::norm(given.row(r));
+    double det = cv::determinant(given);
+    if (!(row_norms > 0) || std::abs(det) <= kSingularRelDet * row_norms) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: M is singular (or nearly so): it maps the plane to "
+                 "a line or a point");
+    }
+    bool inverse_given = (flags & cv::WARP_INVERSE_MAP) != 0;
+    cv::Matx33d N = inverse_given ? given : given.inv();
+    cv::Matx33d fwd = inverse_given ? given.inv() : given;
+
+    // Visible side: the sign of w = (M (u, v, 1))_2 at the source's own points (its centre,
+    // or the corner farthest from the horizon when the centre lies on it). For x = M u / w,
+    // (N x)_2 = 1 / w, so flipping N's sign when w < 0 makes "visible" mean p2 > 0.
+    double cu = 0.5 * (src_size.width - 1), cv_ = 0.5 * (src_size.height - 1);
+    auto w_at = [&](double u, double v) { return fwd(2, 0) * u + fwd(2, 1) * v + fwd(2, 2); };
+    double w = w_at(cu, cv_);
+    const double corners[4][2] = {{0, 0},
+                                  {src_size.width - 1.0, 0},
+                                  {0, src_size.height - 1.0},
+                                  {src_size.width - 1.0, src_size.height - 1.0}};
+    for (const auto& c : corners) {
+        double wc = w_at(c[0], c[1]);
+        if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
+    }
+    double scale = 0;
+    for (int i = 0; i < 9; ++i) scale = std::max(scale, std::abs(N.val[i]));
+    return N * ((w < 0 ? -1.0 : 1.0) / scale);
+}
+
+cv::Mat packMap(cv::InputArray map1_, cv::InputArray map2_) {
+    cv::Mat map1 = map1_.getMat(), map2 = map2_.getMat();
+    if (map1.empty()) CV_Error(cv::Error::StsBadArg, "ewa: map1 is empty");
+    cv::Mat packed;
+    if (map2.empty()) {
+        if (map1.type() != CV_32FC2) {
+            CV_Error(cv::Error::StsUnsupportedFormat,
+                     cv::format("ewa: a single map must be CV_32FC2, got %s",
+                                cv::typeToString(map1.type()).c_str()));
+        }
+        packed = map1.isContinuous() ? map1 : map1.clone();
+    } else {
+        if (map1.type() != CV_32FC1 || map2.type() != CV_32FC1) {
+            CV_Error(cv::Error::StsUnsupportedFormat,
+                     cv::format("ewa: a map pair must be two CV_32FC1, got %s and %s",
+                                cv::typeToString(map1.type()).c_str(),
+                                cv::typeToString(map2.type()).c_str()));
+        }
+        if (map1.size() != map2.size()) {
+            CV_Error(cv::Error::StsUnmatchedSizes,
+                     cv::format("ewa: map1 is %dx%d but map2 is %dx%d", map1.cols, map1.rows,
+                                map2.cols, map2.rows));
+        }
+        cv::merge(std::vector<cv::Mat>{map1, map2}, packed);
+    }
+    checkDstSize(packed.size());
+    return packed;
+}
+
+}  // namespace detail
+}  // namespace ewa
