@@ -1,9 +1,10 @@
-// Helpers shared by the gather and pyramid kernels. Included (inlined at embed time) after
-// ewa_shared.h. Expects the build options to define:
+// Helpers shared by the gather and pyramid kernels, inlined into each at embed time.
+// Expects the build options to define:
 //   SRC_T   element type read (uchar, ushort, float)
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
 // Each helper has a C++ twin of the same name in src/reference.cpp.
+#include "ewa_shared.h"
 
 // Maps texel index i into [0, n) according to the border mode, or -1 when the texel
 // lies outside the image and the mode does not fetch it (CONSTANT, TRANSPARENT).

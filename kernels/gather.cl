@@ -6,7 +6,6 @@
 //                       1: levels of a float pyramid (SRC_T = float)
 //   COUNT_TEXELS        1: also write the number of texels visited per pixel
 #include "common.cl"
-#include "ewa_shared.h"
 
 // The inverse map at output pixel (x, y): source position u and Jacobian K = du/dx.
 // Returns false when the pixel has no source point (beyond the horizon, invalid map).
@@ -155,6 +154,13 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     float2 u;
     float4 K;
     bool have = ewa_inverse_map(&args, map, x, y, &u, &K);
+#if BORDER == EWA_BORDER_TRANSPARENT
+    // As cv::warpPerspective: a pixel whose source point falls outside the area the image
+    // covers, [-0.5, cols - 0.5) x [-0.5, rows - 0.5), is left alone. (That also keeps the
+    // normalisation well conditioned: a good part of the ellipse's weight lies inside.)
+    have = have && u.x >= -0.5f && u.y >= -0.5f && u.x < (float)args.level_cols[0] - 0.5f &&
+           u.y < (float)args.level_rows[0] - 0.5f;
+#endif
 
     // Source-space variance V = K H K^T + R (DESIGN.md 3.3).
     float V00 = args.sigma_h2 * (K.x * K.x + K.y * K.y) + args.sigma_r2;

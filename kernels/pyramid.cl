@@ -2,7 +2,6 @@
 // Build options: SRC_T, CN, BORDER (see common.cl). Levels are float, CN channels,
 // continuous rows.
 #include "common.cl"
-#include "ewa_shared.h"
 
 // Level 0: the source converted to float, element for element.
 __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_offset, int rows,

@@ -228,6 +228,10 @@ bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x
     double u[2], K[4];
     bool have = spec.homography ? ewa_inverse_map_homography(spec.N, x, y, u, K)
                                 : ewa_inverse_map_remap(spec.map, x, y, u, K);
+    if (have && spec.border == cv::BORDER_TRANSPARENT) {
+        have = u[0] >= -0.5 && u[1] >= -0.5 && u[0] < levels[0].cols - 0.5 &&
+               u[1] < levels[0].rows - 0.5;
+    }
     if (!have) return false;
     const Params& p = spec.params;
     double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r, cutoff2 = p.cutoff * p.cutoff;

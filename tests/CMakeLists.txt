@@ -1,1 +1,18 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# PoCL compiles kernels at first use; a build-local cache makes later runs fast.
+set(EWA_TEST_ENV "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl_cache")
+
+add_library(ewa_test_util STATIC test_util.cpp)
+target_link_libraries(ewa_test_util PUBLIC ewa ewa_scenes GTest::gtest)
+
+function(ewa_test name)
+    add_executable(${name} ${name}.cpp)
+    target_link_libraries(${name} PRIVATE ewa_test_util GTest::gtest_main)
+    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+    # Listing tests (at build time) touches no OpenCL: contexts are created inside tests.
+    gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+ewa_test(gather_test)

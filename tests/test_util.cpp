@@ -1,0 +1,81 @@
+#include "test_util.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+#include "ewa/ewa.hpp"
+#include "scenes.hpp"
+
+namespace ewa_test {
+
+cv::Mat randomImage(cv::Size size, int type, uint64_t seed) {
+    cv::Mat img(size, type);
+    cv::RNG rng(seed);
+    double hi = CV_MAT_DEPTH(type) == CV_16U ? 65535 : 255;
+    rng.fill(img, cv::RNG::UNIFORM, 0, hi + (CV_MAT_DEPTH(type) == CV_32F ? 0 : 1));
+    return img;
+}
+
+std::vector<Warp> standardWarps(cv::Size size) {
+    double cx = 0.5 * (size.width - 1), cy = 0.5 * (size.height - 1);
+    cv::Matx33d to_origin(1, 0, -cx, 0, 1, -cy, 0, 0, 1), back(1, 0, cx, 0, 1, cy, 0, 0, 1);
+    auto about_centre = [&](const cv::Matx33d& A) { return back * A * to_origin; };
+    double c = std::cos(CV_PI / 6), s = std::sin(CV_PI / 6);
+    // Ground plane: horizon at a quarter of the height, unit scale near the bottom row.
+    double horizon = 0.25 * size.height;
+    double focal = std::max(4.0, 0.75 * size.height);
+    cv::Matx33d plane = ewa_scenes::groundPlane(size, horizon, focal, 1.0);
+    return {
+        {"identity", cv::Matx33d::eye(), 0, false},
+        {"shrink0.3", about_centre(cv::Matx33d(0.3, 0, 0, 0, 0.3, 0, 0, 0, 1)), 0, false},
+        {"magnify3", about_centre(cv::Matx33d(3, 0, 0, 0, 3, 0, 0, 0, 1)), 0, false},
+        {"rotate30", about_centre(cv::Matx33d(c, -s, 0, s, c, 0, 0, 0, 1)), 0, false},
+        {"shear", about_centre(cv::Matx33d(1, 2.5, 0, 0, 0.2, 0, 0, 0, 1)), 0, false},
+        {"horizon", plane, cv::WARP_INVERSE_MAP, true},
+    };
+}
+
+::testing::AssertionResult imagesNear(const cv::Mat& a, const cv::Mat& b, double tol,
+                                      const std::string& what) {
+    if (a.size() != b.size() || a.type() != b.type()) {
+        return ::testing::AssertionFailure() << what << ": size/type differ";
+    }
+    cv::Mat a64, b64;
+    a.convertTo(a64, CV_64F);
+    b.convertTo(b64, CV_64F);
+    int cn = a.channels();
+    double worst = 0;
+    int bad = 0;
+    std::string first;
+    for (int y = 0; y < a.rows; ++y) {
+        const double* pa = a64.ptr<double>(y);
+        const double* pb = b64.ptr<double>(y);
+        for (int i = 0; i < a.cols * cn; ++i) {
+            double d = std::abs(pa[i] - pb[i]);
+            if (!(d <= tol)) {
+                if (bad++ == 0) {
+                    first = cv::format("first at (x=%d, y=%d, c=%d): %.6g vs %.6g", i / cn, y,
+                                       i % cn, pa[i], pb[i]);
+                }
+            }
+            if (!(d <= worst)) worst = d;
+        }
+    }
+    if (bad == 0) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << what << ": " << bad << " values differ by more than "
+                                         << tol << " (max " << worst << "); " << first;
+}
+
+bool allFinite(const cv::Mat& img) { return cv::checkRange(img); }
+
+void announceDevice() {
+    static bool done = false;
+    if (done) return;
+    done = true;
+    std::printf("[ ewa      ] OpenCL device: %s (%s)\n",
+                ewa::Context::instance().deviceName().c_str(),
+                ewa::Context::instance().platformName().c_str());
+}
+
+}  // namespace ewa_test

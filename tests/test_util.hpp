@@ -1,0 +1,38 @@
+// Helpers shared by the tests: random images, the standard warps, and image comparison that
+// names the first differing pixel and both values.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace ewa_test {
+
+// Uniform noise over the depth's range (CV_32F: [0, 255]): the hardest content for a filter
+// comparison, since every position error shows.
+cv::Mat randomImage(cv::Size size, int type, uint64_t seed);
+
+struct Warp {
+    std::string name;
+    cv::Matx33d M;     // the matrix to pass
+    int flags;         // 0 or cv::WARP_INVERSE_MAP
+    bool has_horizon;  // some destination pixels see nothing
+};
+
+// identity, shrink 0.3, magnify 3, rotate 30 degrees, strong anisotropic shear, and a ground
+// plane with its horizon a quarter of the way down: all about the centre of a size image.
+std::vector<Warp> standardWarps(cv::Size size);
+
+// Largest |a - b| over all pixels and channels, with the first pixel where it exceeds tol.
+::testing::AssertionResult imagesNear(const cv::Mat& a, const cv::Mat& b, double tol,
+                                      const std::string& what);
+
+// True when no element of a CV_32F image is NaN or infinite.
+bool allFinite(const cv::Mat& img);
+
+// Sets POCL_CACHE_DIR (if unset) and prints the device once.
+void announceDevice();
+
+}  // namespace ewa_test
