@@ -14,7 +14,7 @@ namespace {
 constexpr int kMaxSourceSide = 1 << 23;
 // Largest source, in bytes: element offsets are 32-bit ints in the kernels.
 constexpr double kMaxSourceBytes = 2147483647.0;
-// |det| of M, relative to the product of its row norms, below which M counts as singular.
+// |det J| of M's Jacobian, relative to |J|_F^2, below which M counts as singular.
 constexpr double kSingularRelDet = 1e-12;
 
 bool finite(double x) { return std::isfinite(x); }
@@ -116,13 +116,8 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
     for (int i = 0; i < 9; ++i) {
         if (!finite(given.val[i])) CV_Error(cv::Error::StsBadArg, "ewa: M has a NaN or Inf entry");
     }
-    double row_norms = 1;
-    for (int r = 0; r < 3; ++r) row_norms *= cv::norm(given.row(r));
-    double det = cv::determinant(given);
-    if (!(row_norms > 0) || std::abs(det) <= kSingularRelDet * row_norms) {
-        CV_Error(cv::Error::StsBadArg,
-                 "ewa: M is singular (or nearly so): it maps the plane to "
-                 "a line or a point");
+    if (cv::determinant(given) == 0) {
+        CV_Error(cv::Error::StsBadArg, "ewa: M is singular: it maps the plane to a line or a point");
     }
     bool inverse_given = (flags & cv::WARP_INVERSE_MAP) != 0;
     cv::Matx33d N = inverse_given ? given : given.inv();
@@ -141,6 +136,23 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
     for (const auto& c : corners) {
         double wc = w_at(c[0], c[1]);
         if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
+    }
+    // Nearly singular: the forward map's Jacobian at that point, J = (M_2x2 - x m_2) / w,
+    // has |det J| tiny against |J|^2 (translation- and scale-invariant, unlike |det M|).
+    cv::Point2d ref(cu, cv_);
+    for (const auto& c : corners) {
+        if (std::abs(w_at(ref.x, ref.y)) < std::abs(w_at(c[0], c[1])) * 1e-9) ref = {c[0], c[1]};
+    }
+    double wr = w_at(ref.x, ref.y);
+    double xr = (fwd(0, 0) * ref.x + fwd(0, 1) * ref.y + fwd(0, 2)) / wr;
+    double yr = (fwd(1, 0) * ref.x + fwd(1, 1) * ref.y + fwd(1, 2)) / wr;
+    double J[4] = {(fwd(0, 0) - xr * fwd(2, 0)) / wr, (fwd(0, 1) - xr * fwd(2, 1)) / wr,
+                   (fwd(1, 0) - yr * fwd(2, 0)) / wr, (fwd(1, 1) - yr * fwd(2, 1)) / wr};
+    double detJ = J[0] * J[3] - J[1] * J[2];
+    double normJ2 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3];
+    if (!(std::abs(detJ) > kSingularRelDet * normJ2)) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: M is singular (or nearly so): it maps the plane to a line or a point");
     }
     double scale = 0;
     for (int i = 0; i < 9; ++i) scale = std::max(scale, std::abs(N.val[i]));

@@ -1,6 +1,8 @@
 // ewa-warp: warp an image by a homography with the EWA filter.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "demo.hpp"
@@ -28,7 +30,12 @@ int runWarp(const ewa_cli::Options& o) {
     } catch (const cv::Exception&) {
         src.release();
     }
-    if (src.empty()) throw ewa_cli::UsageError("cannot read image '" + o.input + "'");
+    if (src.empty()) {
+        std::error_code ec;
+        bool exists = std::filesystem::is_regular_file(o.input, ec);
+        throw ewa_cli::UsageError("cannot read image '" + o.input + "': " +
+                                  (exists ? "not an image OpenCV can decode" : "no such file"));
+    }
     double read_ms = msSince(t0);
 
     t0 = Clock::now();
@@ -51,6 +58,8 @@ int runWarp(const ewa_cli::Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Our own one-line messages replace OpenCV's warnings on stderr.
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
     try {
         ewa_cli::Options o = ewa_cli::parseOptions(std::vector<std::string>(argv + 1, argv + argc));
         if (o.help) {

@@ -1,0 +1,141 @@
+// Every bad input is refused with a cv::Exception that names the problem.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
+
+#include "ewa/ewa.hpp"
+
+namespace {
+
+const cv::Matx33d kIdentity = cv::Matx33d::eye();
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+// Expects fn to throw cv::Exception with `code` and a message containing `needle`.
+template <typename Fn>
+void expectRefused(Fn fn, int code, const std::string& needle) {
+    try {
+        fn();
+        ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
+    } catch (const cv::Exception& e) {
+        EXPECT_EQ(e.code, code) << e.err;
+        EXPECT_NE(e.err.find(needle), std::string::npos) << "message: " << e.err;
+    }
+}
+
+cv::Mat smallImage(int type = CV_8UC1) {
+    cv::Mat img(8, 8, type);
+    img.reshape(1).setTo(1);  // per element: also for more than 4 channels
+    return img;
+}
+
+void warp(const cv::Mat& src, cv::InputArray M, cv::Size dsize = {}, const ewa::Params& p = {},
+          int border = cv::BORDER_CONSTANT, cv::Scalar bv = {}) {
+    cv::Mat dst;
+    ewa::warpPerspective(src, dst, M, dsize, 0, border, bv, p);
+}
+
+TEST(GatherErrors, EmptySource) {
+    expectRefused([] { warp(cv::Mat(), kIdentity); }, cv::Error::StsBadArg, "src is empty");
+}
+
+TEST(GatherErrors, MatrixShapeAndType) {
+    expectRefused([] { warp(smallImage(), cv::Mat()); }, cv::Error::StsBadArg, "M is empty");
+    expectRefused([] { warp(smallImage(), cv::Mat::eye(2, 3, CV_64F)); }, cv::Error::StsBadSize,
+                  "M must be 3x3");
+    expectRefused([] { warp(smallImage(), cv::Mat::eye(3, 3, CV_32S)); },
+                  cv::Error::StsUnsupportedFormat, "CV_32F or CV_64F");
+    expectRefused([] { warp(smallImage(), cv::Mat(3, 3, CV_64FC2, cv::Scalar(1))); },
+                  cv::Error::StsBadSize, "single-channel");
+}
+
+TEST(GatherErrors, MatrixValues) {
+    cv::Matx33d nan = kIdentity, inf = kIdentity;
+    nan(0, 1) = kNaN;
+    inf(2, 2) = kInf;
+    expectRefused([&] { warp(smallImage(), nan); }, cv::Error::StsBadArg, "NaN or Inf");
+    expectRefused([&] { warp(smallImage(), inf); }, cv::Error::StsBadArg, "NaN or Inf");
+    expectRefused([] { warp(smallImage(), cv::Matx33d::zeros()); }, cv::Error::StsBadArg,
+                  "singular");
+    // Rank 2: maps the plane onto a line.
+    expectRefused([] { warp(smallImage(), cv::Matx33d(1, 2, 3, 2, 4, 6, 0, 0, 1)); },
+                  cv::Error::StsBadArg, "singular");
+    // Nearly rank 2.
+    expectRefused([] { warp(smallImage(), cv::Matx33d(1, 2, 3, 1, 2 + 1e-14, 3, 0, 0, 1)); },
+                  cv::Error::StsBadArg, "singular");
+}
+
+TEST(GatherErrors, DestinationSize) {
+    expectRefused([] { warp(smallImage(), kIdentity, cv::Size(-1, 5)); }, cv::Error::StsBadSize,
+                  "must be positive");
+    expectRefused([] { warp(smallImage(), kIdentity, cv::Size(ewa::kMaxSide + 1, 2)); },
+                  cv::Error::StsBadSize, "above the limit");
+    expectRefused([] { warp(smallImage(), kIdentity, cv::Size(30000, 30000)); },
+                  cv::Error::StsBadSize, "above the limit");
+}
+
+TEST(GatherErrors, DepthAndChannels) {
+    expectRefused([] { warp(smallImage(CV_64FC1), kIdentity); }, cv::Error::StsUnsupportedFormat,
+                  "depth");
+    expectRefused([] { warp(smallImage(CV_8SC1), kIdentity); }, cv::Error::StsUnsupportedFormat,
+                  "depth");
+    expectRefused([] { warp(smallImage(CV_8UC(5)), kIdentity); },
+                  cv::Error::StsUnsupportedFormat, "5 channels");
+    expectRefused([] { warp(smallImage(CV_8UC2), kIdentity); }, cv::Error::StsUnsupportedFormat,
+                  "2 channels");
+}
+
+TEST(GatherErrors, Params) {
+    auto with = [](auto set) {
+        ewa::Params p;
+        set(p);
+        return p;
+    };
+    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_r = 0; })); },
+                  cv::Error::StsOutOfRange, "sigma_r");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = -1; })); },
+        cv::Error::StsOutOfRange, "sigma_h");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = kNaN; })); },
+        cv::Error::StsOutOfRange, "sigma_h");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = 0; })); },
+        cv::Error::StsOutOfRange, "cutoff");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = kInf; })); },
+        cv::Error::StsOutOfRange, "cutoff");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.max_anisotropy = 0.5; })); },
+        cv::Error::StsOutOfRange, "max_anisotropy");
+}
+
+TEST(GatherErrors, BorderModeAndValue) {
+    expectRefused([] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_ISOLATED); },
+                  cv::Error::StsBadFlag, "borderMode");
+    expectRefused([] { warp(smallImage(), kIdentity, {}, {}, 42); }, cv::Error::StsBadFlag,
+                  "borderMode");
+    expectRefused(
+        [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(kNaN)); },
+        cv::Error::StsBadArg, "borderValue");
+}
+
+TEST(GatherErrors, RemapMaps) {
+    cv::Mat src = smallImage(), dst;
+    cv::Mat fx(4, 4, CV_32FC1, cv::Scalar(1)), fy(4, 4, CV_32FC1, cv::Scalar(1));
+    expectRefused([&] { ewa::remap(src, dst, cv::Mat(), cv::Mat()); }, cv::Error::StsBadArg,
+                  "map1 is empty");
+    expectRefused([&] { ewa::remap(src, dst, fx, cv::noArray()); },
+                  cv::Error::StsUnsupportedFormat, "CV_32FC2");
+    expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(4, 4, CV_16SC1)); },
+                  cv::Error::StsUnsupportedFormat, "two CV_32FC1");
+    expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(5, 4, CV_32FC1)); },
+                  cv::Error::StsUnmatchedSizes, "map2 is");
+    expectRefused([&] { ewa::remap(src, dst, cv::Mat(4, 4, CV_16SC2), cv::noArray()); },
+                  cv::Error::StsUnsupportedFormat, "CV_32FC2");
+    expectRefused([&] { ewa::remap(cv::Mat(), dst, fx, fy); }, cv::Error::StsBadArg,
+                  "src is empty");
+}
+
+}  // namespace
