@@ -14,8 +14,9 @@ namespace {
 constexpr int kMaxSourceSide = 1 << 23;
 // Largest source, in bytes: element offsets are 32-bit ints in the kernels.
 constexpr double kMaxSourceBytes = 2147483647.0;
-// |det J| of M's Jacobian, relative to |J|_F^2, below which M counts as singular.
-constexpr double kSingularRelDet = 1e-12;
+// Largest condition number of M accepted (its inverse then keeps ~3 significant digits more
+// than the kernels' float needs).
+constexpr double kMaxCondition = 1e12;
 
 bool finite(double x) { return std::isfinite(x); }
 
@@ -116,8 +117,16 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
     for (int i = 0; i < 9; ++i) {
         if (!finite(given.val[i])) CV_Error(cv::Error::StsBadArg, "ewa: M has a NaN or Inf entry");
     }
-    if (cv::determinant(given) == 0) {
-        CV_Error(cv::Error::StsBadArg, "ewa: M is singular: it maps the plane to a line or a point");
+    // Singular or nearly so: the condition number says how many of double's 16 digits the
+    // inverse loses; past kMaxCondition, N would be noise.
+    cv::Vec3d sv;
+    cv::SVD::compute(cv::Mat(given), sv, cv::SVD::NO_UV);
+    double condition = sv[2] > 0 ? sv[0] / sv[2] : HUGE_VAL;
+    if (!(condition < kMaxCondition)) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: M is singular or too badly conditioned to invert (condition "
+                            "number %.3g): it maps the plane to a line or a point",
+                            condition));
     }
     bool inverse_given = (flags & cv::WARP_INVERSE_MAP) != 0;
     cv::Matx33d N = inverse_given ? given : given.inv();
@@ -136,23 +145,6 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
     for (const auto& c : corners) {
         double wc = w_at(c[0], c[1]);
         if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
-    }
-    // Nearly singular: the forward map's Jacobian at that point, J = (M_2x2 - x m_2) / w,
-    // has |det J| tiny against |J|^2 (translation- and scale-invariant, unlike |det M|).
-    cv::Point2d ref(cu, cv_);
-    for (const auto& c : corners) {
-        if (std::abs(w_at(ref.x, ref.y)) < std::abs(w_at(c[0], c[1])) * 1e-9) ref = {c[0], c[1]};
-    }
-    double wr = w_at(ref.x, ref.y);
-    double xr = (fwd(0, 0) * ref.x + fwd(0, 1) * ref.y + fwd(0, 2)) / wr;
-    double yr = (fwd(1, 0) * ref.x + fwd(1, 1) * ref.y + fwd(1, 2)) / wr;
-    double J[4] = {(fwd(0, 0) - xr * fwd(2, 0)) / wr, (fwd(0, 1) - xr * fwd(2, 1)) / wr,
-                   (fwd(1, 0) - yr * fwd(2, 0)) / wr, (fwd(1, 1) - yr * fwd(2, 1)) / wr};
-    double detJ = J[0] * J[3] - J[1] * J[2];
-    double normJ2 = J[0] * J[0] + J[1] * J[1] + J[2] * J[2] + J[3] * J[3];
-    if (!(std::abs(detJ) > kSingularRelDet * normJ2)) {
-        CV_Error(cv::Error::StsBadArg,
-                 "ewa: M is singular (or nearly so): it maps the plane to a line or a point");
     }
     double scale = 0;
     for (int i = 0; i < 9; ++i) scale = std::max(scale, std::abs(N.val[i]));

@@ -80,8 +80,8 @@ TEST(GatherErrors, DepthAndChannels) {
                   "depth");
     expectRefused([] { warp(smallImage(CV_8SC1), kIdentity); }, cv::Error::StsUnsupportedFormat,
                   "depth");
-    expectRefused([] { warp(smallImage(CV_8UC(5)), kIdentity); },
-                  cv::Error::StsUnsupportedFormat, "5 channels");
+    expectRefused([] { warp(smallImage(CV_8UC(5)), kIdentity); }, cv::Error::StsUnsupportedFormat,
+                  "5 channels");
     expectRefused([] { warp(smallImage(CV_8UC2), kIdentity); }, cv::Error::StsUnsupportedFormat,
                   "2 channels");
 }
@@ -94,15 +94,13 @@ TEST(GatherErrors, Params) {
     };
     expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_r = 0; })); },
                   cv::Error::StsOutOfRange, "sigma_r");
-    expectRefused(
-        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = -1; })); },
-        cv::Error::StsOutOfRange, "sigma_h");
+    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = -1; })); },
+                  cv::Error::StsOutOfRange, "sigma_h");
     expectRefused(
         [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = kNaN; })); },
         cv::Error::StsOutOfRange, "sigma_h");
-    expectRefused(
-        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = 0; })); },
-        cv::Error::StsOutOfRange, "cutoff");
+    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = 0; })); },
+                  cv::Error::StsOutOfRange, "cutoff");
     expectRefused(
         [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = kInf; })); },
         cv::Error::StsOutOfRange, "cutoff");
@@ -126,8 +124,8 @@ TEST(GatherErrors, RemapMaps) {
     cv::Mat fx(4, 4, CV_32FC1, cv::Scalar(1)), fy(4, 4, CV_32FC1, cv::Scalar(1));
     expectRefused([&] { ewa::remap(src, dst, cv::Mat(), cv::Mat()); }, cv::Error::StsBadArg,
                   "map1 is empty");
-    expectRefused([&] { ewa::remap(src, dst, fx, cv::noArray()); },
-                  cv::Error::StsUnsupportedFormat, "CV_32FC2");
+    expectRefused([&] { ewa::remap(src, dst, fx, cv::noArray()); }, cv::Error::StsUnsupportedFormat,
+                  "CV_32FC2");
     expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(4, 4, CV_16SC1)); },
                   cv::Error::StsUnsupportedFormat, "two CV_32FC1");
     expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(5, 4, CV_32FC1)); },

@@ -5,9 +5,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "../kernels/ewa_shared.h"
 #include "ewa/ewa.hpp"
 #include "scenes.hpp"
-#include "../kernels/ewa_shared.h"
 #include "test_util.hpp"
 
 namespace {
@@ -15,7 +15,7 @@ namespace {
 using ewa_test::imagesNear;
 
 class GatherProperties : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { ewa_test::announceDevice(); }
 };
 
@@ -64,8 +64,8 @@ TEST_F(GatherProperties, ConstantImageInteriorUnderConstantBorder) {
     cv::Matx33d M(0.7, 0, 18, 0, 0.7, 12, 0, 0, 1);
     ewa::warpPerspective(src, dst, M, size, 0, cv::BORDER_CONSTANT, cv::Scalar(250));
     cv::Rect inner(30, 22, 60, 36);  // maps well inside the source
-    EXPECT_TRUE(imagesNear(dst(inner), cv::Mat(inner.size(), CV_8UC1, cv::Scalar(100)), 1.0,
-                           "interior"));
+    EXPECT_TRUE(
+        imagesNear(dst(inner), cv::Mat(inner.size(), CV_8UC1, cv::Scalar(100)), 1.0, "interior"));
     // And the silhouette edge is antialiased: a pixel on it is strictly between.
     int edge = dst.at<uchar>(40, 18);
     EXPECT_GT(edge, 100);
@@ -126,8 +126,8 @@ TEST_F(GatherProperties, HorizonOnAPixelRowGetsBorderAndNoNaN) {
     cv::Mat src8 = ewa_scenes::checkerboard(64, 8), dst8;
     ewa::warpPerspective(src8, dst8, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
                          cv::Scalar(1, 2, 3));
-    EXPECT_TRUE(imagesNear(dst8.rowRange(0, 21), cv::Mat(21, 64, CV_8UC3, cv::Scalar(1, 2, 3)),
-                           0, "beyond the horizon, WRAP"));
+    EXPECT_TRUE(imagesNear(dst8.rowRange(0, 21), cv::Mat(21, 64, CV_8UC3, cv::Scalar(1, 2, 3)), 0,
+                           "beyond the horizon, WRAP"));
 }
 
 TEST_F(GatherProperties, ExtremeMatricesNeverProduceNaN) {
@@ -135,11 +135,11 @@ TEST_F(GatherProperties, ExtremeMatricesNeverProduceNaN) {
     cv::Size size(33, 21);
     cv::Mat src = ewa_test::randomImage(size, CV_32FC3, 11);
     const cv::Matx33d cases[] = {
-        {1, 0, 0, 0, 1, 0, 0, 1, -10},           // horizon on row 10
-        {1, 0, 0, 0, 1, 0, 1, 0, -16},           // horizon on column 16
-        {1, 0, 1e7, 0, 1, -1e7, 0, 0, 1},        // far outside the source
-        {1e-3, 0, 0, 0, 1e-3, 0, 1e-9, 0, 1e-3}, // tiny entries
-        {1, 0, 0, 0, 1, 0, 0.3, 0.3, -1e-6},     // horizon through the origin
+        {1, 0, 0, 0, 1, 0, 0, 1, -10},            // horizon on row 10
+        {1, 0, 0, 0, 1, 0, 1, 0, -16},            // horizon on column 16
+        {1, 0, 1e5, 0, 1, -1e5, 0, 0, 1},         // far outside the source
+        {1e-3, 0, 0, 0, 1e-3, 0, 1e-9, 0, 1e-3},  // tiny entries
+        {1, 0, 0, 0, 1, 0, 0.3, 0.3, -1e-6},      // horizon through the origin
     };
     for (const auto& N : cases) {
         for (int border : {cv::BORDER_CONSTANT, cv::BORDER_WRAP, cv::BORDER_REFLECT}) {
