@@ -198,7 +198,7 @@ cv::Mat runMagick(const Scene& s, const std::string& filter, const std::string& 
         "convert '" + in + "' -background '" + bg + "' -virtual-pixel " + vp +
         (filter.empty() ? "" : " -filter " + filter) +
         cv::format(" -define distort:viewport=%dx%d+0+0", s.dsize.width, s.dsize.height) +
-        " -distort Perspective '" + points + "' '" + out + "' 2>/dev/null";
+        " -distort Perspective '" + points + "' '" + out + "'";
     auto t0 = std::chrono::steady_clock::now();
     int rc = std::system(cmd.c_str());
     *seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -35,7 +35,7 @@
 
 /* Level selection: the level is chosen so that the ellipse's minor axis variance there
  * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
-#define EWA_LEVEL_TARGET_VAR 1.0f
+#define EWA_LEVEL_TARGET_VAR 2.0f
 
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {

@@ -54,6 +54,11 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 }
 #endif
 
+// Texels between exact re-evaluations of the Gaussian in ewa_filter_level's recurrence: the
+// step factor f can reach exp(r sqrt(a)) (so each texel is evaluated exactly when that could
+// overflow), and long runs are re-seeded.
+#define EWA_RESEED 16
+
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). The weight is the Gaussian shifted to reach zero at the cut-off
@@ -84,17 +89,48 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         i0 = max(i0, 0);
         i1 = min(i1, cols - 1);
 #endif
-        for (int i = i0; i <= i1; ++i) {
+        // The Gaussian along the row by recurrence, exact for exp of a quadratic:
+        // q(i+1) - q(i) = a (2 di + 1) + 2 b dj, which itself grows by 2a per step, so
+        // g(i+1) = g(i) f(i) and f(i+1) = f(i) exp(-a). Re-seeded every EWA_RESEED texels
+        // to keep float drift negligible on long rows.
+        float qj = c * dj * dj, bj = 2.f * b * dj, step_f = exp(-a);
+        int reseed = cutoff2 * a < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
+        bool fast = row >= 0 && i0 >= 0 && i1 < cols;        // whole span inside: no border logic
+        __global const SRC_T* rowp = level + (row >= 0 ? row : 0) * step;
+#if BORDER == EWA_BORDER_WRAP
+        int col = ewa_border_index(i0, cols) - 1;  // then stepped: no division per texel
+#endif
+        for (int i = i0; i <= i1;) {
             float di = (float)i - u;
-            float q = a * di * di + 2.f * b * di * dj + c * dj * dj;
-            float w = fmax(exp(-0.5f * q) - w_cut, 0.f);
-            int col = ewa_border_index(i, cols);
-            if (row >= 0 && col >= 0) {
-                sum += w * ewa_load(level, row * step + col * CN);
-                wsum += w;
-            } else if (BORDER == EWA_BORDER_CONSTANT) {
-                sum += w * border;
-                wsum += w;
+            float g = exp(-0.5f * (a * di * di + bj * di + qj));
+            float f = exp(-0.5f * (a * (2.f * di + 1.f) + bj));
+            int end = min(i1, i + reseed - 1);
+            if (fast) {
+                for (; i <= end; ++i) {
+                    float w = fmax(g - w_cut, 0.f);
+                    sum += w * ewa_load(rowp, i * CN);
+                    wsum += w;
+                    g *= f;
+                    f *= step_f;
+                }
+            } else {
+                for (; i <= end; ++i) {
+                    float w = fmax(g - w_cut, 0.f);
+#if BORDER == EWA_BORDER_WRAP
+                    if (++col == cols) col = 0;
+#else
+                    int col = ewa_border_index(i, cols);
+#endif
+                    if (row >= 0 && col >= 0) {
+                        sum += w * ewa_load(rowp, col * CN);
+                        wsum += w;
+                    } else if (BORDER == EWA_BORDER_CONSTANT) {
+                        sum += w * border;
+                        wsum += w;
+                    }
+                    g *= f;
+                    f *= step_f;
+                }
             }
         }
         *texels += max(i1 - i0 + 1, 0);

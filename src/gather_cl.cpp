@@ -1,5 +1,6 @@
 // OpenCL launcher of the gather: upload, optional pyramid, ewa_gather, download.
 #include <string>
+#include <vector>
 
 #include "gather_spec.hpp"
 #include "kernels.hpp"
@@ -9,6 +10,20 @@ namespace ewa {
 namespace detail {
 
 namespace {
+
+thread_local Timings t_last_timings;
+
+double eventMs(const cl::Event& e) {
+    cl_ulong start = e.getProfilingInfo<CL_PROFILING_COMMAND_START>();
+    cl_ulong end = e.getProfilingInfo<CL_PROFILING_COMMAND_END>();
+    return (end - start) * 1e-6;
+}
+
+double eventsMs(const std::vector<cl::Event>& events) {
+    double ms = 0;
+    for (const cl::Event& e : events) ms += eventMs(e);
+    return ms;
+}
 
 std::string convertName(int depth) {
     switch (depth) {
@@ -55,15 +70,17 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     const int cn = src.channels();
     const bool pyramid = spec.params.pyramid;
 
+    std::vector<cl::Event> uploads(1), pyramid_events;
     cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
-    queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data);
+    queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data, nullptr,
+                             &uploads[0]);
 
     ewa_gather_args args = gatherArgs(spec, dst);
     cl::Buffer levels = src_buf;
     if (pyramid) {
         PyramidLayout layout = pyramidLayout(src.size(), cn);
         levels = buildPyramid(ctx, src_buf, src.type(), src.cols * cn, layout, spec.border,
-                              spec.border_value);
+                              spec.border_value, &pyramid_events);
         args.num_levels = static_cast<int>(layout.sizes.size());
         for (int L = 0; L < args.num_levels; ++L) {
             args.level_rows[L] = layout.sizes[L].height;
@@ -85,7 +102,9 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, dst_bytes);
     if (spec.border == cv::BORDER_TRANSPARENT) {
         if (out.data != dst.data) dst.copyTo(out);
-        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, dst_bytes, out.data);
+        uploads.emplace_back();
+        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, dst_bytes, out.data, nullptr,
+                                 &uploads.back());
     }
     cl::Buffer map_buf;
     if (spec.homography) {
@@ -93,7 +112,9 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     } else {
         size_t map_bytes = spec.map.total() * spec.map.elemSize();
         map_buf = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
-        queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data);
+        uploads.emplace_back();
+        queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
+                                 &uploads.back());
     }
     const bool count = counts != nullptr;
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
@@ -107,9 +128,15 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     kernel.setArg(2, map_buf);
     kernel.setArg(3, count_buf);
     kernel.setArg(4, sizeof(args), &args);
-    queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(dst.cols, dst.rows));
+    cl::Event gather_done, read_done;
+    queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(dst.cols, dst.rows),
+                               cl::NullRange, nullptr, &gather_done);
 
-    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data);
+    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr, &read_done);
+    t_last_timings.upload_ms = eventsMs(uploads);
+    t_last_timings.pyramid_ms = eventsMs(pyramid_events);
+    t_last_timings.kernel_ms = eventMs(gather_done);
+    t_last_timings.download_ms = eventMs(read_done);
     if (out.data != dst.data) out.copyTo(dst);
     if (count) {
         counts->create(dst.size(), CV_32SC1);
@@ -124,4 +151,7 @@ void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::
 }
 
 }  // namespace detail
+
+Timings lastCallTimings() { return detail::t_last_timings; }
+
 }  // namespace ewa

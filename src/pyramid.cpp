@@ -35,7 +35,7 @@ std::string elementTypeName(int depth) {
 
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
                         size_t src_step_elems, const PyramidLayout& layout, int border,
-                        const cv::Scalar& border_value) {
+                        const cv::Scalar& border_value, std::vector<cl::Event>* events) {
     int cn = CV_MAT_CN(type);
     std::string options = "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(CV_MAT_DEPTH(type)) +
                           " -DCN=" + std::to_string(cn) + " -DBORDER=" + std::to_string(border);
@@ -50,7 +50,9 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
     convert.setArg(3, static_cast<cl_int>(s0.height));
     convert.setArg(4, static_cast<cl_int>(s0.width));
     convert.setArg(5, levels);
-    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height));
+    events->emplace_back();
+    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
+                                   cl::NullRange, nullptr, &events->back());
 
     ewa_pyr_args args{};
     for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(border_value[c]);
@@ -68,7 +70,9 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height));
+        events->emplace_back();
+        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
+                                       cl::NullRange, nullptr, &events->back());
     }
     return levels;
 }

@@ -6,6 +6,16 @@
 
 namespace ewa {
 
+// Device time of the stages of the calling thread's last OpenCL call, from OpenCL profiling
+// events, in milliseconds (the benchmarks' kernel-only numbers).
+struct Timings {
+    double upload_ms = 0;    // source, map and (TRANSPARENT) destination uploads
+    double pyramid_ms = 0;   // building the source pyramid
+    double kernel_ms = 0;    // ewa_gather
+    double download_ms = 0;  // reading the destination back
+};
+Timings lastCallTimings();
+
 class Context {
   public:
     // The process-wide context, created at first use on the device chosen by EWA_DEVICE
