@@ -296,9 +296,9 @@ int main(int argc, char** argv) {
             cv::imwrite(out_dir + "/" + s.name + "_truth.png", t8);
         }
         if (sweep) {
-            for (double sh : {0.35, 0.45, 0.5, 0.6, 0.7}) {
-                for (double sr : {0.3, 0.4, 0.5, 0.6}) {
-                    for (double r : {2.0, 2.5, 3.0}) {
+            for (double sh : {0.2, 0.25, 0.3, 0.35, 0.4, 0.5}) {
+                for (double sr : {0.4, 0.45, 0.5, 0.55, 0.6}) {
+                    for (double r : {2.0, 2.25, 2.5, 2.75, 3.0}) {
                         ewa::Params p;
                         p.sigma_h = sh;
                         p.sigma_r = sr;

@@ -12,10 +12,10 @@ enum class Backend {
 struct Params {
     // Reconstruction kernel R = sigma_r^2 I in source texels. Keeps magnified output smooth;
     // larger blurs, smaller shows the texel grid. Must be > 0.
-    double sigma_r = 0.5;
+    double sigma_r = 0.55;
     // Anti-alias prefilter H = sigma_h^2 I in destination pixels. Larger is softer and
     // aliases less; smaller is sharper and lets more moire through. Must be > 0.
-    double sigma_h = 0.5;
+    double sigma_h = 0.4;
     // Mahalanobis cut-off r of the Gaussian (DESIGN.md 2); cost grows as r^2. Must be > 0.
     double cutoff = 2.0;
     // Gaussian pyramid with anisotropy clamp: bounded cost at any minification (DESIGN.md 5).
