@@ -122,10 +122,10 @@ std::pair<cl::Platform, cl::Device> chooseDevice() {
     for (const auto& pd : devices) {
         std::string name = pd.second.getInfo<CL_DEVICE_NAME>();
         if (name.find(wanted) != std::string::npos) return pd;
-        names += "\n  " + name;
+        names += (names.empty() ? " " : "; ") + name;
     }
-    CV_Error(cv::Error::OpenCLInitError,
-             "ewa: no OpenCL device name contains EWA_DEVICE=" + wanted + "; devices:" + names);
+    CV_Error(cv::Error::OpenCLInitError, "ewa: no OpenCL device name contains EWA_DEVICE=" +
+                                             wanted + " (devices:" + names + ")");
 }
 
 }  // namespace

@@ -91,5 +91,14 @@ expect_error "unknown extension" "no image encoder" "$WORK/out.xyz" "$IN" "$WORK
 expect_error "unwritable" "cannot write" "" "$IN" "/nonexistent-dir/out.png" --matrix "$ID"
 expect_error "one file" "expected INPUT and OUTPUT" "" "$IN" --matrix "$ID"
 
+# Runtime: no OpenCL platform at all, and an EWA_DEVICE that matches nothing.
+mkdir -p "$WORK/no_vendors"
+OCL_ICD_VENDORS="$WORK/no_vendors" expect_error "no platform" "install an OpenCL runtime" "$O" \
+    "$IN" "$O" --matrix "$ID"
+EWA_DEVICE=no-such-device expect_error "bad device" "no OpenCL device name contains" "$O" \
+    "$IN" "$O" --matrix "$ID"
+EWA_DEVICE=7 expect_error "bad device index" "OpenCL devices" "$O" "$IN" "$O" --matrix "$ID"
+expect_ok reference "$IN" "$WORK/r.png" --matrix "$ROT" --size 40x30 --reference
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

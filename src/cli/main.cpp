@@ -74,7 +74,9 @@ int main(int argc, char** argv) {
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());
     } catch (const cv::Exception& e) {
-        std::fprintf(stderr, "ewa-warp: %s\n", e.err.c_str());
+        const std::string prefix = "ewa: ";
+        std::string msg = e.err.rfind(prefix, 0) == 0 ? e.err.substr(prefix.size()) : e.err;
+        std::fprintf(stderr, "ewa-warp: %s\n", msg.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());
     }
