@@ -6,6 +6,15 @@
 // Each helper has a C++ twin of the same name in src/reference.cpp.
 #include "ewa_shared.h"
 
+// i mod p in [0, p) for p > 0 and |i| < 2^26, by a float quotient (an integer division costs
+// tens of cycles on CPUs): the quotient is off by at most one, which the two corrections fix.
+inline int ewa_mod(int i, int p) {
+    int k = i - p * (int)floor((float)i / (float)p);
+    k += k < 0 ? p : 0;
+    k -= k >= p ? p : 0;
+    return k;
+}
+
 // Maps texel index i into [0, n) according to the border mode, or -1 when the texel
 // lies outside the image and the mode does not fetch it (CONSTANT, TRANSPARENT).
 inline int ewa_border_index(int i, int n) {
@@ -13,18 +22,15 @@ inline int ewa_border_index(int i, int n) {
     return clamp(i, 0, n - 1);
 #elif BORDER == EWA_BORDER_REFLECT
     int period = 2 * n;
-    int k = i % period;
-    k = k < 0 ? k + period : k;
+    int k = ewa_mod(i, period);
     return k < n ? k : period - 1 - k;
 #elif BORDER == EWA_BORDER_REFLECT_101
     if (n == 1) return 0;
     int period = 2 * n - 2;
-    int k = i % period;
-    k = k < 0 ? k + period : k;
+    int k = ewa_mod(i, period);
     return k < n ? k : period - k;
 #elif BORDER == EWA_BORDER_WRAP
-    int k = i % n;
-    return k < 0 ? k + n : k;
+    return ewa_mod(i, n);
 #else
     return (i >= 0 && i < n) ? i : -1;
 #endif

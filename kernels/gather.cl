@@ -67,8 +67,11 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, float4* acc, int* texels) {
-    float a = V11 / det, b = -V01 / det, c = V00 / det;
-    float w_cut = exp(-0.5f * cutoff2);
+    float inv_det = 1.f / det;
+    float a = V11 * inv_det, b = -V01 * inv_det, c = V00 * inv_det;
+    float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
+    float w_cut = exp(-0.5f * cutoff2), step_f = exp(-a);
+    int reseed = a_r2 < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
     float half_v = sqrt(cutoff2 * V11);
     int j0 = (int)ceil(v - half_v), j1 = (int)floor(v + half_v);
 #if BORDER == EWA_BORDER_TRANSPARENT
@@ -80,10 +83,11 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     for (int j = j0; j <= j1; ++j) {
         // The texels of row j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2.
         float dj = (float)j - v;
-        float disc = b * b * dj * dj - a * (c * dj * dj - cutoff2);
+        // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.
+        float disc = a_r2 - dj * dj * inv_det;
         if (disc < 0.f) continue;
-        float s = sqrt(disc);
-        int i0 = (int)ceil(u + (-b * dj - s) / a), i1 = (int)floor(u + (-b * dj + s) / a);
+        float centre = u - b_over_a * dj, half_w = sqrt(disc) * inv_a;
+        int i0 = (int)ceil(centre - half_w), i1 = (int)floor(centre + half_w);
         int row = ewa_border_index(j, rows);
 #if BORDER == EWA_BORDER_TRANSPARENT
         i0 = max(i0, 0);
@@ -93,9 +97,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         // q(i+1) - q(i) = a (2 di + 1) + 2 b dj, which itself grows by 2a per step, so
         // g(i+1) = g(i) f(i) and f(i+1) = f(i) exp(-a). Re-seeded every EWA_RESEED texels
         // to keep float drift negligible on long rows.
-        float qj = c * dj * dj, bj = 2.f * b * dj, step_f = exp(-a);
-        int reseed = cutoff2 * a < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
-        bool fast = row >= 0 && i0 >= 0 && i1 < cols;        // whole span inside: no border logic
+        float qj = c * dj * dj, bj = 2.f * b * dj;
+        bool fast = row >= 0 && i0 >= 0 && i1 < cols;  // whole span inside: no border logic
         __global const SRC_T* rowp = level + (row >= 0 ? row : 0) * step;
 #if BORDER == EWA_BORDER_WRAP
         int col = ewa_border_index(i0, cols) - 1;  // then stepped: no division per texel
