@@ -153,7 +153,8 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     float v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
     // Smallest eigenvalue of the level's V, floored at sigma_r^2.
     float mean = 0.5f * (v00 + v11);
-    float lmin = mean - hypot(0.5f * (v00 - v11), v01);
+    float d = 0.5f * (v00 - v11);
+    float lmin = mean - sqrt(d * d + v01 * v01);  // bounded here: no overflow
     float lift = fmax(args->sigma_r2 - lmin, 0.f);
     v00 += lift;
     v11 += lift;
@@ -216,7 +217,10 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
 #if PYRAMID
     if (have) {
         // Eigenvalues of V; lmin from |V| / lmax, which does not cancel.
-        float lmax = 0.5f * (V00 + V11) + hypot(0.5f * (V00 - V11), V01);
+        float d = 0.5f * (V00 - V11);
+        // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
+        float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
+        float lmax = 0.5f * (V00 + V11) + r;
         float lmin = detV / lmax;
         // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias):
         // V' = alpha (V - lmin I) + lmin' I keeps the major axis and its direction.
