@@ -35,6 +35,7 @@ detail::GatherSpec homographySpec(const cv::Mat& src, cv::InputArray M, cv::Size
     spec.border = borderMode;
     spec.border_value = borderValue;
     spec.params = params;
+    spec.num_levels = detail::pyramidLevelsNeeded(spec, src.size());
     return spec;
 }
 
@@ -70,6 +71,7 @@ void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::In
     spec.border = borderMode;
     spec.border_value = borderValue;
     spec.params = params;
+    spec.num_levels = detail::pyramidLevelsNeeded(spec, src.size());
     run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 

@@ -36,9 +36,11 @@ std::string convertName(int depth) {
     }
 }
 
-std::string gatherOptions(int type, const GatherSpec& spec, bool pyramid, bool count) {
+std::string gatherOptions(int type, const GatherSpec& spec, bool pyramid, bool float_levels,
+                          bool count) {
     int depth = CV_MAT_DEPTH(type);
-    return "-cl-std=CL1.2 -DSRC_T=" + (pyramid ? std::string("float") : elementTypeName(depth)) +
+    return "-cl-std=CL1.2 -DSRC_T=" +
+           (float_levels ? std::string("float") : elementTypeName(depth)) +
            " -DDST_T=" + elementTypeName(depth) + " -DCONVERT_DST=" + convertName(depth) +
            " -DCN=" + std::to_string(CV_MAT_CN(type)) + " -DBORDER=" + std::to_string(spec.border) +
            " -DMAP_KIND=" + std::to_string(spec.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP) +
@@ -68,7 +70,10 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     cl::CommandQueue& queue = ctx.queue;
     const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
     const int cn = src.channels();
+    // The kernel's pyramid path (level selection, anisotropy clamp) runs whenever the
+    // pyramid is on; float levels are built only when some pixel needs level 1 or above.
     const bool pyramid = spec.params.pyramid;
+    const bool build_levels = pyramid && spec.num_levels > 1;
 
     std::vector<cl::Event> uploads(1), pyramid_events;
     cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
@@ -77,8 +82,8 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
 
     ewa_gather_args args = gatherArgs(spec, dst);
     cl::Buffer levels = src_buf;
-    if (pyramid) {
-        PyramidLayout layout = pyramidLayout(src.size(), cn);
+    if (build_levels) {
+        PyramidLayout layout = pyramidLayout(src.size(), cn, spec.num_levels);
         levels = buildPyramid(ctx, src_buf, src.type(), src.cols * cn, layout, spec.border,
                               spec.border_value, &pyramid_events);
         args.num_levels = static_cast<int>(layout.sizes.size());
@@ -120,8 +125,8 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
                          count ? dst.total() * sizeof(cl_int) : sizeof(cl_int));
 
-    cl::Program program =
-        ctx.program(ewa_kernel_gather, gatherOptions(src.type(), spec, pyramid, count));
+    cl::Program program = ctx.program(
+        ewa_kernel_gather, gatherOptions(src.type(), spec, pyramid, build_levels, count));
     cl::Kernel kernel(program, "ewa_gather");
     kernel.setArg(0, levels);
     kernel.setArg(1, dst_buf);

@@ -17,7 +17,18 @@ struct GatherSpec {
     int border = cv::BORDER_CONSTANT;
     cv::Scalar border_value;
     Params params;
+    // Pyramid levels to build, level 0 (the source) included: 1 without the pyramid, or when
+    // no pixel minifies; fewer than the full depth when the warp never needs the coarsest.
+    int num_levels = 1;
 };
+
+// Number of levels of the full pyramid of a source of that size (down to 1x1).
+int fullPyramidDepth(cv::Size src_size);
+
+// Levels the gather of `spec` can use (see GatherSpec::num_levels), from the warp's
+// minification at a grid of destination points plus a margin; the full depth for remap or
+// when a sample is at or beyond the horizon.
+int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size);
 
 // Checks src and params; throws cv::Exception naming the problem.
 void checkSource(const cv::Mat& src);

@@ -1,5 +1,6 @@
 #include "pyramid.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "kernels.hpp"
@@ -7,14 +8,14 @@
 namespace ewa {
 namespace detail {
 
-PyramidLayout pyramidLayout(cv::Size size, int channels) {
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels) {
     PyramidLayout layout;
     for (;;) {
         layout.sizes.push_back(size);
         layout.offsets.push_back(layout.total_floats);
         layout.total_floats += static_cast<size_t>(size.area()) * channels;
         if ((size.width == 1 && size.height == 1) ||
-            static_cast<int>(layout.sizes.size()) == EWA_MAX_LEVELS) {
+            static_cast<int>(layout.sizes.size()) >= std::min(max_levels, EWA_MAX_LEVELS)) {
             break;
         }
         size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);

@@ -17,8 +17,8 @@ struct PyramidLayout {
 };
 
 // Levels halve (rounding up) until both sides are 1: level L+1 texel i sits on level-L texel
-// 2i, so level-L texel i is at source position i * 2^L.
-PyramidLayout pyramidLayout(cv::Size size, int channels);
+// 2i, so level-L texel i is at source position i * 2^L. At most max_levels levels.
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels);
 
 // OpenCL C element type for a cv depth: uchar, ushort or float.
 std::string elementTypeName(int depth);

@@ -215,8 +215,7 @@ std::vector<Level> buildLevels(const cv::Mat& src, const GatherSpec& spec, const
     base.data.assign(as_double.ptr<double>(),
                      as_double.ptr<double>() + as_double.total() * base.cn);
     std::vector<Level> levels{base};
-    while (spec.params.pyramid && (levels.back().rows > 1 || levels.back().cols > 1) &&
-           levels.size() < EWA_MAX_LEVELS) {
+    while (static_cast<int>(levels.size()) < spec.num_levels) {
         levels.push_back(ewa_pyr_down(levels.back(), spec.border, bval));
     }
     return levels;

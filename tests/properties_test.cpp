@@ -7,6 +7,7 @@
 
 #include "../kernels/ewa_shared.h"
 #include "ewa/ewa.hpp"
+#include "gather_spec.hpp"
 #include "scenes.hpp"
 #include "test_util.hpp"
 
@@ -200,6 +201,42 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
                            cv::BORDER_WRAP, params);
     cv::minMaxLoc(exact_counts, &lo, &hi);
     EXPECT_GT(hi, 20 * bound) << "exact filter near the horizon";
+}
+
+TEST_F(GatherProperties, LevelBoundLosesNothing) {
+    // The host builds only the levels the warp can use (a grid of samples plus a margin).
+    // The result must equal the full pyramid's: OpenCL with the bounded pyramid against the
+    // reference with every level, 1 LSB (float vs double).
+    cv::Size size(160, 120);
+    cv::Mat src = ewa_test::randomImage(cv::Size(200, 150), CV_8UC1, 17);
+    std::vector<cv::Point2f> from = {{0, 0}, {199, 0}, {199, 149}, {0, 149}};
+    std::vector<cv::Point2f> to = {{60, 10}, {100, 10}, {150, 110}, {10, 110}};
+    const cv::Matx33d warps[] = {
+        cv::Matx33d(0.3, 0, 20, 0, 0.3, 10, 0, 0, 1),
+        cv::Matx33d(0.5 * 0.8, -0.5 * 0.6, 40, 0.5 * 0.6, 0.5 * 0.8, 5, 0, 0, 1),
+        cv::getPerspectiveTransform(from, to),
+        cv::Matx33d(1.5, 0.2, -10, 0.1, 1.2, -5, 0, 0, 1),
+    };
+    int fewest = 99, most = 0;
+    for (const cv::Matx33d& M : warps) {
+        cv::Mat got, want(size, src.type());
+        ewa::warpPerspective(src, got, M, size, 0, cv::BORDER_REFLECT);
+        ewa::detail::GatherSpec spec;
+        spec.N = ewa::detail::inverseHomography(M, 0, src.size());
+        spec.dsize = size;
+        spec.border = cv::BORDER_REFLECT;
+        spec.num_levels = ewa::detail::fullPyramidDepth(src.size());
+        ewa::detail::gatherReference(src, want, spec, nullptr);
+        int bounded = ewa::detail::pyramidLevelsNeeded(spec, src.size());
+        fewest = std::min(fewest, bounded);
+        most = std::max(most, bounded);
+        EXPECT_TRUE(
+            imagesNear(got, want, 1.0, cv::format("levels %d of %d", bounded, spec.num_levels)));
+    }
+    // The cases do exercise the bound: the magnification needs no pyramid at all, and no
+    // case needs the full depth.
+    EXPECT_EQ(fewest, 1);
+    EXPECT_LT(most, ewa::detail::fullPyramidDepth(src.size()));
 }
 
 TEST_F(GatherProperties, HorizonRowsConvergeToTheMean) {

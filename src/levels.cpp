@@ -1,0 +1,73 @@
+// How many pyramid levels a gather needs, decided on the host before any work.
+#include <cmath>
+
+#include "gather_spec.hpp"
+#include "kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+namespace {
+
+// Destination grid sampled per axis, edges included. A homography's minification varies
+// smoothly away from its horizon, so a grid this fine plus kLevelMargin covers every pixel.
+constexpr int kGridPoints = 33;
+// Levels added above the coarsest one the samples ask for (the blend reads level L0 + 1).
+constexpr int kLevelMargin = 2;
+// Below this fractional level at every sample, no pixel minifies enough to leave level 0.
+constexpr double kNoPyramidLevel = -0.5;
+
+// The fractional level of ewa_gather at (x, y), or +inf when the point is at or beyond the
+// horizon (where every level may be needed).
+double levelAt(const GatherSpec& spec, double x, double y) {
+    const cv::Matx33d& N = spec.N;
+    double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
+    double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
+    if (!(p2 > 10 * EWA_HORIZON_EPS * scale)) return HUGE_VAL;
+    double u = (N(0, 0) * x + N(0, 1) * y + N(0, 2)) / p2;
+    double v = (N(1, 0) * x + N(1, 1) * y + N(1, 2)) / p2;
+    double K[4] = {(N(0, 0) - u * N(2, 0)) / p2, (N(0, 1) - u * N(2, 1)) / p2,
+                   (N(1, 0) - v * N(2, 0)) / p2, (N(1, 1) - v * N(2, 1)) / p2};
+    const Params& p = spec.params;
+    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
+    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
+    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
+    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
+    double detK = K[0] * K[3] - K[1] * K[2];
+    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
+    double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
+    double lmin = std::max(detV / lmax, lmax / (p.max_anisotropy * p.max_anisotropy));
+    if (!std::isfinite(lmin)) return HUGE_VAL;
+    return 0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR);
+}
+
+}  // namespace
+
+int fullPyramidDepth(cv::Size size) {
+    int levels = 1;
+    while ((size.width > 1 || size.height > 1) && levels < EWA_MAX_LEVELS) {
+        size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);
+        ++levels;
+    }
+    return levels;
+}
+
+int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size) {
+    if (!spec.params.pyramid) return 1;
+    int full = fullPyramidDepth(src_size);
+    if (!spec.homography) return full;
+    double worst = -HUGE_VAL;
+    for (int gy = 0; gy < kGridPoints; ++gy) {
+        for (int gx = 0; gx < kGridPoints; ++gx) {
+            double x = (spec.dsize.width - 1) * gx / double(kGridPoints - 1);
+            double y = (spec.dsize.height - 1) * gy / double(kGridPoints - 1);
+            worst = std::max(worst, levelAt(spec, x, y));
+        }
+    }
+    if (worst < kNoPyramidLevel) return 1;
+    if (!(worst < full)) return full;
+    return std::min(full, static_cast<int>(std::ceil(std::max(worst, 0.0))) + kLevelMargin);
+}
+
+}  // namespace detail
+}  // namespace ewa
