@@ -3,6 +3,17 @@
 // continuous rows.
 #include "common.cl"
 
+// The CN channels of a float level texel.
+inline float4 ewa_load_float(__global const float* p) {
+#if CN == 1
+    return (float4)(p[0], 0.f, 0.f, 0.f);
+#elif CN == 3
+    return (float4)(vload3(0, p), 0.f);
+#else
+    return vload4(0, p);
+#endif
+}
+
 // Level 0: the source converted to float, element for element.
 __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_offset, int rows,
                               int cols, __global float* dst) {
@@ -27,22 +38,31 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
     float4 border = vload4(0, args.border);
     float4 acc = (float4)(0.f);
     float wsum = 0.f;
-    for (int b = 0; b < 5; ++b) {
-        int j = ewa_border_index(2 * y + b - 2, args.src_rows);
-        for (int a = 0; a < 5; ++a) {
-            float w = taps[a] * taps[b];
-            int i = ewa_border_index(2 * x + a - 2, args.src_cols);
-            if (i >= 0 && j >= 0) {
-                __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
-                float4 f = (float4)(p[0], 0.f, 0.f, 0.f);
-                if (CN > 1) f.y = p[1];
-                if (CN > 2) f.z = p[2];
-                if (CN > 3) f.w = p[3];
-                acc += w * f;
-                wsum += w;
-            } else if (BORDER == EWA_BORDER_CONSTANT) {
-                acc += w * border;
-                wsum += w;
+    if (2 * x - 2 >= 0 && 2 * y - 2 >= 0 && 2 * x + 2 < args.src_cols &&
+        2 * y + 2 < args.src_rows) {
+        // Interior: all 25 taps inside, no border logic.
+        __global const float* p =
+            src + args.src_offset + (2 * y - 2) * args.src_step + (2 * x - 2) * CN;
+        for (int b = 0; b < 5; ++b, p += args.src_step) {
+            float4 row = (float4)(0.f);
+            for (int a = 0; a < 5; ++a) row += taps[a] * ewa_load_float(p + a * CN);
+            acc += taps[b] * row;
+        }
+        wsum = 1.f;
+    } else {
+        for (int b = 0; b < 5; ++b) {
+            int j = ewa_border_index(2 * y + b - 2, args.src_rows);
+            for (int a = 0; a < 5; ++a) {
+                float w = taps[a] * taps[b];
+                int i = ewa_border_index(2 * x + a - 2, args.src_cols);
+                if (i >= 0 && j >= 0) {
+                    __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
+                    acc += w * ewa_load_float(p);
+                    wsum += w;
+                } else if (BORDER == EWA_BORDER_CONSTANT) {
+                    acc += w * border;
+                    wsum += w;
+                }
             }
         }
     }
