@@ -3,6 +3,7 @@
 // the horizon gets the border value and never NaN.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "../kernels/ewa_shared.h"
@@ -89,6 +90,42 @@ TEST_F(GatherProperties, RemapWithHomographyMapsEqualsWarpPerspective) {
         cv::Mat c;
         ewa::remap(src, c, map2, cv::noArray(), border);
         EXPECT_TRUE(imagesNear(a, c, 1.0, "remap CV_32FC2"));
+    }
+}
+
+TEST_F(GatherProperties, RemapMatchesReferenceWithHoles) {
+    // A smooth non-projective map (a swirl) with NaN holes: OpenCL against the reference,
+    // every border mode, pyramid on and off; NaN entries get the border value. 1 LSB.
+    cv::Size size(90, 70);
+    cv::Mat src = ewa_test::randomImage(cv::Size(80, 60), CV_8UC3, 31);
+    cv::Mat map(size, CV_32FC2);
+    for (int y = 0; y < size.height; ++y) {
+        for (int x = 0; x < size.width; ++x) {
+            double dx = x - 45, dy = y - 35, r = std::sqrt(dx * dx + dy * dy);
+            double a = 0.02 * r, c = std::cos(a), s = std::sin(a);
+            bool hole = (x / 7 + y / 5) % 11 == 0;
+            float nan = std::numeric_limits<float>::quiet_NaN();
+            map.at<cv::Vec2f>(y, x) =
+                hole ? cv::Vec2f(nan, nan)
+                     : cv::Vec2f(static_cast<float>(40 + 1.3 * (c * dx - s * dy)),
+                                 static_cast<float>(30 + 0.7 * (s * dx + c * dy)));
+        }
+    }
+    for (int border : {cv::BORDER_CONSTANT, cv::BORDER_REPLICATE, cv::BORDER_REFLECT,
+                       cv::BORDER_WRAP, cv::BORDER_REFLECT_101, cv::BORDER_TRANSPARENT}) {
+        for (bool pyramid : {true, false}) {
+            ewa::Params params;
+            params.pyramid = pyramid;
+            cv::Mat got(size, src.type(), cv::Scalar(1, 2, 3)), want = got.clone();
+            ewa::remap(src, got, map, cv::noArray(), border, cv::Scalar(9, 8, 7), params);
+            params.backend = ewa::Backend::Reference;
+            ewa::remap(src, want, map, cv::noArray(), border, cv::Scalar(9, 8, 7), params);
+            EXPECT_TRUE(
+                imagesNear(got, want, 1.0, cv::format("border %d pyramid %d", border, pyramid)));
+            cv::Vec3b hole = got.at<cv::Vec3b>(0, 0);  // (0, 0) is a hole
+            EXPECT_EQ(hole,
+                      border == cv::BORDER_TRANSPARENT ? cv::Vec3b(1, 2, 3) : cv::Vec3b(9, 8, 7));
+        }
     }
 }
 
