@@ -38,6 +38,7 @@ add_library(ewa
     src/cl_runtime.cpp
     src/gather.cpp
     src/gather_cl.cpp
+    src/homography.cpp
     src/levels.cpp
     src/pyramid.cpp
     src/reference.cpp

@@ -100,5 +100,62 @@ EWA_DEVICE=no-such-device expect_error "bad device" "no OpenCL device name conta
 EWA_DEVICE=7 expect_error "bad device index" "OpenCL devices" "$O" "$IN" "$O" --matrix "$ID"
 expect_ok reference "$IN" "$WORK/r.png" --matrix "$ROT" --size 40x30 --reference
 
+# Point correspondences.
+SQ="0,0 0,0  639,0 639,0  639,359 639,359  0,359 0,359"
+KEYS="0,0 40,30  639,0 600,10  639,359 630,350  0,359 20,340"
+expect_ok "4 points" "$IN" "$WORK/p4.png" --points "$KEYS" --size 320x180
+grep -q "exact): 4 inliers" "$WORK/out.txt" || bad "4 points: $(cat "$WORK/out.txt")"
+# 50 noisy pairs, every third an outlier, from a file with comments and both syntaxes.
+awk 'BEGIN { srand(7); print "# u v x y";
+  for (i = 0; i < 50; i++) { u = rand() * 600; v = rand() * 340;
+    w = 0.0004 * u + 0.0002 * v + 1; x = (0.9 * u + 0.1 * v + 20) / w; y = (-0.05 * u + v + 5) / w;
+    if (i % 3 == 0) { x = rand() * 600; y = rand() * 340 }
+    if (i % 2) printf "%.4f %.4f %.4f %.4f\n", u, v, x, y;
+    else printf "%.4f,%.4f %.4f,%.4f  # pair %d\n", u, v, x, y, i } }' >"$WORK/pairs.txt"
+for est in ransac magsac lmeds rho; do
+    expect_ok "points-file $est" "$IN" "$WORK/pf_$est.png" --points-file "$WORK/pairs.txt" \
+        --estimator "$est" --size 200x120
+done
+expect_ok "points-file ransac" "$IN" "$WORK/pf.png" --points-file "$WORK/pairs.txt" --size 200x120
+grep -Eq "from 50 pairs \(RANSAC\): 3[3-4] inliers" "$WORK/out.txt" \
+    || bad "ransac inliers: $(cat "$WORK/out.txt")"
+# ImageMagick coordinates: the same points shifted by 0.5 give the same output, byte for byte.
+KEYS_IM="0.5,0.5 40.5,30.5  639.5,0.5 600.5,10.5  639.5,359.5 630.5,350.5  0.5,359.5 20.5,340.5"
+expect_ok "coords opencv" "$IN" "$WORK/cv.png" --points "$KEYS" --size 160x90
+expect_ok "coords imagemagick" "$IN" "$WORK/im.png" --points "$KEYS_IM" --coords imagemagick \
+    --size 160x90
+cmp -s "$WORK/cv.png" "$WORK/im.png" || bad "--coords imagemagick differs from opencv"
+# --fit: a 0.5x shrink of the 1280x720 demo image gives 640x360.
+expect_ok fit "$IN" "$WORK/fit.png" --matrix "0.5,0,-300,0,0.5,900,0,0,1" --fit
+grep -q "(640x360)" "$WORK/out.txt" || bad "--fit size: $(cat "$WORK/out.txt")"
+expect_ok compare "$IN" "$WORK/c.png" --points "$KEYS" --size 100x60 --compare "$WORK/side.png"
+is_png "$WORK/side.png" || bad "--compare: no side-by-side PNG"
+expect_ok "time stages" "$IN" "$WORK/t.png" --points "$KEYS" --size 64x36 --time
+grep -q "estimate .* kernel .* write" "$WORK/out.txt" || bad "--time: $(cat "$WORK/out.txt")"
+expect_ok device "$IN" "$WORK/dev.png" --matrix "$ID" --size 32x18 --device 0
+
+# Correspondence errors.
+expect_error "3 pairs" "at least 4" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0,5 1,6"
+expect_error "odd numbers" "needs 4 numbers" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0"
+expect_error "bad number" "not a finite number" "$O" "$IN" "$O" --points "0,0 1,x 5,0 6,1 0,5 1,6 5,5 6,6"
+expect_error "nan point" "not a finite number" "$O" "$IN" "$O" --points "0,0 1,nan 5,0 6,1 0,5 1,6 5,5 6,6"
+expect_error "duplicate" "same point" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0,0 1,6 5,5 6,6"
+expect_error "collinear" "on one line" "$O" "$IN" "$O" --points "0,0 1,1 5,5 6,1 9,9 1,6 2,2 6,6"
+awk 'BEGIN { srand(3); for (i = 0; i < 12; i++) printf "%f %f %f %f\n", rand()*500, rand()*500, rand()*500, rand()*500 }' >"$WORK/junk.txt"
+expect_error "few inliers" "inliers" "$O" "$IN" "$O" --points-file "$WORK/junk.txt" --ransac-threshold 0.5
+printf '1 2 3\n' >"$WORK/short.txt"
+expect_error "file line" "line 1" "$O" "$IN" "$O" --points-file "$WORK/short.txt"
+expect_error "missing file" "cannot read" "$O" "$IN" "$O" --points-file "$WORK/none.txt"
+expect_error "both warps" "not both" "$O" "$IN" "$O" --points "$KEYS" --matrix "$ID"
+expect_error "size and fit" "not both" "$O" "$IN" "$O" --points "$KEYS" --fit --size 10x10
+expect_error "forward" "forward" "$O" "$IN" "$O" --points "$KEYS" --mode forward
+expect_error "bad mode" "unknown mode" "$O" "$IN" "$O" --points "$KEYS" --mode sideways
+expect_error "bad estimator" "unknown estimator" "$O" "$IN" "$O" --points-file "$WORK/pairs.txt" --estimator best
+expect_error "bad coords" "unknown convention" "$O" "$IN" "$O" --points "$KEYS" --coords gl
+expect_error "bad threshold" "must be > 0" "$O" "$IN" "$O" --points "$KEYS" --ransac-threshold 0
+expect_error "fit unbounded" "unbounded" "$O" "$IN" "$O" --matrix "1,0,0,0,1,0,0,0.002,-0.5" --fit
+expect_error "fit too large" "above the" "$O" "$IN" "$O" --matrix "100,0,0,0,100,0,0,0,1" --fit
+expect_error "compare ext" "no image encoder" "$O" "$IN" "$O" --points "$KEYS" --compare "$WORK/x.qqq"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

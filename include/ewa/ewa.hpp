@@ -32,6 +32,7 @@
 
 #include "ewa/context.hpp"
 #include "ewa/gather.hpp"
+#include "ewa/homography.hpp"
 #include "ewa/params.hpp"
 
 namespace ewa {

@@ -1,9 +1,12 @@
-// ewa-warp: warp an image by a homography with the EWA filter.
+// ewa-warp: warp an image by a homography (given, or fitted to point pairs) with EWA.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "demo.hpp"
 #include "ewa/ewa.hpp"
@@ -12,44 +15,136 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using ewa_cli::UsageError;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-int runWarp(const ewa_cli::Options& o) {
-    auto t0 = Clock::now();
-    // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
-    if (!cv::haveImageWriter(o.output)) {
-        throw ewa_cli::UsageError("cannot write '" + o.output +
-                                  "': no image encoder for its extension");
+const char* estimatorName(ewa::Estimator e) {
+    switch (e) {
+        case ewa::Estimator::LeastSquares:
+            return "least squares";
+        case ewa::Estimator::Ransac:
+            return "RANSAC";
+        case ewa::Estimator::Lmeds:
+            return "LMedS";
+        case ewa::Estimator::Rho:
+            return "RHO";
+        case ewa::Estimator::Magsac:
+            return "MAGSAC";
     }
+    return "?";
+}
+
+cv::Mat readInput(const std::string& path) {
     cv::Mat src;
     try {
-        src = cv::imread(o.input, cv::IMREAD_UNCHANGED);
+        src = cv::imread(path, cv::IMREAD_UNCHANGED);
     } catch (const cv::Exception&) {
         src.release();
     }
     if (src.empty()) {
         std::error_code ec;
-        bool exists = std::filesystem::is_regular_file(o.input, ec);
-        throw ewa_cli::UsageError("cannot read image '" + o.input + "': " +
-                                  (exists ? "not an image OpenCV can decode" : "no such file"));
+        bool exists = std::filesystem::is_regular_file(path, ec);
+        throw UsageError("cannot read image '" + path + "': " +
+                         (exists ? "not an image OpenCV can decode" : "no such file"));
     }
+    return src;
+}
+
+// --fit: the output size that holds the warped source, and M shifted into view. The image
+// of a rectangle under a homography is bounded only when all of it lies on the visible side
+// (all corners' w of one sign); then its bounding box is the corners'.
+cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
+    double xs[4], ys[4], ws[4];
+    const double cu[4] = {-0.5, src_size.width - 0.5, src_size.width - 0.5, -0.5};
+    const double cv_[4] = {-0.5, -0.5, src_size.height - 0.5, src_size.height - 0.5};
+    for (int k = 0; k < 4; ++k) {
+        cv::Vec3d p = M * cv::Vec3d(cu[k], cv_[k], 1);
+        ws[k] = p[2];
+        xs[k] = p[0] / p[2];
+        ys[k] = p[1] / p[2];
+    }
+    for (int k = 1; k < 4; ++k) {
+        if (!(ws[k] * ws[0] > 0)) {
+            throw UsageError("--fit: the warped image is unbounded (the horizon crosses it); "
+                             "give --size instead");
+        }
+    }
+    double x0 = *std::min_element(xs, xs + 4), x1 = *std::max_element(xs, xs + 4);
+    double y0 = *std::min_element(ys, ys + 4), y1 = *std::max_element(ys, ys + 4);
+    double w = std::ceil(x1 - x0), h = std::ceil(y1 - y0);
+    if (!(w <= ewa::kMaxSide && h <= ewa::kMaxSide && w * h <= double(ewa::kMaxPixels))) {
+        throw UsageError(cv::format("--fit: the output would be %.0fx%.0f pixels, above the "
+                                    "limit (%d per side, %lld in all)",
+                                    w, h, ewa::kMaxSide, ewa::kMaxPixels));
+    }
+    // Pixel centres: the box [x0, x1] of pixel edges starts half a pixel before centre 0.
+    M = cv::Matx33d(1, 0, -x0 - 0.5, 0, 1, -y0 - 0.5, 0, 0, 1) * M;
+    return cv::Size(std::max(1, static_cast<int>(w)), std::max(1, static_cast<int>(h)));
+}
+
+int runWarp(ewa_cli::Options o) {
+    if (o.forward) {
+        throw UsageError("--mode forward: forward EWA splatting is not available in this "
+                         "version; use --mode backward");
+    }
+    // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
+    for (const std::string& out : {o.output, o.compare}) {
+        if (!out.empty() && !cv::haveImageWriter(out)) {
+            throw UsageError("cannot write '" + out + "': no image encoder for its extension");
+        }
+    }
+    auto t0 = Clock::now();
+    cv::Mat src = readInput(o.input);
     double read_ms = msSince(t0);
 
     t0 = Clock::now();
-    cv::Mat dst;
-    ewa::warpPerspective(src, dst, o.matrix, o.size, 0, o.border, o.border_value, o.params);
-    double warp_ms = msSince(t0);
+    cv::Matx33d M = o.matrix;
+    if (o.have_points) {
+        ewa::HomographyFit fit = ewa::fitHomography(o.points_src, o.points_dst, o.estimate);
+        M = fit.H;
+        if (!o.quiet) {
+            std::printf("homography from %zu pairs (%s): %d inliers, RMS error %.3g px, "
+                        "max %.3g px\n",
+                        o.points_src.size(),
+                        o.points_src.size() == 4 ? "exact" : estimatorName(o.estimate.estimator),
+                        fit.inlier_count, fit.rms_error, fit.max_error);
+        }
+    }
+    cv::Size dsize = o.fit ? fitOutput(M, src.size()) : o.size;
+    double estimate_ms = msSince(t0);
 
     t0 = Clock::now();
-    ewa_cli::writeImageAtomically(o.output, dst);
+    cv::Mat dst;
+    ewa::warpPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
+    double warp_ms = msSince(t0);
+    ewa::Timings stages = ewa::lastCallTimings();
+
+    cv::Mat side;
+    if (!o.compare.empty()) {
+        cv::Mat bilinear;
+        cv::warpPerspective(src, bilinear, M, dst.size(), cv::INTER_LINEAR,
+                            o.border == cv::BORDER_TRANSPARENT ? cv::BORDER_CONSTANT : o.border,
+                            o.border_value);
+        cv::hconcat(dst, bilinear, side);
+    }
+    t0 = Clock::now();
+    if (!o.compare.empty()) ewa_cli::writeImageAtomically(o.compare, side);
+    try {
+        ewa_cli::writeImageAtomically(o.output, dst);
+    } catch (...) {
+        std::error_code ec;  // all or nothing: no comparison without its output
+        if (!o.compare.empty()) std::filesystem::remove(o.compare, ec);
+        throw;
+    }
     double write_ms = msSince(t0);
     if (o.time) {
-        std::printf(
-            "read %.1f ms, warp %.1f ms (includes kernel build on first use), write %.1f ms\n",
-            read_ms, warp_ms, write_ms);
+        std::printf("read %.1f ms, estimate %.1f ms, warp %.1f ms (upload %.1f, pyramid %.1f, "
+                    "kernel %.1f, download %.1f; device times), write %.1f ms\n",
+                    read_ms, estimate_ms, warp_ms, stages.upload_ms, stages.pyramid_ms,
+                    stages.kernel_ms, stages.download_ms, write_ms);
     }
     if (!o.quiet) std::printf("wrote %s (%dx%d)\n", o.output.c_str(), dst.cols, dst.rows);
     return 0;
@@ -70,12 +165,16 @@ int main(int argc, char** argv) {
             std::printf("ewa-warp %s\n", ewa::kVersion);
             return 0;
         }
+        if (!o.device.empty()) setenv("EWA_DEVICE", o.device.c_str(), 1);  // before any OpenCL
         return o.demo ? ewa_cli::runDemo(o) : runWarp(o);
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());
     } catch (const cv::Exception& e) {
         const std::string prefix = "ewa: ";
         std::string msg = e.err.rfind(prefix, 0) == 0 ? e.err.substr(prefix.size()) : e.err;
+        for (char& c : msg) {
+            if (c == '\n') c = ' ';  // one line, even for a build log
+        }
         std::fprintf(stderr, "ewa-warp: %s\n", msg.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());

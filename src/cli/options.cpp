@@ -3,33 +3,52 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 namespace ewa_cli {
 
 const char* const kUsage =
-    "usage: ewa-warp INPUT OUTPUT --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\"\n"
-    "                [--size WxH] [--border MODE] [--border-value V[,V,V,V]]\n"
-    "                [--sigma-r S] [--sigma-h S] [--cutoff R] [--max-anisotropy A]\n"
-    "                [--no-pyramid] [--reference] [--time] [--quiet]\n"
+    "usage: ewa-warp INPUT OUTPUT (--points \"u1,v1 x1,y1 u2,v2 x2,y2 ...\" | --points-file F |\n"
+    "                              --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\")\n"
+    "                [--size WxH | --fit] [--mode backward|forward]\n"
+    "                [--border MODE] [--border-value V[,V,V,V]]\n"
+    "                [--sigma-r S] [--sigma-h S] [--cutoff R] [--max-anisotropy A] [--no-pyramid]\n"
+    "                [--estimator lsq|ransac|lmeds|rho|magsac] [--ransac-threshold PX]\n"
+    "                [--coords opencv|imagemagick] [--device NAME] [--reference]\n"
+    "                [--time] [--compare FILE] [--quiet]\n"
     "       ewa-warp --demo [DIR]\n"
     "       ewa-warp --help | --version\n"
     "\n"
-    "Warps INPUT by the homography (source -> destination, OpenCV's convention: pixel\n"
-    "centres at integers) with the EWA Gaussian filter and writes OUTPUT atomically.\n"
-    "  --size WxH          output size (default: the input's)\n"
-    "  --border MODE       constant|replicate|reflect|reflect101|wrap|transparent\n"
-    "                      (default constant)\n"
-    "  --border-value V    border colour, 1 to 4 comma-separated values (default 0)\n"
-    "  --sigma-r S         reconstruction sigma in source texels (default 0.55)\n"
-    "  --sigma-h S         prefilter sigma in output pixels (default 0.4)\n"
-    "  --cutoff R          Mahalanobis cut-off of the Gaussian (default 2)\n"
-    "  --max-anisotropy A  largest ellipse axis ratio with the pyramid (default 8)\n"
-    "  --no-pyramid        exact filter: cost grows without bound near a horizon\n"
-    "  --reference         run the C++ double-precision reference instead of OpenCL\n"
-    "  --time              print the time of each stage\n"
-    "  --demo [DIR]        render the built-in ground-plane scene with ewa and with\n"
-    "                      cv::warpPerspective (bilinear) into DIR (default .)\n"
+    "Warps INPUT with the EWA Gaussian filter and writes OUTPUT atomically (a temporary file,\n"
+    "then rename). The warp is a homography source -> destination: from point pairs (each\n"
+    "maps a source point u,v to a destination point x,y; exactly 4 pairs are solved exactly,\n"
+    "more go to the estimator), or given as a matrix.\n"
+    "  --points-file F       one pair per line, \"u v x y\" or \"u,v x,y\"; # starts a comment\n"
+    "  --coords MODE         opencv (default): integer coordinates are pixel centres;\n"
+    "                        imagemagick: centres at +0.5, as -distort Perspective takes them\n"
+    "  --estimator E         for more than 4 pairs: lsq, ransac (default), lmeds, rho, magsac\n"
+    "  --ransac-threshold PX largest inlier reprojection error (default 3)\n"
+    "  --size WxH            output size (default: the input's)\n"
+    "  --fit                 size the output to the warped input's bounding box, shifted\n"
+    "                        into view (refused above 32767 per side or 2^28 pixels)\n"
+    "  --mode M              backward (default: EWA gather); forward (EWA splat) is not\n"
+    "                        built yet\n"
+    "  --border MODE         constant|replicate|reflect|reflect101|wrap|transparent\n"
+    "                        (default constant)\n"
+    "  --border-value V      border colour, 1 to 4 comma-separated values (default 0)\n"
+    "  --sigma-r S           reconstruction sigma in source texels (default 0.55)\n"
+    "  --sigma-h S           prefilter sigma in output pixels (default 0.4)\n"
+    "  --cutoff R            Mahalanobis cut-off of the Gaussian (default 2)\n"
+    "  --max-anisotropy A    largest ellipse axis ratio with the pyramid (default 8)\n"
+    "  --no-pyramid          exact filter: cost grows without bound near a horizon\n"
+    "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
+    "  --reference           run the C++ double-precision reference instead of OpenCL\n"
+    "  --compare FILE        also write ewa | cv::warpPerspective (bilinear) side by side\n"
+    "  --time                print the time of each stage\n"
+    "  --demo [DIR]          render the built-in ground-plane scene with ewa and with\n"
+    "                        cv::warpPerspective (bilinear) into DIR (default .)\n"
     "Exit status: 0 on success, 2 on any error (nothing is written then).\n";
 
 double parseNumber(const std::string& text, const std::string& what) {
@@ -55,7 +74,63 @@ std::vector<double> parseList(const std::string& text, const std::string& what) 
     return out;
 }
 
+void parsePairs(const std::string& text, const std::string& what, bool one_per_line,
+                std::vector<cv::Point2d>& src, std::vector<cv::Point2d>& dst) {
+    std::istringstream lines(text);
+    std::string line;
+    int line_no = 0;
+    std::vector<double> pending;  // numbers of the pair being read
+    auto flush = [&](const std::string& where) {
+        if (pending.empty()) return;
+        if (pending.size() != 4) {
+            throw UsageError(what + where + ": a pair needs 4 numbers (u,v x,y), got " +
+                             std::to_string(pending.size()));
+        }
+        src.emplace_back(pending[0], pending[1]);
+        dst.emplace_back(pending[2], pending[3]);
+        pending.clear();
+    };
+    while (std::getline(lines, line)) {
+        ++line_no;
+        std::string where = one_per_line ? " line " + std::to_string(line_no) : "";
+        line = line.substr(0, line.find('#'));
+        for (char& c : line) {
+            if (c == ',' || c == '\t' || c == '\r') c = ' ';
+        }
+        std::istringstream tokens(line);
+        std::string token;
+        while (tokens >> token) {
+            pending.push_back(parseNumber(token, what + where));
+            // On the command line points are whitespace-separated "u,v x,y" pairs.
+            if (!one_per_line && pending.size() == 4) flush(where);
+        }
+        if (one_per_line) flush(where);
+    }
+    flush("");
+}
+
 namespace {
+
+ewa::Estimator parseEstimator(const std::string& name) {
+    static const std::map<std::string, ewa::Estimator> names = {
+        {"lsq", ewa::Estimator::LeastSquares}, {"ransac", ewa::Estimator::Ransac},
+        {"lmeds", ewa::Estimator::Lmeds},      {"rho", ewa::Estimator::Rho},
+        {"magsac", ewa::Estimator::Magsac}};
+    auto it = names.find(name);
+    if (it == names.end()) {
+        throw UsageError("--estimator: unknown estimator '" + name +
+                         "' (lsq, ransac, lmeds, rho, magsac)");
+    }
+    return it->second;
+}
+
+std::string readFile(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw UsageError("--points-file: cannot read '" + path + "'");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
 
 int parseBorder(const std::string& name) {
     static const std::map<std::string, int> modes = {
@@ -107,6 +182,37 @@ Options parseOptions(const std::vector<std::string>& args) {
             }
             o.matrix = cv::Matx33d(h.data());
             o.have_matrix = true;
+        } else if (a == "--points") {
+            parsePairs(value(), "--points", false, o.points_src, o.points_dst);
+            o.have_points = true;
+        } else if (a == "--points-file") {
+            parsePairs(readFile(value()), "--points-file", true, o.points_src, o.points_dst);
+            o.have_points = true;
+        } else if (a == "--coords") {
+            const std::string& c = value();
+            if (c != "opencv" && c != "imagemagick") {
+                throw UsageError("--coords: unknown convention '" + c + "' (opencv, imagemagick)");
+            }
+            o.imagemagick_coords = c == "imagemagick";
+        } else if (a == "--estimator") {
+            o.estimate.estimator = parseEstimator(value());
+        } else if (a == "--ransac-threshold") {
+            o.estimate.ransac_threshold = parseNumber(value(), "--ransac-threshold");
+            if (o.estimate.ransac_threshold <= 0) {
+                throw UsageError("--ransac-threshold: must be > 0");
+            }
+        } else if (a == "--fit") {
+            o.fit = true;
+        } else if (a == "--mode") {
+            const std::string& m = value();
+            if (m != "backward" && m != "forward") {
+                throw UsageError("--mode: unknown mode '" + m + "' (backward, forward)");
+            }
+            o.forward = m == "forward";
+        } else if (a == "--device") {
+            o.device = value();
+        } else if (a == "--compare") {
+            o.compare = value();
         } else if (a == "--size") {
             o.size = parseSize(value());
         } else if (a == "--border") {
@@ -149,7 +255,19 @@ Options parseOptions(const std::vector<std::string>& args) {
     }
     o.input = positional[0];
     o.output = positional[1];
-    if (!o.have_matrix) throw UsageError("no warp given: pass --matrix (see --help)");
+    if (o.have_matrix == o.have_points) {
+        throw UsageError(o.have_matrix ? "give --matrix or point pairs, not both"
+                                       : "no warp given: pass --points, --points-file or "
+                                         "--matrix (see --help)");
+    }
+    if (o.fit && !o.size.empty()) throw UsageError("give --size or --fit, not both");
+    if (o.imagemagick_coords) {
+        // ImageMagick puts pixel centres at +0.5; OpenCV (and ewa) at integers.
+        for (auto& p : o.points_src) p -= cv::Point2d(0.5, 0.5);
+        for (auto& p : o.points_dst) p -= cv::Point2d(0.5, 0.5);
+        cv::Matx33d to_cv(1, 0, -0.5, 0, 1, -0.5, 0, 0, 1), to_im(1, 0, 0.5, 0, 1, 0.5, 0, 0, 1);
+        o.matrix = to_cv * o.matrix * to_im;
+    }
     return o;
 }
 

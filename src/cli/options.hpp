@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ewa/homography.hpp"
 #include "ewa/params.hpp"
 
 namespace ewa_cli {
@@ -21,7 +22,16 @@ struct Options {
     std::string input, output;
     bool have_matrix = false;
     cv::Matx33d matrix;
+    // Correspondences (source -> destination), in OpenCV coordinates once parsed.
+    std::vector<cv::Point2d> points_src, points_dst;
+    bool have_points = false;
+    bool imagemagick_coords = false;  // --coords imagemagick: centres at +0.5
+    ewa::HomographyOptions estimate;
     cv::Size size;  // empty: input's size
+    bool fit = false;
+    bool forward = false;  // --mode forward
+    std::string device;
+    std::string compare;
     int border = cv::BORDER_CONSTANT;
     cv::Scalar border_value;
     ewa::Params params;
@@ -32,6 +42,11 @@ Options parseOptions(const std::vector<std::string>& args);
 
 // Strict number parsing: the whole string, finite.
 double parseNumber(const std::string& text, const std::string& what);
+
+// Pairs "u,v x,y u,v x,y ..." (whitespace between points) or, from a file, one pair per
+// line as "u v x y" or "u,v x,y", with # comments. Appends to src and dst.
+void parsePairs(const std::string& text, const std::string& what, bool one_per_line,
+                std::vector<cv::Point2d>& src, std::vector<cv::Point2d>& dst);
 
 // Comma-separated finite numbers.
 std::vector<double> parseList(const std::string& text, const std::string& what);
