@@ -8,6 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <vector>
+
 #include "../scenes/scenes.hpp"
 #include "ewa/ewa.hpp"
 
@@ -18,6 +20,9 @@ namespace {
 constexpr int kDemoWidth = 1280, kDemoHeight = 720;
 constexpr int kTextureSize = 512, kSquare = 32;
 const cv::Scalar kSky(235, 206, 135);  // BGR
+// Where the 600x800 page's corner pixels (0,0), (599,0), (599,799), (0,799) land in
+// demo_page_photo.png; scripts/examples.sh rectifies the photo with these points.
+const cv::Point2f kPageCorners[4] = {{430, 60}, {850, 90}, {1010, 650}, {250, 640}};
 
 double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -84,16 +89,33 @@ int runDemo(const Options& options) {
                         cv::BORDER_WRAP, kSky);
     double cv_ms = msSince(t0);
 
+    // Inputs for the README's worked examples (scripts/examples.sh): the checkerboard, and a
+    // text page photographed at an angle (corners at kPageCorners), rendered with ewa.
+    cv::Mat page = ewa_scenes::textPage(cv::Size(600, 800)), page_bgr, photo;
+    cv::cvtColor(page, page_bgr, cv::COLOR_GRAY2BGR);
+    std::vector<cv::Point2f> page_pts = {{0, 0}, {599, 0}, {599, 799}, {0, 799}};
+    std::vector<cv::Point2f> photo_pts(kPageCorners, kPageCorners + 4);
+    ewa::warpPerspective(page_bgr, photo, cv::getPerspectiveTransform(page_pts, photo_pts), dsize,
+                         0, cv::BORDER_CONSTANT, cv::Scalar(70, 90, 110), options.params);
+    cv::Mat noise(photo.size(), CV_16SC3);
+    cv::randn(noise, 0, 4);
+    photo.convertTo(photo, CV_16SC3);
+    photo += noise;
+    photo.convertTo(photo, CV_8UC3);
+
     cv::Mat side;
     cv::hconcat(labelled(ewa_out, "ewa (EWA Gaussian)"),
                 labelled(cv_out, "cv::warpPerspective INTER_LINEAR"), side);
     fs::path dir(options.demo_dir);
-    const std::string files[3] = {(dir / "demo_ewa.png").string(),
-                                  (dir / "demo_bilinear.png").string(),
-                                  (dir / "demo_side_by_side.png").string()};
+    const std::string files[5] = {
+        (dir / "demo_ewa.png").string(), (dir / "demo_bilinear.png").string(),
+        (dir / "demo_side_by_side.png").string(), (dir / "demo_checkerboard.png").string(),
+        (dir / "demo_page_photo.png").string()};
     writeImageAtomically(files[0], ewa_out);
     writeImageAtomically(files[1], cv_out);
     writeImageAtomically(files[2], side);
+    writeImageAtomically(files[3], texture);
+    writeImageAtomically(files[4], photo);
     if (!options.quiet) {
         std::printf("ground plane %dx%d from a %dx%d checkerboard on %s\n", kDemoWidth, kDemoHeight,
                     kTextureSize, kTextureSize,

@@ -7,7 +7,8 @@
 
 namespace ewa_cli {
 
-// Writes DIR/demo_ewa.png, DIR/demo_bilinear.png and DIR/demo_side_by_side.png; prints
+// Writes DIR/demo_ewa.png, DIR/demo_bilinear.png and DIR/demo_side_by_side.png, and the
+// worked examples' inputs DIR/demo_checkerboard.png and DIR/demo_page_photo.png; prints
 // what it wrote and the time each renderer took. Returns the exit status.
 int runDemo(const Options& options);
 
