@@ -30,8 +30,8 @@ void checkDuplicates(const std::vector<cv::Point2d>& pts, const char* which) {
         for (size_t j = i + 1; j < pts.size(); ++j) {
             if (cv::norm(pts[i] - pts[j]) <= kDuplicateDistance) {
                 CV_Error(cv::Error::StsBadArg,
-                         cv::format("ewa: %s points %zu and %zu are the same point (%g, %g)",
-                                    which, i + 1, j + 1, pts[i].x, pts[i].y));
+                         cv::format("ewa: %s points %zu and %zu are the same point (%g, %g)", which,
+                                    i + 1, j + 1, pts[i].x, pts[i].y));
             }
         }
     }
@@ -68,8 +68,7 @@ void checkCollinear(const std::vector<cv::Point2d>& pts, const char* which) {
     for (const auto& p : pts) {
         if (!collinear(pts[0], far, p)) return;
     }
-    CV_Error(cv::Error::StsBadArg,
-             cv::format("ewa: all %s points lie on one line", which));
+    CV_Error(cv::Error::StsBadArg, cv::format("ewa: all %s points lie on one line", which));
 }
 
 int cvMethod(Estimator e) {
@@ -119,17 +118,16 @@ double reprojectionError(const cv::Matx33d& H, const cv::Point2d& u, const cv::P
 }  // namespace
 
 HomographyFit fitHomography(const std::vector<cv::Point2d>& src,
-                            const std::vector<cv::Point2d>& dst,
-                            const HomographyOptions& options) {
+                            const std::vector<cv::Point2d>& dst, const HomographyOptions& options) {
     if (src.size() != dst.size()) {
         CV_Error(cv::Error::StsBadArg, cv::format("ewa: %zu source points but %zu destination "
                                                   "points",
                                                   src.size(), dst.size()));
     }
     if (src.size() < 4) {
-        CV_Error(cv::Error::StsBadArg,
-                 cv::format("ewa: %zu point pairs given; a homography needs at least 4",
-                            src.size()));
+        CV_Error(
+            cv::Error::StsBadArg,
+            cv::format("ewa: %zu point pairs given; a homography needs at least 4", src.size()));
     }
     if (!(options.ransac_threshold > 0 && std::isfinite(options.ransac_threshold))) {
         CV_Error(cv::Error::StsOutOfRange, "ewa: ransac_threshold must be finite and > 0");
@@ -182,8 +180,9 @@ HomographyFit fitHomography(const std::vector<cv::Point2d>& src,
     // Any 4 pairs fit exactly, so with more pairs a fit must be supported by more than its
     // minimal sample.
     int floor_count = src.size() == 4 ? 4 : kMinInliersOverdetermined;
-    int needed = std::max(floor_count, static_cast<int>(std::ceil(options.min_inlier_fraction *
-                                                                  static_cast<double>(src.size()))));
+    int needed = std::max(
+        floor_count,
+        static_cast<int>(std::ceil(options.min_inlier_fraction * static_cast<double>(src.size()))));
     if (fit.inlier_count < needed) {
         CV_Error(cv::Error::StsBadArg,
                  cv::format("ewa: only %d of %zu pairs are inliers (at least %d needed): the "

@@ -26,10 +26,10 @@ struct HomographyOptions {
 };
 
 struct HomographyFit {
-    cv::Matx33d H;                // source -> destination, H(2, 2) = 1
-    std::vector<uchar> inliers;   // per pair: 1 when used by the fit
+    cv::Matx33d H;               // source -> destination, H(2, 2) = 1
+    std::vector<uchar> inliers;  // per pair: 1 when used by the fit
     int inlier_count = 0;
-    double rms_error = 0;         // reprojection error of the inliers, destination pixels
+    double rms_error = 0;  // reprojection error of the inliers, destination pixels
     double max_error = 0;
 };
 

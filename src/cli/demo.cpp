@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
 #include <vector>
 
 #include "../scenes/scenes.hpp"

@@ -47,8 +47,8 @@ cv::Mat readInput(const std::string& path) {
     if (src.empty()) {
         std::error_code ec;
         bool exists = std::filesystem::is_regular_file(path, ec);
-        throw UsageError("cannot read image '" + path + "': " +
-                         (exists ? "not an image OpenCV can decode" : "no such file"));
+        throw UsageError("cannot read image '" + path +
+                         "': " + (exists ? "not an image OpenCV can decode" : "no such file"));
     }
     return src;
 }
@@ -68,17 +68,19 @@ cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
     }
     for (int k = 1; k < 4; ++k) {
         if (!(ws[k] * ws[0] > 0)) {
-            throw UsageError("--fit: the warped image is unbounded (the horizon crosses it); "
-                             "give --size instead");
+            throw UsageError(
+                "--fit: the warped image is unbounded (the horizon crosses it); "
+                "give --size instead");
         }
     }
     double x0 = *std::min_element(xs, xs + 4), x1 = *std::max_element(xs, xs + 4);
     double y0 = *std::min_element(ys, ys + 4), y1 = *std::max_element(ys, ys + 4);
     double w = std::ceil(x1 - x0), h = std::ceil(y1 - y0);
     if (!(w <= ewa::kMaxSide && h <= ewa::kMaxSide && w * h <= double(ewa::kMaxPixels))) {
-        throw UsageError(cv::format("--fit: the output would be %.0fx%.0f pixels, above the "
-                                    "limit (%d per side, %lld in all)",
-                                    w, h, ewa::kMaxSide, ewa::kMaxPixels));
+        throw UsageError(
+            cv::format("--fit: the output would be %.0fx%.0f pixels, above the "
+                       "limit (%d per side, %lld in all)",
+                       w, h, ewa::kMaxSide, ewa::kMaxPixels));
     }
     // Pixel centres: the box [x0, x1] of pixel edges starts half a pixel before centre 0.
     M = cv::Matx33d(1, 0, -x0 - 0.5, 0, 1, -y0 - 0.5, 0, 0, 1) * M;
@@ -87,8 +89,9 @@ cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
 
 int runWarp(ewa_cli::Options o) {
     if (o.forward) {
-        throw UsageError("--mode forward: forward EWA splatting is not available in this "
-                         "version; use --mode backward");
+        throw UsageError(
+            "--mode forward: forward EWA splatting is not available in this "
+            "version; use --mode backward");
     }
     // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
     for (const std::string& out : {o.output, o.compare}) {
@@ -106,11 +109,12 @@ int runWarp(ewa_cli::Options o) {
         ewa::HomographyFit fit = ewa::fitHomography(o.points_src, o.points_dst, o.estimate);
         M = fit.H;
         if (!o.quiet) {
-            std::printf("homography from %zu pairs (%s): %d inliers, RMS error %.3g px, "
-                        "max %.3g px\n",
-                        o.points_src.size(),
-                        o.points_src.size() == 4 ? "exact" : estimatorName(o.estimate.estimator),
-                        fit.inlier_count, fit.rms_error, fit.max_error);
+            std::printf(
+                "homography from %zu pairs (%s): %d inliers, RMS error %.3g px, "
+                "max %.3g px\n",
+                o.points_src.size(),
+                o.points_src.size() == 4 ? "exact" : estimatorName(o.estimate.estimator),
+                fit.inlier_count, fit.rms_error, fit.max_error);
         }
     }
     cv::Size dsize = o.fit ? fitOutput(M, src.size()) : o.size;
@@ -141,10 +145,11 @@ int runWarp(ewa_cli::Options o) {
     }
     double write_ms = msSince(t0);
     if (o.time) {
-        std::printf("read %.1f ms, estimate %.1f ms, warp %.1f ms (upload %.1f, pyramid %.1f, "
-                    "kernel %.1f, download %.1f; device times), write %.1f ms\n",
-                    read_ms, estimate_ms, warp_ms, stages.upload_ms, stages.pyramid_ms,
-                    stages.kernel_ms, stages.download_ms, write_ms);
+        std::printf(
+            "read %.1f ms, estimate %.1f ms, warp %.1f ms (upload %.1f, pyramid %.1f, "
+            "kernel %.1f, download %.1f; device times), write %.1f ms\n",
+            read_ms, estimate_ms, warp_ms, stages.upload_ms, stages.pyramid_ms, stages.kernel_ms,
+            stages.download_ms, write_ms);
     }
     if (!o.quiet) std::printf("wrote %s (%dx%d)\n", o.output.c_str(), dst.cols, dst.rows);
     return 0;

@@ -113,8 +113,10 @@ namespace {
 
 ewa::Estimator parseEstimator(const std::string& name) {
     static const std::map<std::string, ewa::Estimator> names = {
-        {"lsq", ewa::Estimator::LeastSquares}, {"ransac", ewa::Estimator::Ransac},
-        {"lmeds", ewa::Estimator::Lmeds},      {"rho", ewa::Estimator::Rho},
+        {"lsq", ewa::Estimator::LeastSquares},
+        {"ransac", ewa::Estimator::Ransac},
+        {"lmeds", ewa::Estimator::Lmeds},
+        {"rho", ewa::Estimator::Rho},
         {"magsac", ewa::Estimator::Magsac}};
     auto it = names.find(name);
     if (it == names.end()) {
