@@ -36,6 +36,7 @@ detail::GatherSpec homographySpec(const cv::Mat& src, cv::InputArray M, cv::Size
     spec.border_value = borderValue;
     spec.params = params;
     spec.num_levels = detail::pyramidLevelsNeeded(spec, src.size());
+    detail::checkExactCost(spec);
     return spec;
 }
 

@@ -22,6 +22,15 @@ struct GatherSpec {
     int num_levels = 1;
 };
 
+// The most texel visits one call of the exact filter (pyramid off) may make: near a
+// horizon its cost is unbounded, and a call past this would run for many minutes.
+constexpr double kMaxExactTexelVisits = 2e10;
+
+// Throws cv::Exception (StsOutOfRange) when the exact filter would exceed
+// kMaxExactTexelVisits on this homography (estimated pixel by pixel on the host). No-op with
+// the pyramid on, and for remap (whose cost the caller's map decides).
+void checkExactCost(const GatherSpec& spec);
+
 // Number of levels of the full pyramid of a source of that size (down to 1x1).
 int fullPyramidDepth(cv::Size src_size);
 

@@ -41,7 +41,42 @@ double levelAt(const GatherSpec& spec, double x, double y) {
     return 0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR);
 }
 
+// Texels the exact filter visits at (x, y): the ellipse area pi r^2 sqrt|V| (0 beyond the
+// horizon, where nothing is sampled; +inf where the kernel's own limits would be hit).
+double exactTexelsAt(const GatherSpec& spec, double x, double y) {
+    const cv::Matx33d& N = spec.N;
+    double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
+    double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
+    if (!(p2 > EWA_HORIZON_EPS * scale)) return 0;
+    double u = (N(0, 0) * x + N(0, 1) * y + N(0, 2)) / p2;
+    double v = (N(1, 0) * x + N(1, 1) * y + N(1, 2)) / p2;
+    if (!(std::abs(u) < EWA_COORD_LIMIT && std::abs(v) < EWA_COORD_LIMIT)) return 0;
+    double K[4] = {(N(0, 0) - u * N(2, 0)) / p2, (N(0, 1) - u * N(2, 1)) / p2,
+                   (N(1, 0) - v * N(2, 0)) / p2, (N(1, 1) - v * N(2, 1)) / p2};
+    const Params& p = spec.params;
+    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
+    double detK = K[0] * K[3] - K[1] * K[2];
+    double normK2 = K[0] * K[0] + K[1] * K[1] + K[2] * K[2] + K[3] * K[3];
+    double detV = sh2 * sh2 * detK * detK + sr2 * (sh2 * normK2 + sr2);
+    return CV_PI * p.cutoff * p.cutoff * std::sqrt(detV) + 2 * p.cutoff;
+}
+
 }  // namespace
+
+void checkExactCost(const GatherSpec& spec) {
+    if (spec.params.pyramid || !spec.homography) return;
+    double total = 0;
+    for (int y = 0; y < spec.dsize.height; ++y) {
+        for (int x = 0; x < spec.dsize.width; ++x) total += exactTexelsAt(spec, x, y);
+    }
+    if (!(total <= kMaxExactTexelVisits)) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: the exact filter (Params::pyramid = false) would visit about "
+                            "%.3g texels for this warp, above the limit of %.3g (minutes of "
+                            "work); turn the pyramid on",
+                            total, kMaxExactTexelVisits));
+    }
+}
 
 int fullPyramidDepth(cv::Size size) {
     int levels = 1;

@@ -109,6 +109,26 @@ TEST(GatherErrors, Params) {
         cv::Error::StsOutOfRange, "max_anisotropy");
 }
 
+TEST(GatherErrors, ExactFilterCostBounded) {
+    // A ground plane whose horizon lies just above row 0 of a large output: the exact
+    // filter's footprints there are enormous, so the call is refused up front (the pyramid
+    // does the same warp at a bounded cost).
+    cv::Mat src(64, 64, CV_8UC1, cv::Scalar(5));
+    cv::Matx33d N(1e4, 0, -1e4 * 1000, 0, 0, 1e4 * 800, 0, 1, 0.5);
+    ewa::Params exact;
+    exact.pyramid = false;
+    expectRefused(
+        [&] {
+            cv::Mat dst;
+            ewa::warpPerspective(src, dst, N, cv::Size(2000, 1000), cv::WARP_INVERSE_MAP,
+                                 cv::BORDER_WRAP, cv::Scalar(), exact);
+        },
+        cv::Error::StsOutOfRange, "exact filter");
+    cv::Mat dst;  // the pyramid takes it
+    ewa::warpPerspective(src, dst, N, cv::Size(2000, 1000), cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
+    EXPECT_EQ(dst.size(), cv::Size(2000, 1000));
+}
+
 TEST(GatherErrors, BorderModeAndValue) {
     expectRefused([] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_ISOLATED); },
                   cv::Error::StsBadFlag, "borderMode");

@@ -19,7 +19,8 @@ struct Params {
     // Mahalanobis cut-off r of the Gaussian (DESIGN.md 2); cost grows as r^2. Must be > 0.
     double cutoff = 2.0;
     // Gaussian pyramid with anisotropy clamp: bounded cost at any minification (DESIGN.md 5).
-    // false gives the exact filter, whose cost grows without bound near a horizon.
+    // false gives the exact filter, whose cost grows without bound near a horizon
+    // (warpPerspective refuses a call that would visit more than 2e10 texels).
     bool pyramid = true;
     // Largest ratio of the ellipse's axes before the minor one is raised (pyramid only).
     // Larger keeps more detail along strongly oblique directions and costs up to A times more.
