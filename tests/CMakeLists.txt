@@ -22,3 +22,7 @@ ewa_test(homography_test)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
+
+ewa_test(cli_formats_test)
+target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
+add_dependencies(cli_formats_test ewa-warp)
