@@ -169,6 +169,53 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     return true;
 }
 
+// The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
+// anisotropy clamp, level choice, the two neighbouring levels blended. Writes *result and
+// returns true, or returns false when no texel had weight.
+inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_args* args, float2 u,
+                               float V00, float V01, float V11, float detV, float4 border,
+                               float4* result, int* texels) {
+    // Eigenvalues of V; lmin from |V| / lmax, which does not cancel.
+    float d = 0.5f * (V00 - V11);
+    // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
+    float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
+    float lmax = 0.5f * (V00 + V11) + r;
+    float lmin = detV / lmax;
+    // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias):
+    // V' = alpha (V - lmin I) + lmin' I keeps the major axis and its direction.
+    if (lmax > args->max_aniso2 * lmin) {
+        float lmin_new = lmax / args->max_aniso2;
+        float alpha = (lmax - lmin_new) / (lmax - lmin);
+        V00 = alpha * (V00 - lmin) + lmin_new;
+        V11 = alpha * (V11 - lmin) + lmin_new;
+        V01 *= alpha;
+        lmin = lmin_new;
+    }
+    // Level where the minor axis variance is ~EWA_LEVEL_TARGET_VAR texels^2.
+    int top = args->num_levels - 1;
+    float level = fmax(0.5f * log2(lmin / EWA_LEVEL_TARGET_VAR), 0.f);
+    int L0 = min((int)floor(level), top);
+    float t = L0 < top ? level - (float)L0 : 0.f;
+    if (L0 == top && level > (float)top) {
+        // Past the top level: shrink the ellipse to the size level `top` would have
+        // at its finest use; there is no coarser average to fetch.
+        float shrink = exp2(2.f * ((float)top - level));
+        V00 *= shrink;
+        V01 *= shrink;
+        V11 *= shrink;
+    }
+    float4 fine, coarse;
+    bool has_fine = ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, &fine, texels);
+    bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, V00, V01, V11, border,
+                                                  &coarse, texels);
+    if (has_fine && has_coarse) {
+        *result = mix(fine, coarse, t);
+    } else if (has_fine || has_coarse) {
+        *result = has_fine ? fine : coarse;
+    }
+    return has_fine || has_coarse;
+}
+
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
     dst[idx] = CONVERT_DST(f.x);
 #if CN > 1
@@ -215,48 +262,8 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     float4 result = border;
     bool hit = false;
 #if PYRAMID
-    if (have) {
-        // Eigenvalues of V; lmin from |V| / lmax, which does not cancel.
-        float d = 0.5f * (V00 - V11);
-        // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
-        float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
-        float lmax = 0.5f * (V00 + V11) + r;
-        float lmin = detV / lmax;
-        // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias):
-        // V' = alpha (V - lmin I) + lmin' I keeps the major axis and its direction.
-        if (lmax > args.max_aniso2 * lmin) {
-            float lmin_new = lmax / args.max_aniso2;
-            float alpha = (lmax - lmin_new) / (lmax - lmin);
-            V00 = alpha * (V00 - lmin) + lmin_new;
-            V11 = alpha * (V11 - lmin) + lmin_new;
-            V01 *= alpha;
-            lmin = lmin_new;
-        }
-        // Level where the minor axis variance is ~EWA_LEVEL_TARGET_VAR texels^2.
-        int top = args.num_levels - 1;
-        float level = fmax(0.5f * log2(lmin / EWA_LEVEL_TARGET_VAR), 0.f);
-        int L0 = min((int)floor(level), top);
-        float t = L0 < top ? level - (float)L0 : 0.f;
-        if (L0 == top && level > (float)top) {
-            // Past the top level: shrink the ellipse to the size level `top` would have
-            // at its finest use; there is no coarser average to fetch.
-            float shrink = exp2(2.f * ((float)top - level));
-            V00 *= shrink;
-            V01 *= shrink;
-            V11 *= shrink;
-        }
-        float4 fine, coarse;
-        bool has_fine =
-            ewa_sample_level(levels, &args, L0, u, V00, V01, V11, border, &fine, &texels);
-        bool has_coarse = t > 0.f && ewa_sample_level(levels, &args, L0 + 1, u, V00, V01, V11,
-                                                      border, &coarse, &texels);
-        if (has_fine && has_coarse) {
-            result = mix(fine, coarse, t);
-        } else if (has_fine || has_coarse) {
-            result = has_fine ? fine : coarse;
-        }
-        hit = has_fine || has_coarse;
-    }
+    hit =
+        have && ewa_sample_pyramid(levels, &args, u, V00, V01, V11, detV, border, &result, &texels);
 #else
     if (have && sqrt(args.cutoff2 * V00) < EWA_COORD_LIMIT &&
         sqrt(args.cutoff2 * V11) < EWA_COORD_LIMIT) {

@@ -221,38 +221,11 @@ std::vector<Level> buildLevels(const cv::Mat& src, const GatherSpec& spec, const
     return levels;
 }
 
-// One output pixel, as ewa_gather computes it. Returns false when nothing had weight.
-bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x, int y,
-                 const Vec4& bval, Vec4* result, int* texels) {
-    double u[2], K[4];
-    bool have = spec.homography ? ewa_inverse_map_homography(spec.N, x, y, u, K)
-                                : ewa_inverse_map_remap(spec.map, x, y, u, K);
-    if (have && spec.border == cv::BORDER_TRANSPARENT) {
-        have = u[0] >= -0.5 && u[1] >= -0.5 && u[0] < levels[0].cols - 0.5 &&
-               u[1] < levels[0].rows - 0.5;
-    }
-    if (!have) return false;
+// ewa_sample_pyramid: anisotropy clamp, level choice, two levels blended.
+bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec, const double u[2],
+                        double V00, double V01, double V11, double detV, const Vec4& bval,
+                        Vec4* result, int* texels) {
     const Params& p = spec.params;
-    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r, cutoff2 = p.cutoff * p.cutoff;
-    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
-    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
-    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
-    double detK = K[0] * K[3] - K[1] * K[2];
-    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
-    if (!std::isfinite(V00 + V11 + detV)) return false;
-
-    if (!p.pyramid) {
-        if (!(std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
-              std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT)) {
-            return false;
-        }
-        Vec4 acc;
-        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV, cutoff2,
-                                       spec.border, bval, &acc, texels);
-        if (!(wsum > 0)) return false;
-        *result = (1 / wsum) * acc;
-        return true;
-    }
     double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
     double lmin = detV / lmax;
     double max_aniso2 = p.max_anisotropy * p.max_anisotropy;
@@ -285,6 +258,41 @@ bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x
         *result = has_fine ? fine : coarse;
     }
     return has_fine || has_coarse;
+}
+
+// One output pixel, as ewa_gather computes it. Returns false when nothing had weight.
+bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x, int y,
+                 const Vec4& bval, Vec4* result, int* texels) {
+    double u[2], K[4];
+    bool have = spec.homography ? ewa_inverse_map_homography(spec.N, x, y, u, K)
+                                : ewa_inverse_map_remap(spec.map, x, y, u, K);
+    if (have && spec.border == cv::BORDER_TRANSPARENT) {
+        have = u[0] >= -0.5 && u[1] >= -0.5 && u[0] < levels[0].cols - 0.5 &&
+               u[1] < levels[0].rows - 0.5;
+    }
+    if (!have) return false;
+    const Params& p = spec.params;
+    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r, cutoff2 = p.cutoff * p.cutoff;
+    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
+    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
+    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
+    double detK = K[0] * K[3] - K[1] * K[2];
+    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
+    if (!std::isfinite(V00 + V11 + detV)) return false;
+
+    if (!p.pyramid) {
+        if (!(std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
+              std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT)) {
+            return false;
+        }
+        Vec4 acc;
+        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV, cutoff2,
+                                       spec.border, bval, &acc, texels);
+        if (!(wsum > 0)) return false;
+        *result = (1 / wsum) * acc;
+        return true;
+    }
+    return ewa_sample_pyramid(levels, spec, u, V00, V01, V11, detV, bval, result, texels);
 }
 
 template <typename T>
