@@ -67,51 +67,61 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, float4* acc, int* texels) {
+    // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
+    // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
+    bool by_columns = V11 > V00;
+    float p = by_columns ? u : v, q = by_columns ? v : u;  // line axis, along-line axis
+    float Vpp = by_columns ? V00 : V11, Vqq = by_columns ? V11 : V00;
+    int n_lines = by_columns ? cols : rows, n_along = by_columns ? rows : cols;
+    int line_stride = by_columns ? CN : step, along_stride = by_columns ? step : CN;
+
     float inv_det = 1.f / det;
-    float a = V11 * inv_det, b = -V01 * inv_det, c = V00 * inv_det;
+    float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float w_cut = exp(-0.5f * cutoff2), step_f = exp(-a);
     int reseed = a_r2 < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
-    float half_v = sqrt(cutoff2 * V11);
-    int j0 = (int)ceil(v - half_v), j1 = (int)floor(v + half_v);
+    float half_p = sqrt(cutoff2 * Vpp);
+    int j0 = (int)ceil(p - half_p), j1 = (int)floor(p + half_p);
 #if BORDER == EWA_BORDER_TRANSPARENT
     j0 = max(j0, 0);
-    j1 = min(j1, rows - 1);
+    j1 = min(j1, n_lines - 1);
 #endif
     float wsum = 0.f;
     float4 sum = (float4)(0.f);
     for (int j = j0; j <= j1; ++j) {
-        // The texels of row j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2.
-        float dj = (float)j - v;
+        // The texels of line j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2, with
+        // di along the line and dj across.
+        float dj = (float)j - p;
         // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.
         float disc = a_r2 - dj * dj * inv_det;
         if (disc < 0.f) continue;
-        float centre = u - b_over_a * dj, half_w = sqrt(disc) * inv_a;
+        float centre = q - b_over_a * dj, half_w = sqrt(disc) * inv_a;
         int i0 = (int)ceil(centre - half_w), i1 = (int)floor(centre + half_w);
-        int row = ewa_border_index(j, rows);
+        int line = ewa_border_index(j, n_lines);
 #if BORDER == EWA_BORDER_TRANSPARENT
         i0 = max(i0, 0);
-        i1 = min(i1, cols - 1);
+        i1 = min(i1, n_along - 1);
 #endif
-        // The Gaussian along the row by recurrence, exact for exp of a quadratic:
+        // The Gaussian along the line by recurrence, exact for exp of a quadratic:
         // q(i+1) - q(i) = a (2 di + 1) + 2 b dj, which itself grows by 2a per step, so
         // g(i+1) = g(i) f(i) and f(i+1) = f(i) exp(-a). Re-seeded every EWA_RESEED texels
-        // to keep float drift negligible on long rows.
+        // to keep float drift negligible on long lines.
         float qj = c * dj * dj, bj = 2.f * b * dj;
-        bool fast = row >= 0 && i0 >= 0 && i1 < cols;  // whole span inside: no border logic
-        __global const SRC_T* rowp = level + (row >= 0 ? row : 0) * step;
+        bool fast = line >= 0 && i0 >= 0 && i1 < n_along;  // inside: no border logic
+        __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
 #if BORDER == EWA_BORDER_WRAP
-        int col = ewa_border_index(i0, cols) - 1;  // then stepped: no division per texel
+        int k = ewa_border_index(i0, n_along) - 1;  // then stepped: no division per texel
 #endif
         for (int i = i0; i <= i1;) {
-            float di = (float)i - u;
-            float g = exp(-0.5f * (a * di * di + bj * di + qj));
-            float f = exp(-0.5f * (a * (2.f * di + 1.f) + bj));
+            float di = (float)i - q;
+            float2 gf =
+                exp(-0.5f * (float2)(a * di * di + bj * di + qj, a * (2.f * di + 1.f) + bj));
+            float g = gf.x, f = gf.y;
             int end = min(i1, i + reseed - 1);
             if (fast) {
                 for (; i <= end; ++i) {
                     float w = fmax(g - w_cut, 0.f);
-                    sum += w * ewa_load(rowp, i * CN);
+                    sum += w * ewa_load(linep, i * along_stride);
                     wsum += w;
                     g *= f;
                     f *= step_f;
@@ -120,12 +130,12 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 for (; i <= end; ++i) {
                     float w = fmax(g - w_cut, 0.f);
 #if BORDER == EWA_BORDER_WRAP
-                    if (++col == cols) col = 0;
+                    if (++k == n_along) k = 0;
 #else
-                    int col = ewa_border_index(i, cols);
+                    int k = ewa_border_index(i, n_along);
 #endif
-                    if (row >= 0 && col >= 0) {
-                        sum += w * ewa_load(rowp, col * CN);
+                    if (line >= 0 && k >= 0) {
+                        sum += w * ewa_load(linep, k * along_stride);
                         wsum += w;
                     } else if (BORDER == EWA_BORDER_CONSTANT) {
                         sum += w * border;
