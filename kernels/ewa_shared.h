@@ -45,6 +45,7 @@ typedef struct {
     float sigma_h2;      /* prefilter variance H = sigma_h^2 (pixels^2) */
     float cutoff2;       /* r^2: Mahalanobis cut-off of the kernel */
     float max_aniso2;    /* A^2: largest allowed lmax / lmin (pyramid path) */
+    float w_cut;         /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
     int dst_rows;
     int dst_cols;
     int dst_step;        /* in elements of the destination type */

@@ -66,7 +66,7 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 // sum. Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
-                              float4 border, float4* acc, int* texels) {
+                              float w_cut, float4 border, float4* acc, int* texels) {
     // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
     // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
     bool by_columns = V11 > V00;
@@ -78,7 +78,6 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float inv_det = 1.f / det;
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
-    float w_cut = exp(-0.5f * cutoff2), step_f = exp(-a);
     int reseed = a_r2 < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
     float half_p = sqrt(cutoff2 * Vpp);
     int j0 = (int)ceil(p - half_p), j1 = (int)floor(p + half_p);
@@ -114,9 +113,10 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #endif
         for (int i = i0; i <= i1;) {
             float di = (float)i - q;
-            float2 gf =
-                exp(-0.5f * (float2)(a * di * di + bj * di + qj, a * (2.f * di + 1.f) + bj));
-            float g = gf.x, f = gf.y;
+            // g, f and the step factor exp(-a) from one vector exp.
+            float3 gfs = exp(
+                -0.5f * (float3)(a * di * di + bj * di + qj, a * (2.f * di + 1.f) + bj, 2.f * a));
+            float g = gfs.x, f = gfs.y, step_f = gfs.z;
             int end = min(i1, i + reseed - 1);
             if (fast) {
                 for (; i <= end; ++i) {
@@ -173,7 +173,7 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     float wsum =
         ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
                          args->level_step[L], u.x * inv, u.y * inv, v00, v01, v11,
-                         v00 * v11 - v01 * v01, args->cutoff2, border, &acc, texels);
+                         v00 * v11 - v01 * v01, args->cutoff2, args->w_cut, border, &acc, texels);
     if (!(wsum > 0.f)) return false;
     *out = acc / wsum;
     return true;
@@ -280,7 +280,7 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
         float4 acc;
         float wsum = ewa_filter_level(levels + args.level_offset[0], args.level_rows[0],
                                       args.level_cols[0], args.level_step[0], u.x, u.y, V00, V01,
-                                      V11, detV, args.cutoff2, border, &acc, &texels);
+                                      V11, detV, args.cutoff2, args.w_cut, border, &acc, &texels);
         if (wsum > 0.f) {
             result = acc / wsum;
             hit = true;

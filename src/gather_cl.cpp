@@ -1,4 +1,5 @@
 // OpenCL launcher of the gather: upload, optional pyramid, ewa_gather, download.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,7 @@ ewa_gather_args gatherArgs(const GatherSpec& spec, const cv::Mat& dst) {
     args.sigma_h2 = static_cast<float>(p.sigma_h * p.sigma_h);
     args.cutoff2 = static_cast<float>(p.cutoff * p.cutoff);
     args.max_aniso2 = static_cast<float>(p.max_anisotropy * p.max_anisotropy);
+    args.w_cut = static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
     args.dst_rows = dst.rows;
     args.dst_cols = dst.cols;
     args.dst_step = dst.cols * dst.channels();

@@ -6,6 +6,6 @@ extern const char* const ewa_kernel_pyramid;
 
 #include "../kernels/ewa_shared.h"
 
-static_assert(sizeof(ewa_gather_args) == (9 + 4 + 4 + 6 + 4 * EWA_MAX_LEVELS) * 4,
+static_assert(sizeof(ewa_gather_args) == (9 + 4 + 5 + 6 + 4 * EWA_MAX_LEVELS) * 4,
               "ewa_gather_args must have no padding: the kernels read it as laid out here");
 static_assert(sizeof(ewa_pyr_args) == (4 + 8) * 4, "ewa_pyr_args must have no padding");
