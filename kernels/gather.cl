@@ -200,6 +200,7 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         V11 = alpha * (V11 - lmin) + lmin_new;
         V01 *= alpha;
         lmin = lmin_new;
+        detV = lmax * lmin_new;  // the clamped V's eigenvalues are lmax and lmin'
     }
     // Level where the minor axis variance is ~EWA_LEVEL_TARGET_VAR texels^2.
     int top = args->num_levels - 1;
@@ -213,6 +214,17 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         V00 *= shrink;
         V01 *= shrink;
         V11 *= shrink;
+    }
+    if (level == 0.f) {
+        // No minification to speak of: level 0 as it is (its blur is 0 and V >= R there, so
+        // ewa_sample_level would change nothing), without the level set-up.
+        float4 acc;
+        float wsum = ewa_filter_level(levels + args->level_offset[0], args->level_rows[0],
+                                      args->level_cols[0], args->level_step[0], u.x, u.y, V00, V01,
+                                      V11, detV, args->cutoff2, args->w_cut, border, &acc, texels);
+        if (!(wsum > 0.f)) return false;
+        *result = acc / wsum;
+        return true;
     }
     float4 fine, coarse;
     bool has_fine = ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, &fine, texels);

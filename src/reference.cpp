@@ -236,6 +236,7 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec
         V11 = alpha * (V11 - lmin) + lmin_new;
         V01 *= alpha;
         lmin = lmin_new;
+        detV = lmax * lmin_new;
     }
     int top = static_cast<int>(levels.size()) - 1;
     double level = std::max(0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR), 0.0);
@@ -246,6 +247,14 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec
         V00 *= shrink;
         V01 *= shrink;
         V11 *= shrink;
+    }
+    if (level == 0) {  // level 0 as it is
+        Vec4 acc;
+        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV,
+                                       p.cutoff * p.cutoff, spec.border, bval, &acc, texels);
+        if (!(wsum > 0)) return false;
+        *result = (1 / wsum) * acc;
+        return true;
     }
     Vec4 fine, coarse;
     bool has_fine = ewa_sample_level(levels, spec, L0, u, V00, V01, V11, bval, &fine, texels);
