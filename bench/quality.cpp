@@ -6,7 +6,8 @@
 //
 // usage: ewa_quality [--out DIR] [--sweep] [--no-magick]
 //   --out DIR    also write every method's image and the truth as PNGs
-//   --sweep      score a grid of (sigma_h, sigma_r, cutoff) for ewa, to choose defaults
+//   --sweep      score max_anisotropy in {4 ... 16} for ewa, and with EWA_SWEEP_SIGMAS=1
+//                also a grid of (sigma_h, sigma_r, cutoff): how the defaults were chosen
 //   --no-magick  skip ImageMagick even when `convert` is installed
 #include <chrono>
 #include <cmath>
@@ -296,6 +297,15 @@ int main(int argc, char** argv) {
             cv::imwrite(out_dir + "/" + s.name + "_truth.png", t8);
         }
         if (sweep) {
+            for (double A : {4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
+                ewa::Params p;
+                p.max_anisotropy = A;
+                cv::Mat e = runEwa(s, p);
+                std::printf("sweep_aniso %-20s max_anisotropy=%-4.0f %8.2f %8.2f\n", s.name.c_str(),
+                            A, psnr(e, truth, valid), psnr(e, truth, far));
+            }
+        }
+        if (sweep && std::getenv("EWA_SWEEP_SIGMAS")) {
             for (double sh : {0.2, 0.25, 0.3, 0.35, 0.4, 0.5}) {
                 for (double sr : {0.4, 0.45, 0.5, 0.55, 0.6}) {
                     for (double r : {2.0, 2.25, 2.5, 2.75, 3.0}) {
