@@ -87,6 +87,21 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     state.counters["pyramid_ms"] = pyramid_ms / state.iterations();
 }
 
+// The C++ double-precision reference: the same filter without OpenCL (one iteration; it is
+// slow).
+void BM_reference(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    Problem p = makeProblem(scene, dsize, type);
+    ewa::Params params;
+    params.backend = ewa::Backend::Reference;
+    cv::Mat out;
+    for (auto _ : state) {
+        ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border,
+                             cv::Scalar(), params);
+    }
+    checkOutput(state, out, p);
+    setCounters(state, p);
+}
+
 void BM_cv_Mat(benchmark::State& state, int scene, cv::Size dsize, int type) {
     Problem p = makeProblem(scene, dsize, type);
     cv::Mat out;
@@ -138,6 +153,13 @@ void registerAll() {
                                              size, type)
                     ->Unit(benchmark::kMillisecond)
                     ->UseRealTime();
+                if (size.width == 1280) {
+                    benchmark::RegisterBenchmark(("reference/" + tag).c_str(), BM_reference,
+                                                 scene, size, type)
+                        ->Unit(benchmark::kMillisecond)
+                        ->UseRealTime()
+                        ->Iterations(1);
+                }
             }
         }
     }
