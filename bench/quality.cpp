@@ -297,7 +297,7 @@ int main(int argc, char** argv) {
             cv::imwrite(out_dir + "/" + s.name + "_truth.png", t8);
         }
         if (sweep) {
-            for (double A : {4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
+            for (double A : {4.0, 6.0, 8.0, 9.0, 10.0, 12.0, 16.0}) {
                 ewa::Params p;
                 p.max_anisotropy = A;
                 cv::Mat e = runEwa(s, p);

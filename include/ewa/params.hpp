@@ -24,7 +24,7 @@ struct Params {
     bool pyramid = true;
     // Largest ratio of the ellipse's axes before the minor one is raised (pyramid only).
     // Larger keeps more detail along strongly oblique directions and costs up to A times more.
-    double max_anisotropy = 10.0;
+    double max_anisotropy = 9.0;
     // Implementation to run.
     Backend backend = Backend::OpenCL;
 };

@@ -41,7 +41,7 @@ const char* const kUsage =
     "  --sigma-r S           reconstruction sigma in source texels (default 0.55)\n"
     "  --sigma-h S           prefilter sigma in output pixels (default 0.4)\n"
     "  --cutoff R            Mahalanobis cut-off of the Gaussian (default 2)\n"
-    "  --max-anisotropy A    largest ellipse axis ratio with the pyramid (default 10)\n"
+    "  --max-anisotropy A    largest ellipse axis ratio with the pyramid (default 9)\n"
     "  --no-pyramid          exact filter: cost grows without bound near a horizon\n"
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
     "  --reference           run the C++ double-precision reference instead of OpenCL\n"
