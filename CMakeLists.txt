@@ -42,6 +42,7 @@ add_library(ewa
     src/levels.cpp
     src/pyramid.cpp
     src/reference.cpp
+    src/source.cpp
     src/validate.cpp
     ${EWA_KERNEL_SOURCES})
 add_library(ewa::ewa ALIAS ewa)

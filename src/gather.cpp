@@ -2,13 +2,14 @@
 #include "ewa/gather.hpp"
 
 #include "gather_spec.hpp"
+#include "source_impl.hpp"
 
 namespace ewa {
 
 namespace {
 
-void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spec,
-         cv::Mat* counts) {
+void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spec, cv::Mat* counts,
+         Source::Impl* prepared = nullptr) {
     // TRANSPARENT keeps dst's pixels where nothing lands, so dst is only (re)created when
     // its size or type differs, exactly as cv::warpPerspective does.
     dst_.create(spec.dsize, src.type());
@@ -16,7 +17,7 @@ void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spe
     if (spec.params.backend == Backend::Reference) {
         detail::gatherReference(src, dst, spec, counts);
     } else {
-        detail::gatherOpenCL(src, dst, spec, counts);
+        detail::gatherOpenCL(src, dst, spec, counts, prepared);
     }
 }
 
@@ -57,6 +58,16 @@ void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M,
     cv::Mat src = src_.getMat();
     detail::GatherSpec spec = homographySpec(src, M, dsize, flags, borderMode, borderValue, params);
     run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
+}
+
+void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
+                     int flags, int borderMode, const cv::Scalar& borderValue,
+                     const Params& params) {
+    const cv::Mat& image = src.image();
+    detail::GatherSpec spec =
+        homographySpec(image, M, dsize, flags, borderMode, borderValue, params);
+    // dst cannot alias the Source's own copy, which no caller can reach.
+    run(image, dst, spec, nullptr, &src.impl());
 }
 
 void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,

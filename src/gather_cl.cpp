@@ -1,4 +1,5 @@
 // OpenCL launcher of the gather: upload, optional pyramid, ewa_gather, download.
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -6,6 +7,7 @@
 #include "gather_spec.hpp"
 #include "kernels.hpp"
 #include "pyramid.hpp"
+#include "source_impl.hpp"
 
 namespace ewa {
 namespace detail {
@@ -67,7 +69,8 @@ ewa_gather_args gatherArgs(const GatherSpec& spec, const cv::Mat& dst) {
     return args;
 }
 
-void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts) {
+void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts,
+                Source::Impl* prepared) {
     Context::Impl& ctx = Context::instance().impl();
     cl::CommandQueue& queue = ctx.queue;
     const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
@@ -77,25 +80,43 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     const bool pyramid = spec.params.pyramid;
     const bool build_levels = pyramid && spec.num_levels > 1;
 
-    std::vector<cl::Event> uploads(1), pyramid_events;
-    cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
-    queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data, nullptr,
-                             &uploads[0]);
-
-    ewa_gather_args args = gatherArgs(spec, dst);
-    cl::Buffer levels = src_buf;
-    if (build_levels) {
-        PyramidLayout layout = pyramidLayout(src.size(), cn, spec.num_levels);
-        levels = buildPyramid(ctx, src_buf, src.type(), src.cols * cn, layout, spec.border,
-                              spec.border_value, &pyramid_events);
-        args.num_levels = static_cast<int>(layout.sizes.size());
-        for (int L = 0; L < args.num_levels; ++L) {
-            args.level_rows[L] = layout.sizes[L].height;
-            args.level_cols[L] = layout.sizes[L].width;
-            args.level_step[L] = layout.sizes[L].width * cn;
-            args.level_offset[L] = static_cast<int>(layout.offsets[L]);
+    std::vector<cl::Event> uploads, pyramid_events;
+    cl::Buffer src_buf, levels;
+    const PyramidLayout* layout = nullptr;
+    PyramidLayout fresh_layout;
+    if (prepared) {
+        src_buf = prepared->deviceImage(ctx, &uploads);
+        if (build_levels) {
+            const Source::Impl::Pyramid& pyr =
+                prepared->pyramid(ctx, spec.border, spec.border_value, &pyramid_events);
+            levels = pyr.levels;
+            layout = &pyr.layout;
         }
     } else {
+        uploads.emplace_back();
+        src_buf = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
+        queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data,
+                                 nullptr, &uploads.back());
+        if (build_levels) {
+            fresh_layout = pyramidLayout(src.size(), cn, spec.num_levels);
+            levels = buildPyramid(ctx, src_buf, src.type(), src.cols * cn, fresh_layout,
+                                  spec.border, spec.border_value, &pyramid_events);
+            layout = &fresh_layout;
+        }
+    }
+
+    ewa_gather_args args = gatherArgs(spec, dst);
+    if (build_levels) {
+        // A prepared pyramid may be deeper than this warp needs: the kernel sees num_levels.
+        args.num_levels = std::min(spec.num_levels, static_cast<int>(layout->sizes.size()));
+        for (int L = 0; L < args.num_levels; ++L) {
+            args.level_rows[L] = layout->sizes[L].height;
+            args.level_cols[L] = layout->sizes[L].width;
+            args.level_step[L] = layout->sizes[L].width * cn;
+            args.level_offset[L] = static_cast<int>(layout->offsets[L]);
+        }
+    } else {
+        levels = src_buf;
         args.num_levels = 1;
         args.level_rows[0] = src.rows;
         args.level_cols[0] = src.cols;
@@ -153,8 +174,9 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
 
 }  // namespace
 
-void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts) {
-    withClErrors([&] { gatherImpl(src, dst, spec, counts); });
+void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts,
+                  Source::Impl* prepared) {
+    withClErrors([&] { gatherImpl(src, dst, spec, counts, prepared); });
 }
 
 }  // namespace detail

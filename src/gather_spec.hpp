@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "ewa/params.hpp"
+#include "ewa/source.hpp"
 
 namespace ewa {
 namespace detail {
@@ -55,7 +56,9 @@ cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
 // Runs the gather: spec.params.backend picks OpenCL or the reference. dst must already
 // have dsize and src's type (TRANSPARENT keeps its pixels). counts, when non-null, receives
 // the texels visited per pixel (CV_32SC1).
-void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts);
+// prepared, when non-null, supplies the source's device buffer and cached pyramid.
+void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts,
+                  Source::Impl* prepared = nullptr);
 void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts);
 
 }  // namespace detail

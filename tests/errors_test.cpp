@@ -129,6 +129,12 @@ TEST(GatherErrors, ExactFilterCostBounded) {
     EXPECT_EQ(dst.size(), cv::Size(2000, 1000));
 }
 
+TEST(GatherErrors, SourceRefusesBadImages) {
+    expectRefused([] { ewa::Source s{cv::Mat()}; }, cv::Error::StsBadArg, "src is empty");
+    expectRefused([] { ewa::Source s{smallImage(CV_64FC1)}; }, cv::Error::StsUnsupportedFormat,
+                  "depth");
+}
+
 TEST(GatherErrors, BorderModeAndValue) {
     expectRefused([] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_ISOLATED); },
                   cv::Error::StsBadFlag, "borderMode");

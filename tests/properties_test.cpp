@@ -276,6 +276,39 @@ TEST_F(GatherProperties, LevelBoundLosesNothing) {
     EXPECT_LT(most, ewa::detail::fullPyramidDepth(src.size()));
 }
 
+TEST_F(GatherProperties, PreparedSourceReusesItsPyramid) {
+    // ewa::Source: the same output as the plain call, bit for bit; the second warp of the
+    // same source uploads nothing and builds no pyramid; a new border mode builds its own.
+    cv::Size size(200, 150);
+    cv::Mat img = ewa_test::randomImage(cv::Size(256, 256), CV_8UC3, 41), a, b;
+    cv::Matx33d N = ewa_scenes::groundPlane(size, 20.0, 150.0, 16.0);
+    ewa::Source source(img);
+    for (int border : {cv::BORDER_WRAP, cv::BORDER_CONSTANT, cv::BORDER_WRAP}) {
+        ewa::warpPerspective(img, a, N, size, cv::WARP_INVERSE_MAP, border, cv::Scalar(1, 2, 3));
+        ewa::warpPerspective(source, b, N, size, cv::WARP_INVERSE_MAP, border, cv::Scalar(1, 2, 3));
+        EXPECT_TRUE(imagesNear(a, b, 0, cv::format("border %d", border)));
+    }
+    ewa::warpPerspective(source, b, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
+    ewa::Timings t = ewa::lastCallTimings();
+    EXPECT_EQ(t.upload_ms, 0.0);
+    EXPECT_EQ(t.pyramid_ms, 0.0);
+    EXPECT_GT(t.kernel_ms, 0.0);
+    // Different matrices, same pyramid.
+    ewa::warpPerspective(img, a, cv::Matx33d(0.3, 0.1, 5, -0.1, 0.3, 9, 0, 0, 1), size, 0,
+                         cv::BORDER_WRAP);
+    ewa::warpPerspective(source, b, cv::Matx33d(0.3, 0.1, 5, -0.1, 0.3, 9, 0, 0, 1), size, 0,
+                         cv::BORDER_WRAP);
+    EXPECT_TRUE(imagesNear(a, b, 0, "shrink"));
+    EXPECT_EQ(ewa::lastCallTimings().pyramid_ms, 0.0);
+    // The reference backend works on a Source too.
+    ewa::Params ref;
+    ref.backend = ewa::Backend::Reference;
+    ewa::warpPerspective(source, b, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP, cv::Scalar(),
+                         ref);
+    ewa::warpPerspective(img, a, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP);
+    EXPECT_TRUE(imagesNear(a, b, 1.0, "reference on a Source"));
+}
+
 TEST_F(GatherProperties, HorizonRowsConvergeToTheMean) {
     // A checkerboard to the horizon: the rows next to it average to the board's mean grey,
     // with no moire (small spread along the row).

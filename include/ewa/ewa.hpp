@@ -34,6 +34,7 @@
 #include "ewa/gather.hpp"
 #include "ewa/homography.hpp"
 #include "ewa/params.hpp"
+#include "ewa/source.hpp"
 
 namespace ewa {
 // Library version, as the CLI's --version prints it.
