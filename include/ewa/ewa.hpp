@@ -17,6 +17,9 @@
 //                          cv::Scalar(), params);
 //     cv::imwrite("out.png", dst);
 //
+// Warping one image many times: ewa::Source keeps its device copy and pyramid between calls.
+// Homographies from point pairs: ewa::fitHomography (validated; OpenCV's estimators).
+//
 // Coordinates: OpenCV's. Pixel (i, j) has its centre at (x = i, y = j), so ewa and
 // cv::warpPerspective put the same content at the same place for the same M.
 //
