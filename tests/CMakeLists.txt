@@ -19,6 +19,7 @@ ewa_test(gather_test)
 ewa_test(properties_test)
 ewa_test(errors_test)
 ewa_test(homography_test)
+ewa_test(threads_test)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
@@ -26,3 +27,7 @@ set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 ewa_test(cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
 add_dependencies(cli_formats_test ewa-warp)
+
+add_test(NAME install_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
