@@ -1,7 +1,9 @@
 #include "cl_runtime.hpp"
 
 #include <cstdlib>
+#include <memory>
 #include <opencv2/core.hpp>
+#include <opencv2/core/ocl.hpp>
 #include <vector>
 
 namespace ewa {
@@ -163,6 +165,34 @@ Context& Context::instance() {
     });
     return *ctx;
 }
+
+namespace detail {
+
+Context::Impl& openCVContext() {
+    static std::mutex mutex;
+    static std::map<void*, std::unique_ptr<Context::Impl>> impls;  // by cl_context
+    std::lock_guard<std::mutex> lock(mutex);
+    cv::ocl::Context& cv_ctx = cv::ocl::Context::getDefault();
+    void* key = cv_ctx.ptr();
+    if (key == nullptr) {
+        CV_Error(cv::Error::OpenCLInitError, "ewa: OpenCV has no OpenCL context for a UMat call");
+    }
+    auto& impl = impls[key];
+    if (!impl) {
+        impl = std::make_unique<Context::Impl>();
+        impl->context = cl::Context(static_cast<cl_context>(key), true);
+        impl->device =
+            cl::Device(static_cast<cl_device_id>(cv::ocl::Device::getDefault().ptr()), true);
+        impl->platform = cl::Platform(impl->device.getInfo<CL_DEVICE_PLATFORM>(), true);
+        impl->queue = cl::CommandQueue(
+            static_cast<cl_command_queue>(cv::ocl::Queue::getDefault().ptr()), true);
+        impl->profiling =
+            (impl->queue.getInfo<CL_QUEUE_PROPERTIES>() & CL_QUEUE_PROFILING_ENABLE) != 0;
+    }
+    return *impl;
+}
+
+}  // namespace detail
 
 std::string Context::deviceName() const { return impl_->device.getInfo<CL_DEVICE_NAME>(); }
 std::string Context::platformName() const { return impl_->platform.getInfo<CL_PLATFORM_NAME>(); }

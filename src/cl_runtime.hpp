@@ -9,6 +9,7 @@
 #include <mutex>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "ewa/context.hpp"
 
@@ -19,6 +20,15 @@ struct Context::Impl {
     cl::Device device;
     cl::Context context;
     cl::CommandQueue queue;
+    bool profiling = true;  // whether the queue records profiling information
+
+    // Where an enqueue should put its event: a new slot in events when the queue profiles
+    // (for ewa::lastCallTimings), nullptr otherwise.
+    cl::Event* newEvent(std::vector<cl::Event>* events) {
+        if (!profiling || events == nullptr) return nullptr;
+        events->emplace_back();
+        return &events->back();
+    }
 
     // The program for (source, build options), built at first use and kept. Thread-safe.
     cl::Program program(const char* source, const std::string& options);
@@ -29,6 +39,11 @@ struct Context::Impl {
 };
 
 namespace detail {
+
+// ewa's view of OpenCV's current default OpenCL context, device and queue (cv::ocl), for
+// UMat calls: kernels then run on OpenCV's in-order queue, reading and writing the UMats'
+// own buffers. Requires cv::ocl::useOpenCL().
+Context::Impl& openCVContext();
 
 // "CL_INVALID_VALUE" for -30, and so on; "unknown OpenCL error" otherwise.
 const char* clErrorName(cl_int code);

@@ -1,6 +1,8 @@
 // Public gather entry points: validate, describe the call as a GatherSpec, dispatch.
 #include "ewa/gather.hpp"
 
+#include <opencv2/core/ocl.hpp>
+
 #include "gather_spec.hpp"
 #include "source_impl.hpp"
 
@@ -21,22 +23,21 @@ void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spe
     }
 }
 
-detail::GatherSpec homographySpec(const cv::Mat& src, cv::InputArray M, cv::Size dsize, int flags,
+detail::GatherSpec homographySpec(cv::Size src_size, cv::InputArray M, cv::Size dsize, int flags,
                                   int borderMode, const cv::Scalar& borderValue,
                                   const Params& params) {
-    detail::checkSource(src);
     detail::checkParams(params);
     detail::checkBorder(borderMode, borderValue);
     detail::GatherSpec spec;
     spec.homography = true;
-    spec.N = detail::inverseHomography(M, flags, src.size());
-    spec.dsize = dsize.empty() ? src.size() : dsize;
+    spec.N = detail::inverseHomography(M, flags, src_size);
+    spec.dsize = dsize.empty() ? src_size : dsize;
     if (dsize.width < 0 || dsize.height < 0) spec.dsize = dsize;  // refused just below
     detail::checkDstSize(spec.dsize);
     spec.border = borderMode;
     spec.border_value = borderValue;
     spec.params = params;
-    spec.num_levels = detail::pyramidLevelsNeeded(spec, src.size());
+    spec.num_levels = detail::pyramidLevelsNeeded(spec, src_size);
     detail::checkExactCost(spec);
     return spec;
 }
@@ -50,13 +51,37 @@ cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
     return src;
 }
 
+// UMat in and out with OpenCV's OpenCL on: the zero-copy path (README: "UMat").
+bool useUMatPath(cv::InputArray src, cv::OutputArray dst, const Params& params) {
+    return src.isUMat() && dst.isUMat() && params.backend == Backend::OpenCL &&
+           cv::ocl::useOpenCL();
+}
+
+void runUMat(cv::InputArray src_, cv::OutputArray dst_, const detail::GatherSpec& spec) {
+    cv::UMat src = src_.getUMat();
+    dst_.create(spec.dsize, src.type());
+    cv::UMat dst = dst_.getUMat();
+    // In place: read the source from a device-side copy.
+    if (dst.u == src.u) src = src.clone();
+    detail::gatherUMat(src, dst, spec);
+}
+
 }  // namespace
 
 void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
                      int flags, int borderMode, const cv::Scalar& borderValue,
                      const Params& params) {
+    if (useUMatPath(src_, dst, params)) {
+        cv::UMat src = src_.getUMat();
+        detail::checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.dims);
+        runUMat(src_, dst,
+                homographySpec(src.size(), M, dsize, flags, borderMode, borderValue, params));
+        return;
+    }
     cv::Mat src = src_.getMat();
-    detail::GatherSpec spec = homographySpec(src, M, dsize, flags, borderMode, borderValue, params);
+    detail::checkSource(src);
+    detail::GatherSpec spec =
+        homographySpec(src.size(), M, dsize, flags, borderMode, borderValue, params);
     run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 
@@ -65,33 +90,40 @@ void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, c
                      const Params& params) {
     const cv::Mat& image = src.image();
     detail::GatherSpec spec =
-        homographySpec(image, M, dsize, flags, borderMode, borderValue, params);
+        homographySpec(image.size(), M, dsize, flags, borderMode, borderValue, params);
     // dst cannot alias the Source's own copy, which no caller can reach.
     run(image, dst, spec, nullptr, &src.impl());
 }
 
 void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,
            int borderMode, const cv::Scalar& borderValue, const Params& params) {
-    cv::Mat src = src_.getMat();
-    detail::checkSource(src);
+    const bool umat = useUMatPath(src_, dst, params);
+    cv::Size src_size = src_.size();
+    detail::checkSourceShape(src_.empty() ? cv::Size() : src_size, src_.type(), src_.dims());
     detail::checkParams(params);
     detail::checkBorder(borderMode, borderValue);
     detail::GatherSpec spec;
     spec.homography = false;
-    spec.map = detail::packMap(map1, map2);
+    spec.map = detail::packMap(map1, map2);  // on the host: the map is uploaded once per call
     spec.dsize = spec.map.size();
     spec.border = borderMode;
     spec.border_value = borderValue;
     spec.params = params;
-    spec.num_levels = detail::pyramidLevelsNeeded(spec, src.size());
+    spec.num_levels = detail::pyramidLevelsNeeded(spec, src_size);
+    if (umat) {
+        runUMat(src_, dst, spec);
+        return;
+    }
+    cv::Mat src = src_.getMat();
     run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 
 void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputArray M,
                        cv::Size dsize, int flags, int borderMode, const Params& params) {
     cv::Mat src = src_.getMat();
+    detail::checkSource(src);
     detail::GatherSpec spec =
-        homographySpec(src, M, dsize, flags, borderMode, cv::Scalar(), params);
+        homographySpec(src.size(), M, dsize, flags, borderMode, cv::Scalar(), params);
     cv::Mat dst, counts;
     run(src, dst, spec, &counts);
     counts.copyTo(counts_);

@@ -42,6 +42,7 @@ int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size);
 
 // Checks src and params; throws cv::Exception naming the problem.
 void checkSource(const cv::Mat& src);
+void checkSourceShape(cv::Size size, int type, int dims);
 void checkParams(const Params& p);
 void checkBorder(int borderMode, const cv::Scalar& borderValue);
 void checkDstSize(cv::Size dsize);
@@ -60,6 +61,17 @@ cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
 void gatherOpenCL(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts,
                   Source::Impl* prepared = nullptr);
 void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts);
+
+// The UMat path: src and dst on OpenCV's OpenCL context (cv::ocl::useOpenCL() must be
+// true); dst already has dsize and src's type.
+void gatherUMat(const cv::UMat& src, cv::UMat& dst, const GatherSpec& spec);
+
+// Test hook: the cl_mem handles the calling thread's last UMat call read and wrote.
+struct BufferHandles {
+    void* src = nullptr;
+    void* dst = nullptr;
+};
+BufferHandles lastUMatBuffers();
 
 }  // namespace detail
 }  // namespace ewa

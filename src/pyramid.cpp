@@ -35,8 +35,9 @@ std::string elementTypeName(int depth) {
 }
 
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
-                        size_t src_step_elems, const PyramidLayout& layout, int border,
-                        const cv::Scalar& border_value, std::vector<cl::Event>* events) {
+                        size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
+                        int border, const cv::Scalar& border_value,
+                        std::vector<cl::Event>* events) {
     int cn = CV_MAT_CN(type);
     std::string options = "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(CV_MAT_DEPTH(type)) +
                           " -DCN=" + std::to_string(cn) + " -DBORDER=" + std::to_string(border);
@@ -47,13 +48,12 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
     cl::Kernel convert(program, "ewa_pyr_convert");
     convert.setArg(0, src_buf);
     convert.setArg(1, static_cast<cl_int>(src_step_elems));
-    convert.setArg(2, static_cast<cl_int>(0));
+    convert.setArg(2, static_cast<cl_int>(src_offset_elems));
     convert.setArg(3, static_cast<cl_int>(s0.height));
     convert.setArg(4, static_cast<cl_int>(s0.width));
     convert.setArg(5, levels);
-    events->emplace_back();
     ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
-                                   cl::NullRange, nullptr, &events->back());
+                                   cl::NullRange, nullptr, ctx.newEvent(events));
 
     ewa_pyr_args args{};
     for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(border_value[c]);
@@ -71,9 +71,8 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        events->emplace_back();
         ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
-                                       cl::NullRange, nullptr, &events->back());
+                                       cl::NullRange, nullptr, ctx.newEvent(events));
     }
     return levels;
 }

@@ -26,8 +26,8 @@ std::string elementTypeName(int depth);
 // Builds every level of src_buf (src's layout, type `type`) into a new float buffer;
 // appends one profiling event per kernel to events.
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
-                        size_t src_step_elems, const PyramidLayout& layout, int border,
-                        const cv::Scalar& border_value, std::vector<cl::Event>* events);
+                        size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
+                        int border, const cv::Scalar& border_value, std::vector<cl::Event>* events);
 
 }  // namespace detail
 }  // namespace ewa

@@ -20,9 +20,8 @@ cl::Buffer Source::Impl::deviceImage(Context::Impl& ctx, std::vector<cl::Event>*
     if (!uploaded_) {
         size_t bytes = image.total() * image.elemSize();
         device_ = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, bytes);
-        events->emplace_back();
         ctx.queue.enqueueWriteBuffer(device_, CL_TRUE, 0, bytes, image.data, nullptr,
-                                     &events->back());
+                                     ctx.newEvent(events));
         uploaded_ = true;
     }
     return device_;
@@ -41,8 +40,8 @@ const Source::Impl::Pyramid& Source::Impl::pyramid(Context::Impl& ctx, int borde
     Pyramid p;
     int cn = image.channels();
     p.layout = detail::pyramidLayout(image.size(), cn, detail::fullPyramidDepth(image.size()));
-    p.levels =
-        detail::buildPyramid(ctx, src, image.type(), image.cols * cn, p.layout, border, bv, events);
+    p.levels = detail::buildPyramid(ctx, src, image.type(), image.cols * cn, 0, p.layout, border,
+                                    bv, events);
     ctx.queue.finish();  // later calls, from any thread, read it without waiting on events
     return pyramids_.emplace(key, std::move(p)).first->second;
 }

@@ -22,26 +22,30 @@ bool finite(double x) { return std::isfinite(x); }
 
 }  // namespace
 
-void checkSource(const cv::Mat& src) {
-    if (src.empty()) CV_Error(cv::Error::StsBadArg, "ewa: src is empty");
-    int depth = src.depth();
+void checkSourceShape(cv::Size size, int type, int dims) {
+    if (size.area() == 0) CV_Error(cv::Error::StsBadArg, "ewa: src is empty");
+    int depth = CV_MAT_DEPTH(type);
     if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
         CV_Error(cv::Error::StsUnsupportedFormat,
                  cv::format("ewa: src depth %s is not supported; use CV_8U, CV_16U or CV_32F",
                             cv::depthToString(depth)));
     }
-    int cn = src.channels();
+    int cn = CV_MAT_CN(type);
     if (cn != 1 && cn != 3 && cn != 4) {
         CV_Error(cv::Error::StsUnsupportedFormat,
                  cv::format("ewa: src has %d channels; 1, 3 or 4 are supported", cn));
     }
-    if (src.dims != 2) CV_Error(cv::Error::StsBadArg, "ewa: src must be a 2D image");
-    if (src.rows > kMaxSourceSide || src.cols > kMaxSourceSide ||
-        static_cast<double>(src.total()) * src.elemSize() > kMaxSourceBytes) {
+    if (dims != 2) CV_Error(cv::Error::StsBadArg, "ewa: src must be a 2D image");
+    if (size.height > kMaxSourceSide || size.width > kMaxSourceSide ||
+        static_cast<double>(size.area()) * CV_ELEM_SIZE(type) > kMaxSourceBytes) {
         CV_Error(cv::Error::StsBadSize,
-                 cv::format("ewa: src %dx%d is too large (at most %d per side and 2 GiB)", src.cols,
-                            src.rows, kMaxSourceSide));
+                 cv::format("ewa: src %dx%d is too large (at most %d per side and 2 GiB)",
+                            size.width, size.height, kMaxSourceSide));
     }
+}
+
+void checkSource(const cv::Mat& src) {
+    checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.empty() ? 2 : src.dims);
 }
 
 void checkParams(const Params& p) {
