@@ -32,9 +32,4 @@ add_test(NAME install_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
-# The UMat path runs on OpenCV's own OpenCL, which is on for a CPU device only when asked.
-add_executable(umat_test umat_test.cpp)
-target_link_libraries(umat_test PRIVATE ewa_test_util GTest::gtest_main)
-target_include_directories(umat_test PRIVATE ${CMAKE_SOURCE_DIR}/src)
-gtest_discover_tests(umat_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV};OPENCV_OPENCL_DEVICE=:CPU:"
-                     DISCOVERY_TIMEOUT 60)
+ewa_test(umat_test)

@@ -1,7 +1,9 @@
 // cv::UMat in and out on OpenCV's own OpenCL context: no host round trip, the same results
-// as cv::Mat. Needs OPENCV_OPENCL_DEVICE=:CPU: (set by CMake for this test).
+// as cv::Mat. OpenCV uses a CPU OpenCL device only with OPENCV_OPENCL_DEVICE=:CPU:, which
+// the fixture sets (unless already set) before OpenCV's OpenCL initialises.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <opencv2/core/ocl.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -16,7 +18,8 @@ using ewa_test::imagesNear;
 class UMatPath : public ::testing::Test {
   protected:
     void SetUp() override {
-        if (!cv::ocl::useOpenCL()) GTEST_SKIP() << "OpenCV's OpenCL is off";
+        setenv("OPENCV_OPENCL_DEVICE", ":CPU:", 0);
+        ASSERT_TRUE(cv::ocl::useOpenCL()) << "OpenCV's OpenCL is off on this machine";
         ewa_test::announceDevice();
     }
 };
