@@ -87,6 +87,24 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     state.counters["pyramid_ms"] = pyramid_ms / state.iterations();
 }
 
+// ewa on cv::UMat in and out (OpenCV's OpenCL context and queue): no host copy, so its time
+// should be the kernel time (BM_ewa's kernel_ms) plus launch overhead.
+void BM_ewa_UMat(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    if (!cv::ocl::useOpenCL()) {
+        state.SkipWithError("OpenCV OpenCL off (set OPENCV_OPENCL_DEVICE=:CPU:)");
+        return;
+    }
+    Problem p = makeProblem(scene, dsize, type);
+    cv::UMat src = p.src.getUMat(cv::ACCESS_READ).clone(), out;
+    ewa::warpPerspective(src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border);
+    checkOutput(state, out.getMat(cv::ACCESS_READ), p);
+    for (auto _ : state) {
+        ewa::warpPerspective(src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border);
+        cv::ocl::finish();
+    }
+    setCounters(state, p);
+}
+
 // The C++ double-precision reference: the same filter without OpenCL (one iteration; it is
 // slow).
 void BM_reference(benchmark::State& state, int scene, cv::Size dsize, int type) {
@@ -95,8 +113,8 @@ void BM_reference(benchmark::State& state, int scene, cv::Size dsize, int type) 
     params.backend = ewa::Backend::Reference;
     cv::Mat out;
     for (auto _ : state) {
-        ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border,
-                             cv::Scalar(), params);
+        ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border, cv::Scalar(),
+                             params);
     }
     checkOutput(state, out, p);
     setCounters(state, p);
@@ -122,8 +140,7 @@ void BM_cv_UMat(benchmark::State& state, int scene, cv::Size dsize, int type) {
     }
     Problem p = makeProblem(scene, dsize, type);
     cv::UMat src = p.src.getUMat(cv::ACCESS_READ), out;
-    cv::warpPerspective(src, out, p.N, p.dsize, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                        p.border);
+    cv::warpPerspective(src, out, p.N, p.dsize, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, p.border);
     checkOutput(state, out.getMat(cv::ACCESS_READ), p);
     for (auto _ : state) {
         cv::warpPerspective(src, out, p.N, p.dsize, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
@@ -145,17 +162,21 @@ void registerAll() {
                 benchmark::RegisterBenchmark(("ewa/" + tag).c_str(), BM_ewa, scene, size, type)
                     ->Unit(benchmark::kMillisecond)
                     ->UseRealTime();
+                benchmark::RegisterBenchmark(("ewa_UMat/" + tag).c_str(), BM_ewa_UMat, scene, size,
+                                             type)
+                    ->Unit(benchmark::kMillisecond)
+                    ->UseRealTime();
                 benchmark::RegisterBenchmark(("cv_Mat/" + tag).c_str(), BM_cv_Mat, scene, size,
                                              type)
                     ->Unit(benchmark::kMillisecond)
                     ->UseRealTime();
-                benchmark::RegisterBenchmark(("cv_UMat/" + tag).c_str(), BM_cv_UMat, scene,
-                                             size, type)
+                benchmark::RegisterBenchmark(("cv_UMat/" + tag).c_str(), BM_cv_UMat, scene, size,
+                                             type)
                     ->Unit(benchmark::kMillisecond)
                     ->UseRealTime();
                 if (size.width == 1280) {
-                    benchmark::RegisterBenchmark(("reference/" + tag).c_str(), BM_reference,
-                                                 scene, size, type)
+                    benchmark::RegisterBenchmark(("reference/" + tag).c_str(), BM_reference, scene,
+                                                 size, type)
                         ->Unit(benchmark::kMillisecond)
                         ->UseRealTime()
                         ->Iterations(1);

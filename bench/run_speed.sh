@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the speed benchmark and prints, per case, ewa end to end and kernel-only,
+# Runs the speed benchmark and prints, per case, ewa end to end and kernel-only, ewa on
+# cv::UMat (zero copy),
 # cv::warpPerspective INTER_LINEAR on cv::Mat and cv::UMat, the C++ reference (1280x720
 # only), and ewa's time as a ratio to cv::Mat measured in the same run.
 # usage: bench/run_speed.sh [BUILD_DIR] [--benchmark_filter=REGEX ...]
@@ -19,13 +20,13 @@ for r in csv.DictReader(lines):
     impl, case = r['name'].split('/', 1)
     case = case.rsplit('/real_time', 1)[0].replace('/iterations:1', '')
     rows.setdefault(case, {})[impl] = r
-print(f"{'case':44} {'ewa ms':>8} {'kernel':>8} {'cv Mat':>8} {'cv UMat':>8} {'ref ms':>9} {'ewa/cvMat':>9}")
+print(f"{'case':44} {'ewa ms':>8} {'kernel':>8} {'ewaUMat':>8} {'cv Mat':>8} {'cv UMat':>8} {'ref ms':>9} {'ewa/cvMat':>9}")
 for case, impls in rows.items():
     def t(name):
         r = impls.get(name)
         return float(r['real_time']) if r and r['real_time'] and not r.get('error_occurred') == 'true' else float('nan')
-    e, m, u, ref = t('ewa'), t('cv_Mat'), t('cv_UMat'), t('reference')
+    e, m, u, ref, eu = t('ewa'), t('cv_Mat'), t('cv_UMat'), t('reference'), t('ewa_UMat')
     k = float(impls['ewa'].get('kernel_ms') or 'nan') if 'ewa' in impls else float('nan')
-    print(f"{case:44} {e:8.2f} {k:8.2f} {m:8.2f} {u:8.2f} {ref:9.0f} {e / m:9.1f}")
+    print(f"{case:44} {e:8.2f} {k:8.2f} {eu:8.2f} {m:8.2f} {u:8.2f} {ref:9.0f} {e / m:9.1f}")
 PY
 rm -f "$OUT"

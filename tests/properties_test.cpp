@@ -205,6 +205,23 @@ TEST_F(GatherProperties, DstRoiAndInPlace) {
     cv::Mat inplace = src.clone();
     ewa::warpPerspective(inplace, inplace, M, size);
     EXPECT_TRUE(imagesNear(inplace, want, 0, "in place"));
+    // remap: ROI source and destination, and in place.
+    cv::Mat map(size, CV_32FC2);
+    for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x)
+            map.at<cv::Vec2f>(y, x) = cv::Vec2f(0.9f * x + 2, 0.8f * y + 3);
+    cv::Mat r_want, r_inplace = src.clone();
+    ewa::remap(src, r_want, map, cv::noArray());
+    cv::Mat r_roi = big_dst(cv::Rect(20, 5, 64, 40));
+    ewa::remap(big_src(cv::Rect(7, 9, 64, 40)), r_roi, map, cv::noArray());
+    EXPECT_TRUE(imagesNear(r_roi, r_want, 0, "remap ROI"));
+    ewa::remap(r_inplace, r_inplace, map, cv::noArray());
+    EXPECT_TRUE(imagesNear(r_inplace, r_want, 0, "remap in place"));
+    // A prepared source into a ROI.
+    ewa::Source prepared(big_src(cv::Rect(7, 9, 64, 40)));
+    cv::Mat s_roi = big_dst(cv::Rect(0, 0, 64, 40));
+    ewa::warpPerspective(prepared, s_roi, M, size);
+    EXPECT_TRUE(imagesNear(s_roi, want, 0, "Source into a ROI"));
 }
 
 TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
