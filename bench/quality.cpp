@@ -44,6 +44,11 @@ std::vector<Scene> makeScenes() {
     scenes.push_back({"checker_horizon", ewa_scenes::checkerboard(256, 16),
                       ewa_scenes::groundPlane(dsize, 30.0, 220.0, 48.0), dsize, cv::BORDER_WRAP,
                       cv::Scalar(235, 206, 135)});
+    // The same plane with the horizon 4 rows above the view: every pixel sees the plane, so
+    // ImageMagick (which aborts when the horizon is in view) can render it too.
+    scenes.push_back({"checker_near_horizon", ewa_scenes::checkerboard(256, 16),
+                      ewa_scenes::groundPlane(dsize, -4.0, 220.0, 48.0), dsize, cv::BORDER_WRAP,
+                      cv::Scalar(235, 206, 135)});
     // A page seen at an angle: its far edge is strongly minified.
     cv::Mat page = ewa_scenes::textPage(cv::Size(600, 800));
     std::vector<cv::Point2f> from = {{0, 0}, {599, 0}, {599, 799}, {0, 799}};
