@@ -10,6 +10,7 @@
 #include <opencv2/core/ocl.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <utility>
 
 #include "ewa/ewa.hpp"
 #include "scenes.hpp"
@@ -159,21 +160,17 @@ void registerAll() {
                 std::string tag = std::string(kSceneNames[scene]) + "/" +
                                   std::to_string(size.width) + "x" + std::to_string(size.height) +
                                   "/" + cv::typeToString(type);
-                benchmark::RegisterBenchmark(("ewa/" + tag).c_str(), BM_ewa, scene, size, type)
-                    ->Unit(benchmark::kMillisecond)
-                    ->UseRealTime();
-                benchmark::RegisterBenchmark(("ewa_UMat/" + tag).c_str(), BM_ewa_UMat, scene, size,
-                                             type)
-                    ->Unit(benchmark::kMillisecond)
-                    ->UseRealTime();
-                benchmark::RegisterBenchmark(("cv_Mat/" + tag).c_str(), BM_cv_Mat, scene, size,
-                                             type)
-                    ->Unit(benchmark::kMillisecond)
-                    ->UseRealTime();
-                benchmark::RegisterBenchmark(("cv_UMat/" + tag).c_str(), BM_cv_UMat, scene, size,
-                                             type)
-                    ->Unit(benchmark::kMillisecond)
-                    ->UseRealTime();
+                using Fn = void (*)(benchmark::State&, int, cv::Size, int);
+                const std::pair<const char*, Fn> impls[] = {{"ewa", BM_ewa},
+                                                            {"ewa_UMat", BM_ewa_UMat},
+                                                            {"cv_Mat", BM_cv_Mat},
+                                                            {"cv_UMat", BM_cv_UMat}};
+                for (const auto& impl : impls) {
+                    benchmark::RegisterBenchmark((impl.first + ("/" + tag)).c_str(), impl.second,
+                                                 scene, size, type)
+                        ->Unit(benchmark::kMillisecond)
+                        ->UseRealTime();
+                }
                 if (size.width == 1280) {
                     benchmark::RegisterBenchmark(("reference/" + tag).c_str(), BM_reference, scene,
                                                  size, type)

@@ -39,19 +39,19 @@
 
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
-    float N[9];          /* destination -> source homography, row-major, sign-normalised */
-    float border[4];     /* border value, per channel, in the source's units */
-    float sigma_r2;      /* reconstruction variance R = sigma_r^2 (texels^2) */
-    float sigma_h2;      /* prefilter variance H = sigma_h^2 (pixels^2) */
-    float cutoff2;       /* r^2: Mahalanobis cut-off of the kernel */
-    float max_aniso2;    /* A^2: largest allowed lmax / lmin (pyramid path) */
-    float w_cut;         /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
+    float N[9];       /* destination -> source homography, row-major, sign-normalised */
+    float border[4];  /* border value, per channel, in the source's units */
+    float sigma_r2;   /* reconstruction variance R = sigma_r^2 (texels^2) */
+    float sigma_h2;   /* prefilter variance H = sigma_h^2 (pixels^2) */
+    float cutoff2;    /* r^2: Mahalanobis cut-off of the kernel */
+    float max_aniso2; /* A^2: largest allowed lmax / lmin (pyramid path) */
+    float w_cut;      /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
     int dst_rows;
     int dst_cols;
-    int dst_step;        /* in elements of the destination type */
-    int dst_offset;      /* in elements */
-    int map_step;        /* remap: step of the float2 map, in float2 elements */
-    int num_levels;      /* 1 for the exact filter */
+    int dst_step;   /* in elements of the destination type */
+    int dst_offset; /* in elements */
+    int map_step;   /* remap: step of the float2 map, in float2 elements */
+    int num_levels; /* 1 for the exact filter */
     int level_rows[EWA_MAX_LEVELS];
     int level_cols[EWA_MAX_LEVELS];
     int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */

@@ -152,6 +152,20 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     return wsum;
 }
 
+// ewa_filter_level on level L at (u, v) in that level's texels, normalised by the weight:
+// writes *out and returns true, or returns false when no texel had weight.
+inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather_args* args, int L,
+                                  float u, float v, float V00, float V01, float V11, float det,
+                                  float4 border, float4* out, int* texels) {
+    float4 acc;
+    float wsum = ewa_filter_level(levels + args->level_offset[L], args->level_rows[L],
+                                  args->level_cols[L], args->level_step[L], u, v, V00, V01, V11,
+                                  det, args->cutoff2, args->w_cut, border, &acc, texels);
+    if (!(wsum > 0.f)) return false;
+    *out = acc / wsum;
+    return true;
+}
+
 // Filters level L with V given in level-0 texels^2 (pyramid path): V_L = V / 4^L minus the
 // variance the pyramid already applied, floored at the reconstruction variance.
 // Writes the normalised result to *out; returns false when no texel had weight.
@@ -169,14 +183,8 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     v00 += lift;
     v11 += lift;
     float inv = ldexp(1.f, -L);
-    float4 acc;
-    float wsum =
-        ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
-                         args->level_step[L], u.x * inv, u.y * inv, v00, v01, v11,
-                         v00 * v11 - v01 * v01, args->cutoff2, args->w_cut, border, &acc, texels);
-    if (!(wsum > 0.f)) return false;
-    *out = acc / wsum;
-    return true;
+    return ewa_filter_normalised(levels, args, L, u.x * inv, u.y * inv, v00, v01, v11,
+                                 v00 * v11 - v01 * v01, border, out, texels);
 }
 
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
@@ -218,13 +226,8 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
     if (level == 0.f) {
         // No minification to speak of: level 0 as it is (its blur is 0 and V >= R there, so
         // ewa_sample_level would change nothing), without the level set-up.
-        float4 acc;
-        float wsum = ewa_filter_level(levels + args->level_offset[0], args->level_rows[0],
-                                      args->level_cols[0], args->level_step[0], u.x, u.y, V00, V01,
-                                      V11, detV, args->cutoff2, args->w_cut, border, &acc, texels);
-        if (!(wsum > 0.f)) return false;
-        *result = acc / wsum;
-        return true;
+        return ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, result,
+                                     texels);
     }
     float4 fine, coarse;
     bool has_fine = ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, &fine, texels);
@@ -287,17 +290,10 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     hit =
         have && ewa_sample_pyramid(levels, &args, u, V00, V01, V11, detV, border, &result, &texels);
 #else
-    if (have && sqrt(args.cutoff2 * V00) < EWA_COORD_LIMIT &&
-        sqrt(args.cutoff2 * V11) < EWA_COORD_LIMIT) {
-        float4 acc;
-        float wsum = ewa_filter_level(levels + args.level_offset[0], args.level_rows[0],
-                                      args.level_cols[0], args.level_step[0], u.x, u.y, V00, V01,
-                                      V11, detV, args.cutoff2, args.w_cut, border, &acc, &texels);
-        if (wsum > 0.f) {
-            result = acc / wsum;
-            hit = true;
-        }
-    }
+    hit = have && sqrt(args.cutoff2 * V00) < EWA_COORD_LIMIT &&
+          sqrt(args.cutoff2 * V11) < EWA_COORD_LIMIT &&
+          ewa_filter_normalised(levels, &args, 0, u.x, u.y, V00, V01, V11, detV, border, &result,
+                                &texels);
 #endif
 #if COUNT_TEXELS
     texel_counts[y * args.dst_cols + x] = texels;

@@ -66,6 +66,17 @@ void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, c
 // true); dst already has dsize and src's type.
 void gatherUMat(const cv::UMat& src, cv::UMat& dst, const GatherSpec& spec);
 
+// Pieces of the reference (src/reference.cpp) that the host's planning reuses, so it
+// decides exactly as the filter does. K = (du/dx, du/dy, dv/dx, dv/dy).
+// u and K of homography N at (x, y), given p2 = (N (x, y, 1))_2.
+void ewa_homography_jacobian(const cv::Matx33d& N, double x, double y, double p2, double u[2],
+                             double K[4]);
+// As ewa_gather: false beyond the horizon or past EWA_COORD_LIMIT.
+bool ewa_inverse_map_homography(const cv::Matx33d& N, double x, double y, double u[2], double K[4]);
+// V = K H K^T + R and |V| (without cancellation); false when not finite.
+bool ewa_source_variance(const Params& p, const double K[4], double* V00, double* V01, double* V11,
+                         double* detV);
+
 // Test hook: the cl_mem handles the calling thread's last UMat call read and wrote.
 struct BufferHandles {
     void* src = nullptr;

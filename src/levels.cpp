@@ -3,6 +3,7 @@
 
 #include "gather_spec.hpp"
 #include "kernels.hpp"
+#include "pyramid.hpp"
 
 namespace ewa {
 namespace detail {
@@ -24,17 +25,10 @@ double levelAt(const GatherSpec& spec, double x, double y) {
     double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
     double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
     if (!(p2 > 10 * EWA_HORIZON_EPS * scale)) return HUGE_VAL;
-    double u = (N(0, 0) * x + N(0, 1) * y + N(0, 2)) / p2;
-    double v = (N(1, 0) * x + N(1, 1) * y + N(1, 2)) / p2;
-    double K[4] = {(N(0, 0) - u * N(2, 0)) / p2, (N(0, 1) - u * N(2, 1)) / p2,
-                   (N(1, 0) - v * N(2, 0)) / p2, (N(1, 1) - v * N(2, 1)) / p2};
+    double u[2], K[4], V00, V01, V11, detV;
+    ewa_homography_jacobian(N, x, y, p2, u, K);
+    ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV);
     const Params& p = spec.params;
-    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
-    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
-    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
-    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
-    double detK = K[0] * K[3] - K[1] * K[2];
-    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
     double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
     double lmin = std::max(detV / lmax, lmax / (p.max_anisotropy * p.max_anisotropy));
     if (!std::isfinite(lmin)) return HUGE_VAL;
@@ -44,20 +38,10 @@ double levelAt(const GatherSpec& spec, double x, double y) {
 // Texels the exact filter visits at (x, y): the ellipse area pi r^2 sqrt|V| (0 beyond the
 // horizon, where nothing is sampled; +inf where the kernel's own limits would be hit).
 double exactTexelsAt(const GatherSpec& spec, double x, double y) {
-    const cv::Matx33d& N = spec.N;
-    double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
-    double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
-    if (!(p2 > EWA_HORIZON_EPS * scale)) return 0;
-    double u = (N(0, 0) * x + N(0, 1) * y + N(0, 2)) / p2;
-    double v = (N(1, 0) * x + N(1, 1) * y + N(1, 2)) / p2;
-    if (!(std::abs(u) < EWA_COORD_LIMIT && std::abs(v) < EWA_COORD_LIMIT)) return 0;
-    double K[4] = {(N(0, 0) - u * N(2, 0)) / p2, (N(0, 1) - u * N(2, 1)) / p2,
-                   (N(1, 0) - v * N(2, 0)) / p2, (N(1, 1) - v * N(2, 1)) / p2};
+    double u[2], K[4], V00, V01, V11, detV;
+    if (!ewa_inverse_map_homography(spec.N, x, y, u, K)) return 0;
+    ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV);
     const Params& p = spec.params;
-    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
-    double detK = K[0] * K[3] - K[1] * K[2];
-    double normK2 = K[0] * K[0] + K[1] * K[1] + K[2] * K[2] + K[3] * K[3];
-    double detV = sh2 * sh2 * detK * detK + sr2 * (sh2 * normK2 + sr2);
     return CV_PI * p.cutoff * p.cutoff * std::sqrt(detV) + 2 * p.cutoff;
 }
 
@@ -79,12 +63,7 @@ void checkExactCost(const GatherSpec& spec) {
 }
 
 int fullPyramidDepth(cv::Size size) {
-    int levels = 1;
-    while ((size.width > 1 || size.height > 1) && levels < EWA_MAX_LEVELS) {
-        size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);
-        ++levels;
-    }
-    return levels;
+    return static_cast<int>(pyramidLayout(size, 1, EWA_MAX_LEVELS).sizes.size());
 }
 
 int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size) {

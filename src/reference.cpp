@@ -10,6 +10,39 @@
 namespace ewa {
 namespace detail {
 
+void ewa_homography_jacobian(const cv::Matx33d& N, double x, double y, double p2, double u[2],
+                             double K[4]) {
+    const double* n = N.val;
+    u[0] = (n[0] * x + n[1] * y + n[2]) / p2;
+    u[1] = (n[3] * x + n[4] * y + n[5]) / p2;
+    K[0] = (n[0] - u[0] * n[6]) / p2;
+    K[1] = (n[1] - u[0] * n[7]) / p2;
+    K[2] = (n[3] - u[1] * n[6]) / p2;
+    K[3] = (n[4] - u[1] * n[7]) / p2;
+}
+
+bool ewa_inverse_map_homography(const cv::Matx33d& N, double x, double y, double u[2],
+                                double K[4]) {
+    const double* n = N.val;
+    double p2 = n[6] * x + n[7] * y + n[8];
+    if (!(p2 > EWA_HORIZON_EPS * (std::abs(n[6] * x) + std::abs(n[7] * y) + std::abs(n[8])))) {
+        return false;
+    }
+    ewa_homography_jacobian(N, x, y, p2, u, K);
+    return std::abs(u[0]) < EWA_COORD_LIMIT && std::abs(u[1]) < EWA_COORD_LIMIT;
+}
+
+bool ewa_source_variance(const Params& p, const double K[4], double* V00, double* V01, double* V11,
+                         double* detV) {
+    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
+    *V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
+    *V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
+    *V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
+    double detK = K[0] * K[3] - K[1] * K[2];
+    *detV = sh2 * sh2 * detK * detK + sr2 * (*V00 + *V11 - sr2);
+    return std::isfinite(*V00 + *V11 + *detV);
+}
+
 namespace {
 
 struct Vec4 {
@@ -59,23 +92,6 @@ int ewa_border_index(int i, int n, int border) {
         default:
             return (i >= 0 && i < n) ? i : -1;
     }
-}
-
-// K = (du/dx, du/dy, dv/dx, dv/dy).
-bool ewa_inverse_map_homography(const cv::Matx33d& N, int x, int y, double u[2], double K[4]) {
-    const double* n = N.val;
-    double p2 = n[6] * x + n[7] * y + n[8];
-    if (!(p2 > EWA_HORIZON_EPS * (std::abs(n[6] * x) + std::abs(n[7] * y) + std::abs(n[8])))) {
-        return false;
-    }
-    u[0] = (n[0] * x + n[1] * y + n[2]) / p2;
-    u[1] = (n[3] * x + n[4] * y + n[5]) / p2;
-    if (!(std::abs(u[0]) < EWA_COORD_LIMIT && std::abs(u[1]) < EWA_COORD_LIMIT)) return false;
-    K[0] = (n[0] - u[0] * n[6]) / p2;
-    K[1] = (n[1] - u[0] * n[7]) / p2;
-    K[2] = (n[3] - u[1] * n[6]) / p2;
-    K[3] = (n[4] - u[1] * n[7]) / p2;
-    return true;
 }
 
 bool ewa_map_valid(const cv::Vec2f& m) {
@@ -151,6 +167,19 @@ double ewa_filter_level(const Level& level, double u, double v, double V00, doub
     return wsum;
 }
 
+// ewa_filter_normalised: ewa_filter_level on level L, normalised by the weight.
+bool ewa_filter_normalised(const std::vector<Level>& levels, const GatherSpec& spec, int L,
+                           double u, double v, double V00, double V01, double V11, double det,
+                           const Vec4& bval, Vec4* out, int* texels) {
+    Vec4 acc;
+    double wsum =
+        ewa_filter_level(levels[L], u, v, V00, V01, V11, det,
+                         spec.params.cutoff * spec.params.cutoff, spec.border, bval, &acc, texels);
+    if (!(wsum > 0)) return false;
+    *out = (1 / wsum) * acc;
+    return true;
+}
+
 bool ewa_sample_level(const std::vector<Level>& levels, const GatherSpec& spec, int L,
                       const double u[2], double V00, double V01, double V11, const Vec4& bval,
                       Vec4* out, int* texels) {
@@ -162,13 +191,9 @@ bool ewa_sample_level(const std::vector<Level>& levels, const GatherSpec& spec, 
     double lift = std::max(sigma_r2 - lmin, 0.0);
     v00 += lift;
     v11 += lift;
-    double inv = std::ldexp(1.0, -L), cutoff2 = spec.params.cutoff * spec.params.cutoff;
-    Vec4 acc;
-    double wsum = ewa_filter_level(levels[L], u[0] * inv, u[1] * inv, v00, v01, v11,
-                                   v00 * v11 - v01 * v01, cutoff2, spec.border, bval, &acc, texels);
-    if (!(wsum > 0)) return false;
-    *out = (1 / wsum) * acc;
-    return true;
+    double inv = std::ldexp(1.0, -L);
+    return ewa_filter_normalised(levels, spec, L, u[0] * inv, u[1] * inv, v00, v01, v11,
+                                 v00 * v11 - v01 * v01, bval, out, texels);
 }
 
 // ewa_pyr_down: level L+1 from level L.
@@ -249,12 +274,8 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec
         V11 *= shrink;
     }
     if (level == 0) {  // level 0 as it is
-        Vec4 acc;
-        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV,
-                                       p.cutoff * p.cutoff, spec.border, bval, &acc, texels);
-        if (!(wsum > 0)) return false;
-        *result = (1 / wsum) * acc;
-        return true;
+        return ewa_filter_normalised(levels, spec, 0, u[0], u[1], V00, V01, V11, detV, bval, result,
+                                     texels);
     }
     Vec4 fine, coarse;
     bool has_fine = ewa_sample_level(levels, spec, L0, u, V00, V01, V11, bval, &fine, texels);
@@ -280,26 +301,14 @@ bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x
                u[1] < levels[0].rows - 0.5;
     }
     if (!have) return false;
-    const Params& p = spec.params;
-    double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r, cutoff2 = p.cutoff * p.cutoff;
-    double V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
-    double V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
-    double V11 = sh2 * (K[2] * K[2] + K[3] * K[3]) + sr2;
-    double detK = K[0] * K[3] - K[1] * K[2];
-    double detV = sh2 * sh2 * detK * detK + sr2 * (V00 + V11 - sr2);
-    if (!std::isfinite(V00 + V11 + detV)) return false;
-
-    if (!p.pyramid) {
-        if (!(std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
-              std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT)) {
-            return false;
-        }
-        Vec4 acc;
-        double wsum = ewa_filter_level(levels[0], u[0], u[1], V00, V01, V11, detV, cutoff2,
-                                       spec.border, bval, &acc, texels);
-        if (!(wsum > 0)) return false;
-        *result = (1 / wsum) * acc;
-        return true;
+    double V00, V01, V11, detV;
+    if (!ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV)) return false;
+    if (!spec.params.pyramid) {
+        double cutoff2 = spec.params.cutoff * spec.params.cutoff;
+        return std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
+               std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT &&
+               ewa_filter_normalised(levels, spec, 0, u[0], u[1], V00, V01, V11, detV, bval, result,
+                                     texels);
     }
     return ewa_sample_pyramid(levels, spec, u, V00, V01, V11, detV, bval, result, texels);
 }

@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <map>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace ewa_cli {
 
@@ -111,19 +112,26 @@ void parsePairs(const std::string& text, const std::string& what, bool one_per_l
 
 namespace {
 
-ewa::Estimator parseEstimator(const std::string& name) {
-    static const std::map<std::string, ewa::Estimator> names = {
-        {"lsq", ewa::Estimator::LeastSquares},
-        {"ransac", ewa::Estimator::Ransac},
-        {"lmeds", ewa::Estimator::Lmeds},
-        {"rho", ewa::Estimator::Rho},
-        {"magsac", ewa::Estimator::Magsac}};
-    auto it = names.find(name);
-    if (it == names.end()) {
-        throw UsageError("--estimator: unknown estimator '" + name +
-                         "' (lsq, ransac, lmeds, rho, magsac)");
+// The value called `name` among `choices`; otherwise UsageError
+// "OPTION: unknown NOUN 'name' (choice, choice, ...)", listing them in the given order.
+template <typename T>
+T choose(const std::vector<std::pair<const char*, T>>& choices, const std::string& name,
+         const std::string& option, const std::string& noun) {
+    std::string listed;
+    for (const auto& c : choices) {
+        if (name == c.first) return c.second;
+        listed += (listed.empty() ? "" : ", ") + std::string(c.first);
     }
-    return it->second;
+    throw UsageError(option + ": unknown " + noun + " '" + name + "' (" + listed + ")");
+}
+
+ewa::Estimator parseEstimator(const std::string& name) {
+    return choose<ewa::Estimator>({{"lsq", ewa::Estimator::LeastSquares},
+                                   {"ransac", ewa::Estimator::Ransac},
+                                   {"lmeds", ewa::Estimator::Lmeds},
+                                   {"rho", ewa::Estimator::Rho},
+                                   {"magsac", ewa::Estimator::Magsac}},
+                                  name, "--estimator", "estimator");
 }
 
 std::string readFile(const std::string& path) {
@@ -135,16 +143,13 @@ std::string readFile(const std::string& path) {
 }
 
 int parseBorder(const std::string& name) {
-    static const std::map<std::string, int> modes = {
-        {"constant", cv::BORDER_CONSTANT}, {"replicate", cv::BORDER_REPLICATE},
-        {"reflect", cv::BORDER_REFLECT},   {"reflect101", cv::BORDER_REFLECT_101},
-        {"wrap", cv::BORDER_WRAP},         {"transparent", cv::BORDER_TRANSPARENT}};
-    auto it = modes.find(name);
-    if (it == modes.end()) {
-        throw UsageError("--border: unknown mode '" + name +
-                         "' (constant, replicate, reflect, reflect101, wrap, transparent)");
-    }
-    return it->second;
+    return choose<int>({{"constant", cv::BORDER_CONSTANT},
+                        {"replicate", cv::BORDER_REPLICATE},
+                        {"reflect", cv::BORDER_REFLECT},
+                        {"reflect101", cv::BORDER_REFLECT_101},
+                        {"wrap", cv::BORDER_WRAP},
+                        {"transparent", cv::BORDER_TRANSPARENT}},
+                       name, "--border", "mode");
 }
 
 cv::Size parseSize(const std::string& text) {
@@ -191,11 +196,8 @@ Options parseOptions(const std::vector<std::string>& args) {
             parsePairs(readFile(value()), "--points-file", true, o.points_src, o.points_dst);
             o.have_points = true;
         } else if (a == "--coords") {
-            const std::string& c = value();
-            if (c != "opencv" && c != "imagemagick") {
-                throw UsageError("--coords: unknown convention '" + c + "' (opencv, imagemagick)");
-            }
-            o.imagemagick_coords = c == "imagemagick";
+            o.imagemagick_coords = choose<bool>({{"opencv", false}, {"imagemagick", true}}, value(),
+                                                "--coords", "convention");
         } else if (a == "--estimator") {
             o.estimate.estimator = parseEstimator(value());
         } else if (a == "--ransac-threshold") {
@@ -206,11 +208,8 @@ Options parseOptions(const std::vector<std::string>& args) {
         } else if (a == "--fit") {
             o.fit = true;
         } else if (a == "--mode") {
-            const std::string& m = value();
-            if (m != "backward" && m != "forward") {
-                throw UsageError("--mode: unknown mode '" + m + "' (backward, forward)");
-            }
-            o.forward = m == "forward";
+            o.forward =
+                choose<bool>({{"backward", false}, {"forward", true}}, value(), "--mode", "mode");
         } else if (a == "--device") {
             o.device = value();
         } else if (a == "--compare") {
