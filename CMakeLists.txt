@@ -21,7 +21,7 @@ if(EWA_SANITIZE)
 endif()
 
 # Kernel sources embedded as C++ strings; editing a .cl (or the shared header) rebuilds.
-set(EWA_KERNELS gather pyramid)
+set(EWA_KERNELS gather pyramid splat sort)
 set(EWA_KERNEL_SOURCES)
 foreach(k IN LISTS EWA_KERNELS)
     set(out "${CMAKE_CURRENT_BINARY_DIR}/kernels/${k}_cl.cpp")
@@ -43,6 +43,9 @@ add_library(ewa
     src/pyramid.cpp
     src/reference.cpp
     src/source.cpp
+    src/splat.cpp
+    src/splat_cl.cpp
+    src/splat_reference.cpp
     src/validate.cpp
     ${EWA_KERNEL_SOURCES})
 add_library(ewa::ewa ALIAS ewa)

@@ -3,6 +3,7 @@
 //   SRC_T   element type read (uchar, ushort, float)
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
+// and, for ewa_store, DST_T and CONVERT_DST (destination type, saturating conversion).
 // Each helper has a C++ twin of the same name in src/reference.cpp.
 #include "ewa_shared.h"
 
@@ -46,3 +47,34 @@ inline float4 ewa_load(__global const SRC_T* base, int idx) {
     return convert_float4(vload4(0, base + idx));
 #endif
 }
+
+// Remap-style maps (float2 per pixel): an entry is valid when finite and within
+// EWA_COORD_LIMIT.
+inline bool ewa_map_valid(float2 m) {
+    return fabs(m.x) < EWA_COORD_LIMIT && fabs(m.y) < EWA_COORD_LIMIT;  // false for NaN
+}
+
+// One column of K by central differences along one axis, one-sided where a neighbour is
+// missing or invalid, zero where both are.
+inline float2 ewa_map_derivative(__global const float2* map, int idx, int pos, int n, int stride,
+                                 float2 centre) {
+    bool has_prev = pos > 0 && ewa_map_valid(map[idx - stride]);
+    bool has_next = pos + 1 < n && ewa_map_valid(map[idx + stride]);
+    if (has_prev && has_next) return 0.5f * (map[idx + stride] - map[idx - stride]);
+    if (has_next) return map[idx + stride] - centre;
+    if (has_prev) return centre - map[idx - stride];
+    return (float2)(0.f);
+}
+
+#ifdef DST_T
+inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
+    dst[idx] = CONVERT_DST(f.x);
+#if CN > 1
+    dst[idx + 1] = CONVERT_DST(f.y);
+    dst[idx + 2] = CONVERT_DST(f.z);
+#endif
+#if CN > 3
+    dst[idx + 3] = CONVERT_DST(f.w);
+#endif
+}
+#endif

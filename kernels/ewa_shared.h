@@ -65,4 +65,41 @@ typedef struct {
     int dst_rows, dst_cols, dst_step, dst_offset;
 } ewa_pyr_args;
 
+/* Forward splatting (kernels/splat.cl): the destination is cut into square tiles of
+ * EWA_SPLAT_TILE pixels; one work-group of EWA_SPLAT_TILE work-items (one per tile row)
+ * accumulates each tile. */
+#define EWA_SPLAT_TILE 16
+
+/* Prefix sums (kernels/sort.cl): elements scanned serially by one work-item. */
+#define EWA_SCAN_BLOCK 4096
+
+/* Radix sort of the (tile, sample) pairs: digits of EWA_RADIX_BITS bits. */
+#define EWA_RADIX_BITS 8
+#define EWA_RADIX_BUCKETS 256
+
+/* Arguments of the splat kernels, passed by value as one struct. */
+typedef struct {
+    float M[9];          /* source -> destination homography, row-major, sign-normalised */
+    float border[4];     /* border value, per channel, in the source's units */
+    float sigma_r2;      /* reconstruction variance R = sigma_r^2 (texels^2) */
+    float sigma_h2;      /* prefilter variance H = sigma_h^2 (pixels^2) */
+    float cutoff2;       /* r^2: Mahalanobis cut-off of the footprint */
+    float w_cut;         /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
+    float weight_scale;  /* 1 / (2 pi m(r)), m(r) the shifted, cut Gaussian's mass */
+    float max_footprint; /* largest footprint side (pixels); larger samples are skipped */
+    float min_coverage;  /* pixels below it get the border value (TRANSPARENT: untouched) */
+    int src_rows;
+    int src_cols;
+    int src_step; /* in elements of the source type */
+    int ring;     /* samples added beyond each side of the source by the border mode */
+    int ext_rows; /* src_rows + 2 ring */
+    int ext_cols; /* src_cols + 2 ring */
+    int dst_rows;
+    int dst_cols;
+    int dst_step; /* in elements of the destination type */
+    int tiles_x;  /* tiles per destination row */
+    int tiles_y;
+    int map_step; /* forward map: step of the float2 map, in float2 elements */
+} ewa_splat_args;
+
 #endif /* EWA_SHARED_H */

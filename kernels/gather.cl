@@ -25,22 +25,6 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
     return true;
 }
 #else
-inline bool ewa_map_valid(float2 m) {
-    return fabs(m.x) < EWA_COORD_LIMIT && fabs(m.y) < EWA_COORD_LIMIT;  // false for NaN
-}
-
-// One column of K by central differences along one axis, one-sided where a neighbour is
-// missing or invalid, zero where both are.
-inline float2 ewa_map_derivative(__global const float2* map, int idx, int pos, int n, int stride,
-                                 float2 centre) {
-    bool has_prev = pos > 0 && ewa_map_valid(map[idx - stride]);
-    bool has_next = pos + 1 < n && ewa_map_valid(map[idx + stride]);
-    if (has_prev && has_next) return 0.5f * (map[idx + stride] - map[idx - stride]);
-    if (has_next) return map[idx + stride] - centre;
-    if (has_prev) return centre - map[idx - stride];
-    return (float2)(0.f);
-}
-
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
                             float2* u, float4* K) {
     int idx = y * args->map_step + x;
@@ -239,17 +223,6 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         *result = has_fine ? fine : coarse;
     }
     return has_fine || has_coarse;
-}
-
-inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
-    dst[idx] = CONVERT_DST(f.x);
-#if CN > 1
-    dst[idx + 1] = CONVERT_DST(f.y);
-    dst[idx + 2] = CONVERT_DST(f.z);
-#endif
-#if CN > 3
-    dst[idx + 3] = CONVERT_DST(f.w);
-#endif
 }
 
 __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,

@@ -65,12 +65,32 @@ const char* clErrorName(cl_int code) {
     }
 }
 
+namespace {
+thread_local Timings t_last_timings;
+}  // namespace
+
+double eventMs(const cl::Event& e) {
+    cl_ulong start = e.getProfilingInfo<CL_PROFILING_COMMAND_START>();
+    cl_ulong end = e.getProfilingInfo<CL_PROFILING_COMMAND_END>();
+    return (end - start) * 1e-6;
+}
+
+double eventsMs(const std::vector<cl::Event>& events) {
+    double ms = 0;
+    for (const cl::Event& e : events) ms += eventMs(e);
+    return ms;
+}
+
+void setLastCallTimings(const Timings& t) { t_last_timings = t; }
+
 void rethrowClError(const cl::Error& e) {
     CV_Error(cv::Error::OpenCLApiCallError, cv::format("ewa: OpenCL call %s failed: %s (%d)",
                                                        e.what(), clErrorName(e.err()), e.err()));
 }
 
 }  // namespace detail
+
+Timings lastCallTimings() { return detail::t_last_timings; }
 
 namespace {
 

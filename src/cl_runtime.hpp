@@ -45,6 +45,13 @@ namespace detail {
 // own buffers. Requires cv::ocl::useOpenCL().
 Context::Impl& openCVContext();
 
+// Device time of a profiled command, and of several, in milliseconds.
+double eventMs(const cl::Event& e);
+double eventsMs(const std::vector<cl::Event>& events);
+
+// Sets what ewa::lastCallTimings returns on the calling thread.
+void setLastCallTimings(const Timings& t);
+
 // "CL_INVALID_VALUE" for -30, and so on; "unknown OpenCL error" otherwise.
 const char* clErrorName(cl_int code);
 

@@ -42,15 +42,6 @@ detail::GatherSpec homographySpec(cv::Size src_size, cv::InputArray M, cv::Size 
     return spec;
 }
 
-// src may alias dst (in place): the source must then be read from a copy.
-cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
-    if (dst.kind() == cv::_InputArray::MAT || dst.kind() == cv::_InputArray::UMAT) {
-        cv::Mat d = dst.getMat();
-        if (!d.empty() && d.datastart == src.datastart) return src.clone();
-    }
-    return src;
-}
-
 // UMat in and out with OpenCV's OpenCL on: the zero-copy path (README: "UMat").
 bool useUMatPath(cv::InputArray src, cv::OutputArray dst, const Params& params) {
     return src.isUMat() && dst.isUMat() && params.backend == Backend::OpenCL &&
@@ -68,6 +59,19 @@ void runUMat(cv::InputArray src_, cv::OutputArray dst_, const detail::GatherSpec
 
 }  // namespace
 
+namespace detail {
+
+// src may alias dst (in place): the source must then be read from a copy.
+cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
+    if (dst.kind() == cv::_InputArray::MAT || dst.kind() == cv::_InputArray::UMAT) {
+        cv::Mat d = dst.getMat();
+        if (!d.empty() && d.datastart == src.datastart) return src.clone();
+    }
+    return src;
+}
+
+}  // namespace detail
+
 void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
                      int flags, int borderMode, const cv::Scalar& borderValue,
                      const Params& params) {
@@ -82,7 +86,7 @@ void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M,
     detail::checkSource(src);
     detail::GatherSpec spec =
         homographySpec(src.size(), M, dsize, flags, borderMode, borderValue, params);
-    run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
+    run(detail::sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 
 void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
@@ -115,7 +119,7 @@ void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::In
         return;
     }
     cv::Mat src = src_.getMat();
-    run(sourceCopyIfAliased(src, dst), dst, spec, nullptr);
+    run(detail::sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 
 void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputArray M,

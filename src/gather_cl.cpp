@@ -14,31 +14,7 @@ namespace detail {
 
 namespace {
 
-thread_local Timings t_last_timings;
 thread_local BufferHandles t_last_buffers;
-
-double eventMs(const cl::Event& e) {
-    cl_ulong start = e.getProfilingInfo<CL_PROFILING_COMMAND_START>();
-    cl_ulong end = e.getProfilingInfo<CL_PROFILING_COMMAND_END>();
-    return (end - start) * 1e-6;
-}
-
-double eventsMs(const std::vector<cl::Event>& events) {
-    double ms = 0;
-    for (const cl::Event& e : events) ms += eventMs(e);
-    return ms;
-}
-
-std::string convertName(int depth) {
-    switch (depth) {
-        case CV_8U:
-            return "convert_uchar_sat_rte";
-        case CV_16U:
-            return "convert_ushort_sat_rte";
-        default:
-            return "";  // float: identity
-    }
-}
 
 std::string gatherOptions(int type, const GatherSpec& spec, bool pyramid, bool float_levels,
                           bool count) {
@@ -136,12 +112,14 @@ void launchGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size,
 void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploads,
                    const std::vector<cl::Event>& pyramid, const cl::Event* kernel,
                    const cl::Event* download) {
-    t_last_timings = Timings();
-    if (!ctx.profiling) return;  // e.g. OpenCV's queue: no profiling information
-    t_last_timings.upload_ms = eventsMs(uploads);
-    t_last_timings.pyramid_ms = eventsMs(pyramid);
-    if (kernel) t_last_timings.kernel_ms = eventMs(*kernel);
-    if (download) t_last_timings.download_ms = eventMs(*download);
+    Timings t;
+    if (ctx.profiling) {  // e.g. OpenCV's queue: no profiling information
+        t.upload_ms = eventsMs(uploads);
+        t.pyramid_ms = eventsMs(pyramid);
+        if (kernel) t.kernel_ms = eventMs(*kernel);
+        if (download) t.download_ms = eventMs(*download);
+    }
+    setLastCallTimings(t);
 }
 
 void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts,
@@ -243,7 +221,5 @@ void gatherUMat(const cv::UMat& src, cv::UMat& dst, const GatherSpec& spec) {
 BufferHandles lastUMatBuffers() { return t_last_buffers; }
 
 }  // namespace detail
-
-Timings lastCallTimings() { return detail::t_last_timings; }
 
 }  // namespace ewa

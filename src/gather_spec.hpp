@@ -51,6 +51,9 @@ void checkDstSize(cv::Size dsize);
 // validated (3x3, float, finite, not singular) and normalised for the kernels.
 cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size);
 
+// src, or a copy of it when it aliases dst (in place calls read the source from the copy).
+cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst);
+
 // One CV_32FC2 map from remap's (map1, map2) pair; validated against each other.
 cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
 

@@ -34,6 +34,17 @@ std::string elementTypeName(int depth) {
     }
 }
 
+std::string convertName(int depth) {
+    switch (depth) {
+        case CV_8U:
+            return "convert_uchar_sat_rte";
+        case CV_16U:
+            return "convert_ushort_sat_rte";
+        default:
+            return "";  // float: identity
+    }
+}
+
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
                         int border, const cv::Scalar& border_value,

@@ -23,6 +23,9 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels);
 // OpenCL C element type for a cv depth: uchar, ushort or float.
 std::string elementTypeName(int depth);
 
+// The kernels' saturating conversion from float to that type (float: none, "").
+std::string convertName(int depth);
+
 // Builds every level of src_buf (src's layout, type `type`) into a new float buffer;
 // appends one profiling event per kernel to events.
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,

@@ -1,6 +1,8 @@
 // The CPU reference of the gather: the kernels' algorithm in plain C++ double precision,
 // one helper per kernel helper, with the same names and argument order
 // (kernels/common.cl, kernels/gather.cl, kernels/pyramid.cl). The tests' oracle.
+#include "reference.hpp"
+
 #include <cmath>
 #include <vector>
 
@@ -43,33 +45,6 @@ bool ewa_source_variance(const Params& p, const double K[4], double* V00, double
     return std::isfinite(*V00 + *V11 + *detV);
 }
 
-namespace {
-
-struct Vec4 {
-    double v[4] = {0, 0, 0, 0};
-    Vec4& operator+=(const Vec4& o) {
-        for (int c = 0; c < 4; ++c) v[c] += o.v[c];
-        return *this;
-    }
-};
-Vec4 operator*(double w, const Vec4& a) {
-    Vec4 r;
-    for (int c = 0; c < 4; ++c) r.v[c] = w * a.v[c];
-    return r;
-}
-
-// A level: CN doubles per texel, continuous.
-struct Level {
-    int rows = 0, cols = 0, cn = 0;
-    std::vector<double> data;
-    Vec4 at(int row, int col) const {
-        Vec4 f;
-        for (int c = 0; c < cn; ++c)
-            f.v[c] = data[(static_cast<size_t>(row) * cols + col) * cn + c];
-        return f;
-    }
-};
-
 int ewa_border_index(int i, int n, int border) {
     switch (border) {
         case EWA_BORDER_REPLICATE:
@@ -108,6 +83,33 @@ cv::Vec2d ewa_map_derivative(const cv::Mat& map, int x, int y, int dx, int dy) {
     if (has_prev && has_next) return 0.5 * (next - prev);
     return next - prev;  // one-sided, or zero when neither neighbour is valid
 }
+
+namespace {
+
+struct Vec4 {
+    double v[4] = {0, 0, 0, 0};
+    Vec4& operator+=(const Vec4& o) {
+        for (int c = 0; c < 4; ++c) v[c] += o.v[c];
+        return *this;
+    }
+};
+Vec4 operator*(double w, const Vec4& a) {
+    Vec4 r;
+    for (int c = 0; c < 4; ++c) r.v[c] = w * a.v[c];
+    return r;
+}
+
+// A level: CN doubles per texel, continuous.
+struct Level {
+    int rows = 0, cols = 0, cn = 0;
+    std::vector<double> data;
+    Vec4 at(int row, int col) const {
+        Vec4 f;
+        for (int c = 0; c < cn; ++c)
+            f.v[c] = data[(static_cast<size_t>(row) * cols + col) * cn + c];
+        return f;
+    }
+};
 
 bool ewa_inverse_map_remap(const cv::Mat& map, int x, int y, double u[2], double K[4]) {
     cv::Vec2f m = map.at<cv::Vec2f>(y, x);
@@ -314,12 +316,25 @@ bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x
 }
 
 template <typename T>
-void storePixel(cv::Mat& dst, int x, int y, const Vec4& f) {
+void storePixel(cv::Mat& dst, int x, int y, const double f[4]) {
     T* d = dst.ptr<T>(y) + x * dst.channels();
-    for (int c = 0; c < dst.channels(); ++c) d[c] = cv::saturate_cast<T>(f.v[c]);
+    for (int c = 0; c < dst.channels(); ++c) d[c] = cv::saturate_cast<T>(f[c]);
 }
 
 }  // namespace
+
+void ewa_store(cv::Mat& dst, int x, int y, const double f[4]) {
+    switch (dst.depth()) {
+        case CV_8U:
+            storePixel<uchar>(dst, x, y, f);
+            break;
+        case CV_16U:
+            storePixel<ushort>(dst, x, y, f);
+            break;
+        default:
+            storePixel<float>(dst, x, y, f);
+    }
+}
 
 void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts) {
     Vec4 bval;
@@ -333,16 +348,7 @@ void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, c
             bool hit = gatherPixel(levels, spec, x, y, bval, &result, &texels);
             if (counts) counts->at<int>(y, x) = texels;
             if (!hit && spec.border == cv::BORDER_TRANSPARENT) continue;
-            switch (dst.depth()) {
-                case CV_8U:
-                    storePixel<uchar>(dst, x, y, result);
-                    break;
-                case CV_16U:
-                    storePixel<ushort>(dst, x, y, result);
-                    break;
-                default:
-                    storePixel<float>(dst, x, y, result);
-            }
+            ewa_store(dst, x, y, result.v);
         }
     }
 }

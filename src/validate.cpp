@@ -4,6 +4,7 @@
 
 #include "ewa/gather.hpp"
 #include "gather_spec.hpp"
+#include "splat_spec.hpp"
 
 namespace ewa {
 namespace detail {
@@ -63,6 +64,16 @@ void checkParams(const Params& p) {
                  cv::format("ewa: Params::max_anisotropy = %g; it must be finite and >= 1",
                             p.max_anisotropy));
     }
+    if (!(finite(p.min_coverage) && p.min_coverage > 0 && p.min_coverage <= 1)) {
+        CV_Error(
+            cv::Error::StsOutOfRange,
+            cv::format("ewa: Params::min_coverage = %g; it must be in (0, 1]", p.min_coverage));
+    }
+    if (!(finite(p.max_footprint) && p.max_footprint >= 1)) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: Params::max_footprint = %g; it must be finite and >= 1",
+                            p.max_footprint));
+    }
     if (p.backend != Backend::OpenCL && p.backend != Backend::Reference) {
         CV_Error(cv::Error::StsBadArg, "ewa: Params::backend is not a known Backend");
     }
@@ -103,7 +114,17 @@ void checkDstSize(cv::Size dsize) {
     }
 }
 
-cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
+namespace {
+
+// M validated (3x3, float, finite, not singular) as both directions, N (destination ->
+// source) and fwd (source -> destination), and the sign that makes the source's own points
+// visible: sign * (fwd (u, v, 1))_2 > 0 there.
+struct HomographyPair {
+    cv::Matx33d N, fwd;
+    double sign = 1;
+};
+
+HomographyPair validatedHomography(cv::InputArray M_, int flags, cv::Size src_size) {
     cv::Mat M = M_.getMat();
     if (M.empty()) CV_Error(cv::Error::StsBadArg, "ewa: M is empty");
     if (M.rows != 3 || M.cols != 3 || M.channels() != 1) {
@@ -133,13 +154,14 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
                             condition));
     }
     bool inverse_given = (flags & cv::WARP_INVERSE_MAP) != 0;
-    cv::Matx33d N = inverse_given ? given : given.inv();
-    cv::Matx33d fwd = inverse_given ? given.inv() : given;
+    HomographyPair pair;
+    pair.N = inverse_given ? given : given.inv();
+    pair.fwd = inverse_given ? given.inv() : given;
 
     // Visible side: the sign of w = (M (u, v, 1))_2 at the source's own points (its centre,
-    // or the corner farthest from the horizon when the centre lies on it). For x = M u / w,
-    // (N x)_2 = 1 / w, so flipping N's sign when w < 0 makes "visible" mean p2 > 0.
+    // or the corner farthest from the horizon when the centre lies on it).
     double cu = 0.5 * (src_size.width - 1), cv_ = 0.5 * (src_size.height - 1);
+    const cv::Matx33d& fwd = pair.fwd;
     auto w_at = [&](double u, double v) { return fwd(2, 0) * u + fwd(2, 1) * v + fwd(2, 2); };
     double w = w_at(cu, cv_);
     const double corners[4][2] = {{0, 0},
@@ -150,9 +172,29 @@ cv::Matx33d inverseHomography(cv::InputArray M_, int flags, cv::Size src_size) {
         double wc = w_at(c[0], c[1]);
         if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
     }
+    pair.sign = w < 0 ? -1.0 : 1.0;
+    return pair;
+}
+
+// H * sign / max |H_ij|: entries of order 1 for the kernels' float.
+cv::Matx33d normalised(const cv::Matx33d& H, double sign) {
     double scale = 0;
-    for (int i = 0; i < 9; ++i) scale = std::max(scale, std::abs(N.val[i]));
-    return N * ((w < 0 ? -1.0 : 1.0) / scale);
+    for (int i = 0; i < 9; ++i) scale = std::max(scale, std::abs(H.val[i]));
+    return H * (sign / scale);
+}
+
+}  // namespace
+
+cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size) {
+    // For x = M u / w, (N x)_2 = 1 / w, so the sign that makes w > 0 on the source makes
+    // "visible" mean p2 > 0 for N.
+    HomographyPair pair = validatedHomography(M, flags, src_size);
+    return normalised(pair.N, pair.sign);
+}
+
+cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size) {
+    HomographyPair pair = validatedHomography(M, flags, src_size);
+    return normalised(pair.fwd, pair.sign);
 }
 
 cv::Mat packMap(cv::InputArray map1_, cv::InputArray map2_) {

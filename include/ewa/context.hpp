@@ -11,7 +11,7 @@ namespace ewa {
 struct Timings {
     double upload_ms = 0;    // source, map and (TRANSPARENT) destination uploads
     double pyramid_ms = 0;   // building the source pyramid
-    double kernel_ms = 0;    // ewa_gather
+    double kernel_ms = 0;    // ewa_gather, or all of the splat's kernels
     double download_ms = 0;  // reading the destination back
 };
 Timings lastCallTimings();

@@ -6,6 +6,8 @@
 // Jacobian of the warp (Greene & Heckbert 1986, Heckbert 1989). Minified regions are
 // antialiased (no moire at the horizon), magnified regions are smoothly reconstructed.
 // A Gaussian source pyramid bounds the cost per pixel at any minification.
+// Forward warps (splatPerspective, splat) throw one Gaussian footprint per source sample
+// (Zwicker et al.'s EWA splatting), binned into tiles on the device, with a coverage output.
 // What it does not do: colour management or linear light; 2-channel or 64-bit images.
 //
 // Example:
@@ -38,6 +40,7 @@
 #include "ewa/homography.hpp"
 #include "ewa/params.hpp"
 #include "ewa/source.hpp"
+#include "ewa/splat.hpp"
 
 namespace ewa {
 // Library version, as the CLI's --version prints it.

@@ -21,10 +21,20 @@ struct Params {
     // Gaussian pyramid with anisotropy clamp: bounded cost at any minification (DESIGN.md 5).
     // false gives the exact filter, whose cost grows without bound near a horizon
     // (warpPerspective refuses a call that would visit more than 2e10 texels).
-    bool pyramid = true;
+    bool pyramid = true;  // gather only: the splat's cost is per source sample already
     // Largest ratio of the ellipse's axes before the minor one is raised (pyramid only).
     // Larger keeps more detail along strongly oblique directions and costs up to A times more.
     double max_anisotropy = 9.0;
+    // Splat only: pixels whose coverage (the summed footprint weight of the source's own
+    // samples; ~1 inside the warped image, ~0.5 on its edge) is below this get borderValue
+    // (TRANSPARENT: stay as they were). CONSTANT gates on the total weight instead, border
+    // samples included, so the silhouette fades into borderValue. 0.5 puts the edge where a
+    // pixel centre leaves the image; lower keeps more of partly covered pixels. In (0, 1].
+    double min_coverage = 0.5;
+    // Splat only: largest footprint side in destination pixels. A sample whose footprint
+    // would be wider (with the default filter: magnified more than ~58 times) is skipped
+    // rather than let one sample stall a tile. Larger allows more magnification at more cost. >= 1.
+    double max_footprint = 128.0;
     // Implementation to run.
     Backend backend = Backend::OpenCL;
 };

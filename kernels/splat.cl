@@ -1,0 +1,204 @@
+// Forward EWA splatting (DESIGN.md section 4), without atomics. src/splat_cl.cpp runs:
+//   ewa_splat_setup        one work-item per source sample: its footprint, tiles it touches
+//   (ewa_scan_* of sort.cl: each sample's first pair)
+//   ewa_splat_emit         the sample's (tile, sample) pairs
+//   (ewa_radix_* of sort.cl: pairs sorted by tile, stably, so by sample within a tile)
+//   ewa_splat_tile_ranges  each tile's run of pairs
+//   ewa_splat_accumulate   one work-group per tile: sums in private memory, normalised
+// Every sum runs in a fixed order, so the output is the same from run to run.
+// Build options, besides those of common.cl:
+//   DST_T, CONVERT_DST  destination element type and its saturating conversion from float
+//   MAP_KIND            EWA_MAP_HOMOGRAPHY (args.M) or EWA_MAP_REMAP (a float2 forward map)
+#include "common.cl"
+
+// A footprint: destination centre (x, y), conic (a, b, c) = V^-1, weight |J| / (2 pi m sqrt|V|)
+// and the half sides (hx, hy) of its bounding box, as one float8.
+#define FP_X s0
+#define FP_Y s1
+#define FP_A s2
+#define FP_B s3
+#define FP_C s4
+#define FP_W s5
+#define FP_HX s6
+#define FP_HY s7
+
+// The forward map at source sample (u, v): destination position x and Jacobian J = dx/du.
+// Returns false when the sample has no destination point (behind the camera, invalid map).
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY
+inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* map, int i, int j,
+                            float2* x, float4* J) {
+    const float* M = args->M;
+    float u = (float)(i - args->ring), v = (float)(j - args->ring);
+    float p2 = M[6] * u + M[7] * v + M[8];
+    if (!(p2 > EWA_HORIZON_EPS * (fabs(M[6] * u) + fabs(M[7] * v) + fabs(M[8])))) return false;
+    float xx = (M[0] * u + M[1] * v + M[2]) / p2;
+    float yy = (M[3] * u + M[4] * v + M[5]) / p2;
+    if (!(fabs(xx) < EWA_COORD_LIMIT && fabs(yy) < EWA_COORD_LIMIT)) return false;
+    *x = (float2)(xx, yy);
+    // DESIGN.md 4.2: the formulas of 3.2 with M in place of N.
+    *J = (float4)(M[0] - xx * M[6], M[1] - xx * M[7], M[3] - yy * M[6], M[4] - yy * M[7]) / p2;
+    return true;
+}
+#else
+inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* map, int i, int j,
+                            float2* x, float4* J) {
+    int idx = j * args->map_step + i;
+    float2 m = map[idx];
+    if (!ewa_map_valid(m)) return false;
+    *x = m;
+    float2 d_du = ewa_map_derivative(map, idx, i, args->src_cols, 1, m);
+    float2 d_dv = ewa_map_derivative(map, idx, j, args->src_rows, args->map_step, m);
+    *J = (float4)(d_du.x, d_dv.x, d_du.y, d_dv.y);
+    return true;
+}
+#endif
+
+// The tiles a footprint's pixels fall in, (tx0, ty0, tx1, ty1); tx1 < tx0 when none. A pixel
+// (px, py) is the footprint's when |px - x| <= hx and |py - y| <= hy.
+inline int4 ewa_splat_tiles(const ewa_splat_args* args, float8 fp) {
+    if (!(fp.FP_HX >= 0.f)) return (int4)(0, 0, -1, -1);
+    int px0 = max((int)ceil(fp.FP_X - fp.FP_HX), 0);
+    int px1 = min((int)floor(fp.FP_X + fp.FP_HX), args->dst_cols - 1);
+    int py0 = max((int)ceil(fp.FP_Y - fp.FP_HY), 0);
+    int py1 = min((int)floor(fp.FP_Y + fp.FP_HY), args->dst_rows - 1);
+    if (px0 > px1 || py0 > py1) return (int4)(0, 0, -1, -1);
+    return (int4)(px0, py0, px1, py1) / EWA_SPLAT_TILE;
+}
+
+__kernel void ewa_splat_setup(__global const float2* map, __global float8* footprints,
+                              __global ulong* tile_counts, const ewa_splat_args args) {
+    int i = get_global_id(0), j = get_global_id(1);
+    if (i >= args.ext_cols || j >= args.ext_rows) return;
+    int k = j * args.ext_cols + i;
+    float8 fp = (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);  // no footprint
+    float2 x;
+    float4 J;
+    if (ewa_forward_map(&args, map, i, j, &x, &J)) {
+        // Destination-space variance V = J R J^T + H (DESIGN.md 4.3) and |V| without
+        // cancellation: sigma_r^4 |J|^2 + sigma_h^2 (sigma_r^2 |J|_F^2 + sigma_h^2).
+        float V00 = args.sigma_r2 * (J.x * J.x + J.y * J.y) + args.sigma_h2;
+        float V01 = args.sigma_r2 * (J.x * J.z + J.y * J.w);
+        float V11 = args.sigma_r2 * (J.z * J.z + J.w * J.w) + args.sigma_h2;
+        float detJ = J.x * J.w - J.y * J.z;
+        float detV = args.sigma_r2 * args.sigma_r2 * detJ * detJ +
+                     args.sigma_h2 * (V00 + V11 - args.sigma_h2);
+        float hx = sqrt(args.cutoff2 * V00), hy = sqrt(args.cutoff2 * V11);
+        // A footprint wider than max_footprint is skipped (false for NaN too): its sample is
+        // magnified so much that it would stall the tile, and cover little.
+        if (isfinite(detV) && 2.f * hx <= args.max_footprint && 2.f * hy <= args.max_footprint) {
+            float inv_det = 1.f / detV;
+            fp = (float8)(x.x, x.y, V11 * inv_det, -V01 * inv_det, V00 * inv_det,
+                          fabs(detJ) * args.weight_scale * rsqrt(detV), hx, hy);
+        }
+    }
+    int4 t = ewa_splat_tiles(&args, fp);
+    footprints[k] = fp;
+    tile_counts[k] = t.z < t.x ? 0 : (ulong)((t.z - t.x + 1) * (t.w - t.y + 1));
+}
+
+// Writes sample k's (tile, k) pairs from its first pair, first_pair[k] (the scanned counts).
+__kernel void ewa_splat_emit(__global const float8* footprints, __global const ulong* first_pair,
+                             __global uint* keys, __global uint* vals, uint num_samples,
+                             const ewa_splat_args args) {
+    uint k = get_global_id(0);
+    if (k >= num_samples) return;
+    ulong o = first_pair[k];
+    if (first_pair[k + 1] == o) return;
+    int4 t = ewa_splat_tiles(&args, footprints[k]);
+    for (int ty = t.y; ty <= t.w; ++ty) {
+        for (int tx = t.x; tx <= t.z; ++tx, ++o) {
+            keys[o] = (uint)(ty * args.tiles_x + tx);
+            vals[o] = k;
+        }
+    }
+}
+
+// ranges[tile] = [first, end) of the tile's pairs in the sorted keys (0, 0 when none: the
+// host clears it first).
+__kernel void ewa_splat_tile_ranges(__global const uint* keys, uint num_pairs,
+                                    __global uint2* ranges) {
+    uint n = get_global_id(0);
+    if (n >= num_pairs) return;
+    uint key = keys[n];
+    if (n == 0 || keys[n - 1] != key) ranges[key].x = n;
+    if (n + 1 == num_pairs || keys[n + 1] != key) ranges[key].y = n + 1;
+}
+
+// The value of sample (i, j) of the extended grid; *real says whether it is the source's own.
+// Ring samples follow the border mode (CONSTANT: the border value).
+inline float4 ewa_splat_value(__global const SRC_T* src, const ewa_splat_args* args, int i, int j,
+                              float4 border, bool* real) {
+    int u = i - args->ring, v = j - args->ring;
+    *real = u >= 0 && v >= 0 && u < args->src_cols && v < args->src_rows;
+#if BORDER == EWA_BORDER_CONSTANT
+    if (!*real) return border;
+#endif
+    int row = ewa_border_index(v, args->src_rows), col = ewa_border_index(u, args->src_cols);
+    return ewa_load(src, row * args->src_step + col * CN);
+}
+
+// One work-group per tile, one work-item per tile row: each work-item walks the tile's
+// samples in order and sums its row's 16 pixels in private memory (no atomics, no races).
+__kernel __attribute__((reqd_work_group_size(EWA_SPLAT_TILE, 1, 1))) void ewa_splat_accumulate(
+    __global const SRC_T* src, __global const float8* footprints, __global const uint* vals,
+    __global const uint2* ranges, __global DST_T* dst, __global float* coverage,
+    const ewa_splat_args args) {
+    int tx = get_group_id(0), ty = get_group_id(1);
+    int py = ty * EWA_SPLAT_TILE + get_local_id(0);
+    if (py >= args.dst_rows) return;
+    int px0 = tx * EWA_SPLAT_TILE;
+    int px_end = min(px0 + EWA_SPLAT_TILE, args.dst_cols);
+    float4 border = vload4(0, args.border);
+
+    float4 sum[EWA_SPLAT_TILE];
+    float wsum[EWA_SPLAT_TILE], cov[EWA_SPLAT_TILE];
+    for (int c = 0; c < EWA_SPLAT_TILE; ++c) {
+        sum[c] = (float4)(0.f);
+        wsum[c] = 0.f;
+        cov[c] = 0.f;
+    }
+    uint2 range = ranges[ty * args.tiles_x + tx];
+    for (uint n = range.x; n < range.y; ++n) {
+        uint k = vals[n];
+        float8 fp = footprints[k];
+        float dy = (float)py - fp.FP_Y;
+        if (fabs(dy) > fp.FP_HY) continue;
+        // The pixels of this row inside the ellipse a dx^2 + 2 b dx dy + c dy^2 <= r^2.
+        float disc = fp.FP_B * fp.FP_B * dy * dy - fp.FP_A * (fp.FP_C * dy * dy - args.cutoff2);
+        if (disc < 0.f) continue;
+        float inv_a = 1.f / fp.FP_A;
+        float centre = fp.FP_X - fp.FP_B * inv_a * dy, half_w = sqrt(disc) * inv_a;
+        int i0 = max((int)ceil(centre - half_w), px0);
+        int i1 = min((int)floor(centre + half_w), px_end - 1);
+        if (i0 > i1) continue;
+        bool real;
+        float4 f = ewa_splat_value(src, &args, (int)(k % (uint)args.ext_cols),
+                                   (int)(k / (uint)args.ext_cols), border, &real);
+        float cdy2 = fp.FP_C * dy * dy, bdy2 = 2.f * fp.FP_B * dy;
+        for (int px = i0; px <= i1; ++px) {
+            float dx = (float)px - fp.FP_X;
+            float q = fp.FP_A * dx * dx + bdy2 * dx + cdy2;
+            float w = fp.FP_W * fmax(exp(-0.5f * q) - args.w_cut, 0.f);
+            int c = px - px0;
+            sum[c] += w * f;
+            wsum[c] += w;
+            cov[c] += real ? w : 0.f;
+        }
+    }
+
+    // Normalise (DESIGN.md 4.4). CONSTANT splats the border value itself, so it is gated on
+    // the total weight (the silhouette fades into the border value); the other modes on the
+    // source's own coverage.
+    for (int px = px0; px < px_end; ++px) {
+        int c = px - px0;
+        coverage[py * args.dst_cols + px] = cov[c];
+        float gate = BORDER == EWA_BORDER_CONSTANT ? wsum[c] : cov[c];
+        float4 out = border;
+        if (gate >= args.min_coverage) {
+            out = sum[c] / wsum[c];
+        } else if (BORDER == EWA_BORDER_TRANSPARENT) {
+            continue;
+        }
+        ewa_store(dst, py * args.dst_step + px * CN, out);
+    }
+}

@@ -1,0 +1,249 @@
+// OpenCL launcher of the splat (kernels/splat.cl, kernels/sort.cl): footprints, binning into
+// tiles by a prefix sum and a stable radix sort, accumulation per tile. All on the device;
+// the host reads back one number (the pair count, to size the pair arrays).
+#include <algorithm>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ewa/splat.hpp"
+#include "kernels.hpp"
+#include "pyramid.hpp"
+#include "splat_spec.hpp"
+
+namespace ewa {
+namespace detail {
+
+namespace {
+
+// Radix passes split the pairs into at most this many blocks (one work-item each).
+constexpr size_t kMaxRadixBlocks = 4096;
+// ...of at least this many pairs (fewer blocks, each longer, when there are few pairs).
+constexpr size_t kMinRadixBlock = 4096;
+
+size_t ceilDiv(size_t n, size_t d) { return (n + d - 1) / d; }
+
+std::string splatOptions(int type, const SplatSpec& spec) {
+    int depth = CV_MAT_DEPTH(type);
+    return "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(depth) +
+           " -DDST_T=" + elementTypeName(depth) + " -DCONVERT_DST=" + convertName(depth) +
+           " -DCN=" + std::to_string(CV_MAT_CN(type)) + " -DBORDER=" + std::to_string(spec.border) +
+           " -DMAP_KIND=" + std::to_string(spec.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP);
+}
+
+ewa_splat_args splatArgs(const SplatSpec& spec, const cv::Mat& src) {
+    ewa_splat_args args{};
+    for (int i = 0; i < 9; ++i) args.M[i] = static_cast<float>(spec.M.val[i]);
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(spec.border_value[c]);
+    const Params& p = spec.params;
+    args.sigma_r2 = static_cast<float>(p.sigma_r * p.sigma_r);
+    args.sigma_h2 = static_cast<float>(p.sigma_h * p.sigma_h);
+    args.cutoff2 = static_cast<float>(p.cutoff * p.cutoff);
+    args.w_cut = static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
+    args.weight_scale = static_cast<float>(splatWeightScale(p.cutoff));
+    args.max_footprint = static_cast<float>(p.max_footprint);
+    args.min_coverage = static_cast<float>(p.min_coverage);
+    args.src_rows = src.rows;
+    args.src_cols = src.cols;
+    args.src_step = src.cols * src.channels();
+    args.ring = spec.ring;
+    args.ext_rows = src.rows + 2 * spec.ring;
+    args.ext_cols = src.cols + 2 * spec.ring;
+    args.dst_rows = spec.dsize.height;
+    args.dst_cols = spec.dsize.width;
+    args.dst_step = spec.dsize.width * src.channels();
+    args.tiles_x = static_cast<int>(ceilDiv(spec.dsize.width, EWA_SPLAT_TILE));
+    args.tiles_y = static_cast<int>(ceilDiv(spec.dsize.height, EWA_SPLAT_TILE));
+    args.map_step = spec.map.empty() ? 0 : spec.map.cols;
+    return args;
+}
+
+// One enqueue of a 1D kernel over `items` work-items, its event kept for the timings.
+void enqueue1D(Context::Impl& ctx, cl::Kernel& kernel, size_t items,
+               std::vector<cl::Event>* events) {
+    ctx.queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(items), cl::NullRange,
+                                   nullptr, ctx.newEvent(events));
+}
+
+// Exclusive prefix sum of data[0, n) (ulong), in place: blocks scanned serially, the block
+// totals scanned recursively, then added back.
+void scanInPlace(Context::Impl& ctx, const cl::Program& sort, const cl::Buffer& data, size_t n,
+                 std::vector<cl::Event>* events) {
+    const size_t blocks = ceilDiv(n, EWA_SCAN_BLOCK);
+    cl::Buffer sums(ctx.context, CL_MEM_READ_WRITE, blocks * sizeof(cl_ulong));
+    cl::Kernel scan(sort, "ewa_scan_blocks");
+    scan.setArg(0, data);
+    scan.setArg(1, static_cast<cl_uint>(n));
+    scan.setArg(2, sums);
+    enqueue1D(ctx, scan, blocks, events);
+    if (blocks == 1) return;
+    scanInPlace(ctx, sort, sums, blocks, events);
+    cl::Kernel add(sort, "ewa_scan_add");
+    add.setArg(0, data);
+    add.setArg(1, static_cast<cl_uint>(n));
+    add.setArg(2, sums);
+    enqueue1D(ctx, add, blocks, events);
+}
+
+// Sorts (keys, vals) by the low key_bits bits of keys, stably (LSD radix sort); keys and vals
+// end up naming the sorted buffers.
+void radixSort(Context::Impl& ctx, const cl::Program& sort, cl::Buffer* keys, cl::Buffer* vals,
+               size_t n, int key_bits, std::vector<cl::Event>* events) {
+    if (key_bits == 0) return;  // one tile: nothing to sort
+    const size_t blocks = std::min(kMaxRadixBlocks, ceilDiv(n, kMinRadixBlock));
+    const size_t block_size = ceilDiv(n, blocks);
+    const size_t hist_len = EWA_RADIX_BUCKETS * blocks;
+    cl::Buffer keys2(ctx.context, CL_MEM_READ_WRITE, n * sizeof(cl_uint));
+    cl::Buffer vals2(ctx.context, CL_MEM_READ_WRITE, n * sizeof(cl_uint));
+    cl::Buffer hist(ctx.context, CL_MEM_READ_WRITE, hist_len * sizeof(cl_ulong));
+    for (int shift = 0; shift < key_bits; shift += EWA_RADIX_BITS) {
+        cl::Kernel histogram(sort, "ewa_radix_histogram");
+        histogram.setArg(0, *keys);
+        histogram.setArg(1, static_cast<cl_uint>(n));
+        histogram.setArg(2, static_cast<cl_uint>(block_size));
+        histogram.setArg(3, static_cast<cl_uint>(blocks));
+        histogram.setArg(4, static_cast<cl_uint>(shift));
+        histogram.setArg(5, hist);
+        enqueue1D(ctx, histogram, blocks, events);
+        scanInPlace(ctx, sort, hist, hist_len, events);
+        cl::Kernel scatter(sort, "ewa_radix_scatter");
+        scatter.setArg(0, *keys);
+        scatter.setArg(1, *vals);
+        scatter.setArg(2, keys2);
+        scatter.setArg(3, vals2);
+        scatter.setArg(4, static_cast<cl_uint>(n));
+        scatter.setArg(5, static_cast<cl_uint>(block_size));
+        scatter.setArg(6, static_cast<cl_uint>(blocks));
+        scatter.setArg(7, static_cast<cl_uint>(shift));
+        scatter.setArg(8, hist);
+        enqueue1D(ctx, scatter, blocks, events);
+        std::swap(*keys, keys2);
+        std::swap(*vals, vals2);
+    }
+}
+
+// Bits that hold every tile index below num_tiles.
+int keyBits(size_t num_tiles) {
+    int bits = 0;
+    while ((size_t{1} << bits) < num_tiles) ++bits;
+    return bits;
+}
+
+void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::Mat* coverage) {
+    Context::Impl& ctx = Context::instance().impl();
+    cl::CommandQueue& queue = ctx.queue;
+    const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
+    ewa_splat_args args = splatArgs(spec, src);
+    const size_t samples = static_cast<size_t>(args.ext_rows) * args.ext_cols;
+    const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
+    std::vector<cl::Event> uploads, kernels;
+
+    // Uploads: the source, the forward map, and (TRANSPARENT) the destination as it is.
+    cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
+    queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data, nullptr,
+                             ctx.newEvent(&uploads));
+    size_t map_bytes = spec.homography ? sizeof(cl_float2) : spec.map.total() * spec.map.elemSize();
+    cl::Buffer map_buf(ctx.context, CL_MEM_READ_ONLY, map_bytes);
+    if (!spec.homography) {
+        queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
+                                 ctx.newEvent(&uploads));
+    }
+    cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
+    const size_t dst_bytes = out.total() * out.elemSize();
+    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, dst_bytes);
+    if (spec.border == cv::BORDER_TRANSPARENT) {
+        if (out.data != dst.data) dst.copyTo(out);
+        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, dst_bytes, out.data, nullptr,
+                                 ctx.newEvent(&uploads));
+    }
+
+    // 1. Footprints and tile counts; 2. counts scanned into first pairs (the extra last
+    // element, 0, becomes the total).
+    cl::Program program = ctx.program(ewa_kernel_splat, splatOptions(src.type(), spec));
+    cl::Program sort = ctx.program(ewa_kernel_sort, "-cl-std=CL1.2");
+    cl::Buffer footprints(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_float8));
+    cl::Buffer first_pair(ctx.context, CL_MEM_READ_WRITE, (samples + 1) * sizeof(cl_ulong));
+    cl::Kernel setup(program, "ewa_splat_setup");
+    setup.setArg(0, map_buf);
+    setup.setArg(1, footprints);
+    setup.setArg(2, first_pair);
+    setup.setArg(3, sizeof(args), &args);
+    queue.enqueueNDRangeKernel(setup, cl::NullRange, cl::NDRange(args.ext_cols, args.ext_rows),
+                               cl::NullRange, nullptr, ctx.newEvent(&kernels));
+    const cl_ulong zero = 0;
+    queue.enqueueFillBuffer(first_pair, zero, samples * sizeof(cl_ulong), sizeof(cl_ulong));
+    scanInPlace(ctx, sort, first_pair, samples + 1, &kernels);
+    cl_ulong pairs = 0;
+    queue.enqueueReadBuffer(first_pair, CL_TRUE, samples * sizeof(cl_ulong), sizeof(cl_ulong),
+                            &pairs);
+    if (pairs > static_cast<cl_ulong>(kMaxSplatPairs)) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: the splat's footprints cover %llu (footprint, tile) pairs, "
+                            "above the limit of %lld: lower Params::max_footprint or dsize",
+                            static_cast<unsigned long long>(pairs), kMaxSplatPairs));
+    }
+
+    // 3. Pairs emitted, sorted by tile; 4. each tile's run of pairs.
+    cl::Buffer ranges(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));
+    queue.enqueueFillBuffer(ranges, zero, 0, num_tiles * sizeof(cl_uint2));
+    cl::Buffer keys, vals;
+    if (pairs > 0) {
+        keys = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+        vals = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+        cl::Kernel emit(program, "ewa_splat_emit");
+        emit.setArg(0, footprints);
+        emit.setArg(1, first_pair);
+        emit.setArg(2, keys);
+        emit.setArg(3, vals);
+        emit.setArg(4, static_cast<cl_uint>(samples));
+        emit.setArg(5, sizeof(args), &args);
+        enqueue1D(ctx, emit, samples, &kernels);
+        radixSort(ctx, sort, &keys, &vals, pairs, keyBits(num_tiles), &kernels);
+        cl::Kernel tile_ranges(program, "ewa_splat_tile_ranges");
+        tile_ranges.setArg(0, keys);
+        tile_ranges.setArg(1, static_cast<cl_uint>(pairs));
+        tile_ranges.setArg(2, ranges);
+        enqueue1D(ctx, tile_ranges, pairs, &kernels);
+    } else {
+        vals = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_uint));  // never read
+    }
+
+    // 5. One work-group per tile accumulates, normalises and stores.
+    cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY, dst.total() * sizeof(cl_float));
+    cl::Kernel accumulate(program, "ewa_splat_accumulate");
+    accumulate.setArg(0, src_buf);
+    accumulate.setArg(1, footprints);
+    accumulate.setArg(2, vals);
+    accumulate.setArg(3, ranges);
+    accumulate.setArg(4, dst_buf);
+    accumulate.setArg(5, coverage_buf);
+    accumulate.setArg(6, sizeof(args), &args);
+    queue.enqueueNDRangeKernel(accumulate, cl::NullRange,
+                               cl::NDRange(args.tiles_x * EWA_SPLAT_TILE, args.tiles_y),
+                               cl::NDRange(EWA_SPLAT_TILE, 1), nullptr, ctx.newEvent(&kernels));
+    cl::Event read_done;
+    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr,
+                            ctx.profiling ? &read_done : nullptr);
+    if (out.data != dst.data) out.copyTo(dst);
+    if (coverage) {
+        coverage->create(dst.size(), CV_32FC1);
+        queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, dst.total() * sizeof(cl_float),
+                                coverage->data);
+    }
+    Timings t;
+    if (ctx.profiling) {
+        t.upload_ms = eventsMs(uploads);
+        t.kernel_ms = eventsMs(kernels);
+        t.download_ms = eventMs(read_done);
+    }
+    setLastCallTimings(t);
+}
+
+}  // namespace
+
+void splatOpenCL(const cv::Mat& src, cv::Mat& dst, const SplatSpec& spec, cv::Mat* coverage) {
+    withClErrors([&] { splatImpl(src, dst, spec, coverage); });
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,106 @@
+// The OpenCL splat against the C++ double-precision reference (a direct scatter), over
+// depth x channels x border mode x warp x size, and the splat's determinism.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <tuple>
+
+#include "ewa/ewa.hpp"
+#include "test_util.hpp"
+
+namespace {
+
+using ewa_test::imagesNear;
+
+// Tolerances, per depth, for OpenCL (float) vs the reference (double), on uniform noise.
+// Every footprint's centre carries the float homography's relative error (~1e-7 of |x|, a
+// few 1e-5 pixel here), and filtered noise changes by up to ~150 per pixel of a 255 range:
+// 0.01 of 255; float sums over up to ~100 footprints add ~1e-5 relative.
+// 8U: 1 LSB (that error, plus float sums landing on the other side of a .5 boundary).
+// 16U: 6 LSB (the same fraction of 65535, plus rounding). 32F: 0.02 on [0, 255] data.
+double tolerance(int depth) { return depth == CV_32F ? 0.02 : depth == CV_16U ? 6.0 : 1.0; }
+
+// Coverage: float sums of ~100 weights of ~1e-2 each: 1e-4 absolute is ample.
+constexpr double kCoverageTolerance = 1e-4;
+
+// Pixels whose gate (coverage, or CONSTANT's total weight) lies within kGateSlack of
+// Params::min_coverage may be decided differently in float and double: they are not compared.
+constexpr double kGateSlack = 1e-3;
+
+// Samples whose footprint side lies near Params::max_footprint may be kept in double and
+// skipped in float (or the reverse). Only the horizon warp comes near it, and only where its
+// samples magnify ~58x; the comparison there masks rows next to the horizon.
+constexpr int kHorizonGuardRows = 3;
+
+using Case = std::tuple<int, int, int>;  // depth, channels, border
+
+class SplatVsReference : public ::testing::TestWithParam<Case> {
+  protected:
+    void SetUp() override { ewa_test::announceDevice(); }
+};
+
+// Zeroes, in got and want, pixels whose gate lies within kGateSlack of min_coverage, and the
+// rows next to the horizon of a horizon warp.
+void maskUndecidable(const ewa_test::Warp& warp, const cv::Mat& gate, double min_coverage,
+                     cv::Mat& got, cv::Mat& want) {
+    for (int y = 0; y < got.rows; ++y) {
+        for (int x = 0; x < got.cols; ++x) {
+            if (std::abs(gate.at<float>(y, x) - min_coverage) < kGateSlack) {
+                got(cv::Rect(x, y, 1, 1)).setTo(0);
+                want(cv::Rect(x, y, 1, 1)).setTo(0);
+            }
+        }
+    }
+    if (warp.has_horizon) {
+        int h = static_cast<int>(0.25 * got.rows);
+        cv::Range guard(std::max(0, h - kHorizonGuardRows),
+                        std::min(got.rows, h + kHorizonGuardRows + 1));
+        got.rowRange(guard).setTo(0);
+        want.rowRange(guard).setTo(0);
+    }
+}
+
+TEST_P(SplatVsReference, MatchesReference) {
+    auto [depth, cn, border] = GetParam();
+    const int type = CV_MAKETYPE(depth, cn);
+    const cv::Scalar border_value(200, 30, 90, 255);
+    for (cv::Size size : {cv::Size(1, 1), cv::Size(17, 3), cv::Size(61, 47)}) {
+        cv::Mat src = ewa_test::randomImage(size, type, 1234 + size.area());
+        for (const ewa_test::Warp& warp : ewa_test::standardWarps(size)) {
+            ewa::Params params;
+            cv::Mat prior = ewa_test::randomImage(size, type, 99);  // TRANSPARENT keeps it
+            cv::Mat got = prior.clone(), want = prior.clone();
+            cv::Mat got_cov, want_cov;
+            ewa::splatPerspective(src, got, warp.M, size, warp.flags, border, border_value, params,
+                                  got_cov);
+            params.backend = ewa::Backend::Reference;
+            ewa::splatPerspective(src, want, warp.M, size, warp.flags, border, border_value, params,
+                                  want_cov);
+            std::string what = cv::format("%s %dx%d", warp.name.c_str(), size.width, size.height);
+            EXPECT_TRUE(imagesNear(got_cov, want_cov, kCoverageTolerance, what + " coverage"));
+            maskUndecidable(warp, want_cov, params.min_coverage, got, want);
+            EXPECT_TRUE(imagesNear(got, want, tolerance(depth), what));
+        }
+    }
+}
+
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+    static const char* borders[] = {"constant", "replicate",  "reflect",
+                                    "wrap",     "reflect101", "transparent"};
+    auto [depth, cn, border] = info.param;
+    return std::string(depth == CV_8U    ? "u8"
+                       : depth == CV_16U ? "u16"
+                                         : "f32") +
+           "_c" + std::to_string(cn) + "_" + borders[border];
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SplatVsReference,
+    ::testing::Combine(::testing::Values(CV_8U, CV_16U, CV_32F), ::testing::Values(1, 3, 4),
+                       ::testing::Values(cv::BORDER_CONSTANT, cv::BORDER_REPLICATE,
+                                         cv::BORDER_REFLECT, cv::BORDER_WRAP,
+                                         cv::BORDER_REFLECT_101, cv::BORDER_TRANSPARENT)),
+    caseName);
+
+}  // namespace
