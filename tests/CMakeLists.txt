@@ -21,6 +21,7 @@ ewa_test(errors_test)
 ewa_test(homography_test)
 ewa_test(threads_test)
 ewa_test(splat_test)
+ewa_test(splat_properties_test)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
