@@ -1,6 +1,7 @@
 // Every bad input is refused with a cv::Exception that names the problem.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -160,6 +161,102 @@ TEST(GatherErrors, RemapMaps) {
                   cv::Error::StsUnsupportedFormat, "CV_32FC2");
     expectRefused([&] { ewa::remap(cv::Mat(), dst, fx, fy); }, cv::Error::StsBadArg,
                   "src is empty");
+}
+
+// The splat refuses everything the gather refuses, with the same messages.
+void splatWarp(const cv::Mat& src, cv::InputArray M, cv::Size dsize = {}, const ewa::Params& p = {},
+               int border = cv::BORDER_CONSTANT, cv::Scalar bv = {}) {
+    cv::Mat dst;
+    ewa::splatPerspective(src, dst, M, dsize, 0, border, bv, p);
+}
+
+TEST(SplatErrors, WhatTheGatherRefuses) {
+    expectRefused([] { splatWarp(cv::Mat(), kIdentity); }, cv::Error::StsBadArg, "src is empty");
+    expectRefused([] { splatWarp(smallImage(CV_8SC1), kIdentity); },
+                  cv::Error::StsUnsupportedFormat, "depth");
+    expectRefused([] { splatWarp(smallImage(CV_8UC2), kIdentity); },
+                  cv::Error::StsUnsupportedFormat, "2 channels");
+    expectRefused([] { splatWarp(smallImage(), cv::Mat()); }, cv::Error::StsBadArg, "M is empty");
+    expectRefused([] { splatWarp(smallImage(), cv::Mat::eye(2, 3, CV_64F)); },
+                  cv::Error::StsBadSize, "3x3");
+    expectRefused([] { splatWarp(smallImage(), cv::Matx33d(1, 0, 0, 0, 1, 0, 0, 0, kNaN)); },
+                  cv::Error::StsBadArg, "NaN");
+    expectRefused([] { splatWarp(smallImage(), cv::Matx33d(1, 2, 3, 2, 4, 6, 0, 0, 1)); },
+                  cv::Error::StsBadArg, "singular");
+    expectRefused([] { splatWarp(smallImage(), kIdentity, cv::Size(-3, 4)); },
+                  cv::Error::StsBadSize, "dsize");
+    expectRefused([] { splatWarp(smallImage(), kIdentity, cv::Size(40000, 4)); },
+                  cv::Error::StsBadSize, "above the limit");
+    expectRefused([] { splatWarp(smallImage(), kIdentity, {}, {}, 42); }, cv::Error::StsBadFlag,
+                  "borderMode");
+    expectRefused(
+        [] { splatWarp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(kInf)); },
+        cv::Error::StsBadArg, "borderValue");
+    ewa::Params p;
+    p.sigma_r = 0;
+    expectRefused([&] { splatWarp(smallImage(), kIdentity, {}, p); }, cv::Error::StsOutOfRange,
+                  "sigma_r");
+}
+
+TEST(SplatErrors, SplatParams) {
+    for (double bad : {0.0, -0.1, 1.5, kNaN}) {
+        ewa::Params p;
+        p.min_coverage = bad;
+        expectRefused([&] { splatWarp(smallImage(), kIdentity, {}, p); }, cv::Error::StsOutOfRange,
+                      "min_coverage");
+    }
+    for (double bad : {0.5, -1.0, kInf, kNaN}) {
+        ewa::Params p;
+        p.max_footprint = bad;
+        expectRefused([&] { splatWarp(smallImage(), kIdentity, {}, p); }, cv::Error::StsOutOfRange,
+                      "max_footprint");
+    }
+}
+
+TEST(SplatErrors, ForwardMaps) {
+    cv::Mat src = smallImage(), dst;
+    cv::Mat mx(8, 8, CV_32FC1, cv::Scalar(1)), my(8, 8, CV_32FC1, cv::Scalar(2));
+    expectRefused([&] { ewa::splat(src, dst, cv::Mat(), my); }, cv::Error::StsBadArg,
+                  "map_x or map_y is empty");
+    expectRefused([&] { ewa::splat(src, dst, mx, cv::Mat(8, 8, CV_64FC1)); },
+                  cv::Error::StsUnsupportedFormat, "CV_32FC1");
+    expectRefused([&] { ewa::splat(src, dst, cv::Mat(8, 8, CV_32FC2), my); },
+                  cv::Error::StsUnsupportedFormat, "CV_32FC1");
+    expectRefused([&] { ewa::splat(src, dst, mx, cv::Mat(8, 7, CV_32FC1, cv::Scalar(0))); },
+                  cv::Error::StsUnmatchedSizes, "src's size");
+    expectRefused([&] { ewa::splat(src, dst, cv::Mat(4, 4, CV_32FC1), cv::Mat(4, 4, CV_32FC1)); },
+                  cv::Error::StsUnmatchedSizes, "src's size");
+    cv::Mat nan(8, 8, CV_32FC1, cv::Scalar(kNaN));
+    expectRefused([&] { ewa::splat(src, dst, nan, my); }, cv::Error::StsBadArg,
+                  "no valid position");
+    expectRefused([&] { ewa::splat(src, dst, mx, cv::Mat(8, 8, CV_32FC1, cv::Scalar(1e30))); },
+                  cv::Error::StsBadArg, "no valid position");
+    expectRefused([&] { ewa::splat(cv::Mat(), dst, mx, my); }, cv::Error::StsBadArg,
+                  "src is empty");
+    expectRefused([&] { ewa::splat(src, dst, mx, my, cv::Size(-1, 5)); }, cv::Error::StsBadSize,
+                  "dsize");
+}
+
+TEST(SplatErrors, TooManyPairsRefusedBeforeAllocating) {
+    // 1100x1100 samples, each magnified 50x (footprints ~110 pixels wide: ~64 tiles each),
+    // folded into a 256x256 destination: ~8e7 (footprint, tile) pairs, past kMaxSplatPairs.
+    cv::Size size(1100, 1100);
+    cv::Mat src(size, CV_8UC1, cv::Scalar(9)), dst;
+    cv::Mat mx(size, CV_32FC1), my(size, CV_32FC1);
+    for (int v = 0; v < size.height; ++v) {
+        for (int u = 0; u < size.width; ++u) {
+            mx.at<float>(v, u) = static_cast<float>(std::fmod(50.0 * u, 200.0) + 28);
+            my.at<float>(v, u) = static_cast<float>(std::fmod(50.0 * v, 200.0) + 28);
+        }
+    }
+    expectRefused([&] { ewa::splat(src, dst, mx, my, cv::Size(256, 256)); },
+                  cv::Error::StsOutOfRange, "(footprint, tile) pairs");
+}
+
+TEST(SplatErrors, TooManySamples) {
+    cv::Mat big(8200, 8200, CV_8UC1, cv::Scalar(0));
+    expectRefused([&] { splatWarp(big, kIdentity, cv::Size(16, 16)); }, cv::Error::StsBadSize,
+                  "samples");
 }
 
 }  // namespace
