@@ -148,7 +148,25 @@ expect_error "file line" "line 1" "$O" "$IN" "$O" --points-file "$WORK/short.txt
 expect_error "missing file" "cannot read" "$O" "$IN" "$O" --points-file "$WORK/none.txt"
 expect_error "both warps" "not both" "$O" "$IN" "$O" --points "$KEYS" --matrix "$ID"
 expect_error "size and fit" "not both" "$O" "$IN" "$O" --points "$KEYS" --fit --size 10x10
-expect_error "forward" "forward" "$O" "$IN" "$O" --points "$KEYS" --mode forward
+# Forward mode: the splat, with its coverage (16-bit PNG, float TIFF).
+expect_ok forward "$IN" "$WORK/f.png" --points "$KEYS" --mode forward --coverage "$WORK/f_cov.png" --time
+is_png "$WORK/f.png" || bad "forward: output not a PNG"
+is_png "$WORK/f_cov.png" || bad "forward: coverage not a PNG"
+grep -q "kernel" "$WORK/out.txt" || bad "forward --time: no stage times"
+expect_ok "forward tiff coverage" "$IN" "$WORK/g.png" --matrix "$PERSP" --size 320x200 \
+    --mode forward --border transparent --coverage "$WORK/g_cov.tiff" --min-coverage 0.2
+[ -s "$WORK/g_cov.tiff" ] || bad "forward: no TIFF coverage"
+for border in constant replicate reflect reflect101 wrap transparent; do
+    expect_ok "forward border $border" "$IN" "$WORK/fb_$border.png" --matrix "$ROT" \
+        --border "$border" --border-value 10,20,30 --size 160x90 --mode forward
+done
+expect_ok "forward reference" "$IN" "$WORK/fr.png" --matrix "0.25,0,0,0,0.25,0,0,0,1" \
+    --size 64x48 --mode forward --reference
+expect_error "coverage backward" "only --mode forward" "$O" "$IN" "$O" --points "$KEYS" --coverage "$WORK/c.png"
+expect_error "coverage ext" "no image encoder" "$O" "$IN" "$O" --points "$KEYS" --mode forward --coverage "$WORK/x.qqq"
+expect_error "min coverage" "min_coverage" "$O" "$IN" "$O" --points "$KEYS" --mode forward --min-coverage 0 --coverage "$WORK/never_cov.png"
+[ -e "$WORK/never_cov.png" ] && bad "min coverage: coverage written"
+expect_error "max footprint" "max_footprint" "$O" "$IN" "$O" --points "$KEYS" --mode forward --max-footprint 0.5
 expect_error "bad mode" "unknown mode" "$O" "$IN" "$O" --points "$KEYS" --mode sideways
 expect_error "bad estimator" "unknown estimator" "$O" "$IN" "$O" --points-file "$WORK/pairs.txt" --estimator best
 expect_error "bad coords" "unknown convention" "$O" "$IN" "$O" --points "$KEYS" --coords gl

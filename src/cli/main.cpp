@@ -1,4 +1,5 @@
 // ewa-warp: warp an image by a homography (given, or fitted to point pairs) with EWA.
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,8 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "demo.hpp"
 #include "ewa/ewa.hpp"
@@ -87,14 +90,41 @@ cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
     return cv::Size(std::max(1, static_cast<int>(w)), std::max(1, static_cast<int>(h)));
 }
 
-int runWarp(ewa_cli::Options o) {
-    if (o.forward) {
-        throw UsageError(
-            "--mode forward: forward EWA splatting is not available in this "
-            "version; use --mode backward");
+// The coverage as an image file: float formats (TIFF, EXR) as it is, others in 16 bits
+// (0..65535 for 0..1).
+cv::Mat coverageImage(const cv::Mat& coverage, const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".tif" || ext == ".tiff" || ext == ".exr") return coverage;
+    cv::Mat out;
+    coverage.convertTo(out, CV_16U, 65535.0);
+    return out;
+}
+
+// All or nothing: OUTPUT, and --compare / --coverage beside it, or none of them.
+void writeOutputs(const ewa_cli::Options& o, const cv::Mat& dst, const cv::Mat& side,
+                  const cv::Mat& coverage) {
+    std::vector<std::string> written;
+    try {
+        if (!o.compare.empty()) {
+            ewa_cli::writeImageAtomically(o.compare, side);
+            written.push_back(o.compare);
+        }
+        if (!o.coverage.empty()) {
+            ewa_cli::writeImageAtomically(o.coverage, coverageImage(coverage, o.coverage));
+            written.push_back(o.coverage);
+        }
+        ewa_cli::writeImageAtomically(o.output, dst);
+    } catch (...) {
+        std::error_code ec;
+        for (const std::string& path : written) std::filesystem::remove(path, ec);
+        throw;
     }
+}
+
+int runWarp(ewa_cli::Options o) {
     // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
-    for (const std::string& out : {o.output, o.compare}) {
+    for (const std::string& out : {o.output, o.compare, o.coverage}) {
         if (!out.empty() && !cv::haveImageWriter(out)) {
             throw UsageError("cannot write '" + out + "': no image encoder for its extension");
         }
@@ -121,8 +151,17 @@ int runWarp(ewa_cli::Options o) {
     double estimate_ms = msSince(t0);
 
     t0 = Clock::now();
-    cv::Mat dst;
-    ewa::warpPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
+    cv::Mat dst, coverage;
+    if (o.forward) {
+        if (o.coverage.empty()) {
+            ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
+        } else {
+            ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params,
+                                  coverage);
+        }
+    } else {
+        ewa::warpPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
+    }
     double warp_ms = msSince(t0);
     ewa::Timings stages = ewa::lastCallTimings();
 
@@ -135,14 +174,7 @@ int runWarp(ewa_cli::Options o) {
         cv::hconcat(dst, bilinear, side);
     }
     t0 = Clock::now();
-    if (!o.compare.empty()) ewa_cli::writeImageAtomically(o.compare, side);
-    try {
-        ewa_cli::writeImageAtomically(o.output, dst);
-    } catch (...) {
-        std::error_code ec;  // all or nothing: no comparison without its output
-        if (!o.compare.empty()) std::filesystem::remove(o.compare, ec);
-        throw;
-    }
+    writeOutputs(o, dst, side, coverage);
     double write_ms = msSince(t0);
     if (o.time) {
         std::printf(

@@ -13,9 +13,10 @@ namespace ewa_cli {
 const char* const kUsage =
     "usage: ewa-warp INPUT OUTPUT (--points \"u1,v1 x1,y1 u2,v2 x2,y2 ...\" | --points-file F |\n"
     "                              --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\")\n"
-    "                [--size WxH | --fit] [--mode backward|forward]\n"
+    "                [--size WxH | --fit] [--mode backward|forward] [--coverage FILE]\n"
     "                [--border MODE] [--border-value V[,V,V,V]]\n"
     "                [--sigma-r S] [--sigma-h S] [--cutoff R] [--max-anisotropy A] [--no-pyramid]\n"
+    "                [--min-coverage C] [--max-footprint PX]\n"
     "                [--estimator lsq|ransac|lmeds|rho|magsac] [--ransac-threshold PX]\n"
     "                [--coords opencv|imagemagick] [--device NAME] [--reference]\n"
     "                [--time] [--compare FILE] [--quiet]\n"
@@ -34,8 +35,11 @@ const char* const kUsage =
     "  --size WxH            output size (default: the input's)\n"
     "  --fit                 size the output to the warped input's bounding box, shifted\n"
     "                        into view (refused above 32767 per side or 2^28 pixels)\n"
-    "  --mode M              backward (default: EWA gather); forward (EWA splat) is not\n"
-    "                        built yet\n"
+    "  --mode M              backward (default: EWA gather, one ellipse per output pixel);\n"
+    "                        forward (EWA splat, one footprint per input pixel)\n"
+    "  --coverage FILE       forward: also write the coverage (sum of the input's footprint\n"
+    "                        weights: ~1 inside, ~0.5 on the edge), 16-bit PNG/TIFF 0..65535\n"
+    "                        for 0..1, or float TIFF/EXR as it is\n"
     "  --border MODE         constant|replicate|reflect|reflect101|wrap|transparent\n"
     "                        (default constant)\n"
     "  --border-value V      border colour, 1 to 4 comma-separated values (default 0)\n"
@@ -44,6 +48,8 @@ const char* const kUsage =
     "  --cutoff R            Mahalanobis cut-off of the Gaussian (default 2)\n"
     "  --max-anisotropy A    largest ellipse axis ratio with the pyramid (default 9)\n"
     "  --no-pyramid          exact filter: cost grows without bound near a horizon\n"
+    "  --min-coverage C      forward: pixels covered less get the border value (default 0.5)\n"
+    "  --max-footprint PX    forward: widest footprint; wider samples are skipped (default 128)\n"
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
     "  --reference           run the C++ double-precision reference instead of OpenCL\n"
     "  --compare FILE        also write ewa | cv::warpPerspective (bilinear) side by side\n"
@@ -210,6 +216,12 @@ Options parseOptions(const std::vector<std::string>& args) {
         } else if (a == "--mode") {
             o.forward =
                 choose<bool>({{"backward", false}, {"forward", true}}, value(), "--mode", "mode");
+        } else if (a == "--coverage") {
+            o.coverage = value();
+        } else if (a == "--min-coverage") {
+            o.params.min_coverage = parseNumber(value(), "--min-coverage");
+        } else if (a == "--max-footprint") {
+            o.params.max_footprint = parseNumber(value(), "--max-footprint");
         } else if (a == "--device") {
             o.device = value();
         } else if (a == "--compare") {
@@ -262,6 +274,9 @@ Options parseOptions(const std::vector<std::string>& args) {
                                          "--matrix (see --help)");
     }
     if (o.fit && !o.size.empty()) throw UsageError("give --size or --fit, not both");
+    if (!o.coverage.empty() && !o.forward) {
+        throw UsageError("--coverage: only --mode forward has a coverage to write");
+    }
     if (o.imagemagick_coords) {
         // ImageMagick puts pixel centres at +0.5; OpenCV (and ewa) at integers.
         for (auto& p : o.points_src) p -= cv::Point2d(0.5, 0.5);

@@ -32,6 +32,7 @@ struct Options {
     bool forward = false;  // --mode forward
     std::string device;
     std::string compare;
+    std::string coverage;  // --coverage FILE (forward mode)
     int border = cv::BORDER_CONSTANT;
     cv::Scalar border_value;
     ewa::Params params;
