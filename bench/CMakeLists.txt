@@ -5,3 +5,6 @@ target_link_libraries(ewa_quality PRIVATE ewa ewa_scenes)
 
 add_executable(ewa_gather_bench gather_bench.cpp)
 target_link_libraries(ewa_gather_bench PRIVATE ewa ewa_scenes benchmark::benchmark)
+
+add_executable(ewa_splat_bench splat_bench.cpp)
+target_link_libraries(ewa_splat_bench PRIVATE ewa ewa_scenes benchmark::benchmark)

@@ -66,9 +66,20 @@ typedef struct {
 } ewa_pyr_args;
 
 /* Forward splatting (kernels/splat.cl): the destination is cut into square tiles of
- * EWA_SPLAT_TILE pixels; one work-group of EWA_SPLAT_TILE work-items (one per tile row)
- * accumulates each tile. */
+ * EWA_SPLAT_TILE pixels; one work-group (of one work-item) sums each tile in private
+ * memory. */
 #define EWA_SPLAT_TILE 16
+
+/* The splat's footprint weight exp(-q/2) - exp(-r^2/2) comes from a table of
+ * EWA_SPLAT_TABLE_SIZE entries over q in [0, r^2], linearly interpolated (relative error
+ * below 1e-5, far under the float sums' own), plus one 0 entry past the end. */
+#define EWA_SPLAT_TABLE_SIZE 256
+
+/* What ewa_splat_setup stores per sample for the accumulation to fetch its value: an element
+ * index >= 0 for the source's own samples, EWA_SPLAT_BORDER_VALUE for CONSTANT's ring, and
+ * EWA_SPLAT_RING_INDEX(e) (< -1) for a ring sample that fetches element e. */
+#define EWA_SPLAT_BORDER_VALUE (-1)
+#define EWA_SPLAT_RING_INDEX(e) (-(e)-2)
 
 /* Prefix sums (kernels/sort.cl): elements scanned serially by one work-item. */
 #define EWA_SCAN_BLOCK 4096
@@ -84,10 +95,10 @@ typedef struct {
     float sigma_r2;      /* reconstruction variance R = sigma_r^2 (texels^2) */
     float sigma_h2;      /* prefilter variance H = sigma_h^2 (pixels^2) */
     float cutoff2;       /* r^2: Mahalanobis cut-off of the footprint */
-    float w_cut;         /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
     float weight_scale;  /* 1 / (2 pi m(r)), m(r) the shifted, cut Gaussian's mass */
     float max_footprint; /* largest footprint side (pixels); larger samples are skipped */
     float min_coverage;  /* pixels below it get the border value (TRANSPARENT: untouched) */
+    float table_scale;   /* (EWA_SPLAT_TABLE_SIZE - 1) / r^2: weight table entries per unit q */
     int src_rows;
     int src_cols;
     int src_step; /* in elements of the source type */

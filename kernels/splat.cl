@@ -65,11 +65,27 @@ inline int4 ewa_splat_tiles(const ewa_splat_args* args, float8 fp) {
     return (int4)(px0, py0, px1, py1) / EWA_SPLAT_TILE;
 }
 
+// Where sample (i, j) of the extended grid takes its value from (EWA_SPLAT_BORDER_VALUE and
+// EWA_SPLAT_RING_INDEX in ewa_shared.h): ring samples follow the border mode.
+inline int ewa_splat_value_index(const ewa_splat_args* args, int i, int j) {
+    int u = i - args->ring, v = j - args->ring;
+    bool real = u >= 0 && v >= 0 && u < args->src_cols && v < args->src_rows;
+    if (real) return v * args->src_step + u * CN;
+#if BORDER == EWA_BORDER_CONSTANT
+    return EWA_SPLAT_BORDER_VALUE;
+#else
+    int row = ewa_border_index(v, args->src_rows), col = ewa_border_index(u, args->src_cols);
+    return EWA_SPLAT_RING_INDEX(row * args->src_step + col * CN);
+#endif
+}
+
+// One work-item per sample k of the extended grid (row-major, args.ext_cols wide).
 __kernel void ewa_splat_setup(__global const float2* map, __global float8* footprints,
-                              __global ulong* tile_counts, const ewa_splat_args args) {
-    int i = get_global_id(0), j = get_global_id(1);
-    if (i >= args.ext_cols || j >= args.ext_rows) return;
-    int k = j * args.ext_cols + i;
+                              __global int* value_index, __global ulong* tile_counts,
+                              uint num_samples, const ewa_splat_args args) {
+    uint k = get_global_id(0);
+    if (k >= num_samples) return;
+    int i = (int)(k % (uint)args.ext_cols), j = (int)(k / (uint)args.ext_cols);
     float8 fp = (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);  // no footprint
     float2 x;
     float4 J;
@@ -93,6 +109,7 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float8* footp
     }
     int4 t = ewa_splat_tiles(&args, fp);
     footprints[k] = fp;
+    value_index[k] = ewa_splat_value_index(&args, i, j);
     tile_counts[k] = t.z < t.x ? 0 : (ulong)((t.z - t.x + 1) * (t.w - t.y + 1));
 }
 
@@ -124,35 +141,30 @@ __kernel void ewa_splat_tile_ranges(__global const uint* keys, uint num_pairs,
     if (n + 1 == num_pairs || keys[n + 1] != key) ranges[key].y = n + 1;
 }
 
-// The value of sample (i, j) of the extended grid; *real says whether it is the source's own.
-// Ring samples follow the border mode (CONSTANT: the border value).
-inline float4 ewa_splat_value(__global const SRC_T* src, const ewa_splat_args* args, int i, int j,
-                              float4 border, bool* real) {
-    int u = i - args->ring, v = j - args->ring;
-    *real = u >= 0 && v >= 0 && u < args->src_cols && v < args->src_rows;
-#if BORDER == EWA_BORDER_CONSTANT
-    if (!*real) return border;
-#endif
-    int row = ewa_border_index(v, args->src_rows), col = ewa_border_index(u, args->src_cols);
-    return ewa_load(src, row * args->src_step + col * CN);
+// exp(-q/2) - exp(-r^2/2) at t = q * table_scale, from the table (0 past the cut-off).
+inline float ewa_splat_weight(__constant float* table, float t) {
+    if (!(t < (float)(EWA_SPLAT_TABLE_SIZE - 1))) return 0.f;
+    int n = (int)t;
+    return mix(table[n], table[n + 1], t - (float)n);
 }
 
-// One work-group per tile, one work-item per tile row: each work-item walks the tile's
-// samples in order and sums its row's 16 pixels in private memory (no atomics, no races).
-__kernel __attribute__((reqd_work_group_size(EWA_SPLAT_TILE, 1, 1))) void ewa_splat_accumulate(
-    __global const SRC_T* src, __global const float8* footprints, __global const uint* vals,
-    __global const uint2* ranges, __global DST_T* dst, __global float* coverage,
-    const ewa_splat_args args) {
+// One work-group per tile, of one work-item: it walks the tile's samples once, in order, and
+// sums the tile's pixels in private memory (no atomics, no races). On a CPU device the
+// tile's sums then stay in one core's cache and each footprint is read once, not once per
+// row (PoCL 3.1 measured 3x faster this way than with a work-item per tile row).
+__kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulate(
+    __global const SRC_T* src, __global const float8* footprints, __global const int* value_index,
+    __global const uint* vals, __global const uint2* ranges, __constant float* weight_table,
+    __global DST_T* dst, __global float* coverage, const ewa_splat_args args) {
     int tx = get_group_id(0), ty = get_group_id(1);
-    int py = ty * EWA_SPLAT_TILE + get_local_id(0);
-    if (py >= args.dst_rows) return;
-    int px0 = tx * EWA_SPLAT_TILE;
+    int px0 = tx * EWA_SPLAT_TILE, py0 = ty * EWA_SPLAT_TILE;
     int px_end = min(px0 + EWA_SPLAT_TILE, args.dst_cols);
+    int py_end = min(py0 + EWA_SPLAT_TILE, args.dst_rows);
     float4 border = vload4(0, args.border);
 
-    float4 sum[EWA_SPLAT_TILE];
-    float wsum[EWA_SPLAT_TILE], cov[EWA_SPLAT_TILE];
-    for (int c = 0; c < EWA_SPLAT_TILE; ++c) {
+    float4 sum[EWA_SPLAT_TILE * EWA_SPLAT_TILE];
+    float wsum[EWA_SPLAT_TILE * EWA_SPLAT_TILE], cov[EWA_SPLAT_TILE * EWA_SPLAT_TILE];
+    for (int c = 0; c < EWA_SPLAT_TILE * EWA_SPLAT_TILE; ++c) {
         sum[c] = (float4)(0.f);
         wsum[c] = 0.f;
         cov[c] = 0.f;
@@ -161,44 +173,50 @@ __kernel __attribute__((reqd_work_group_size(EWA_SPLAT_TILE, 1, 1))) void ewa_sp
     for (uint n = range.x; n < range.y; ++n) {
         uint k = vals[n];
         float8 fp = footprints[k];
-        float dy = (float)py - fp.FP_Y;
-        if (fabs(dy) > fp.FP_HY) continue;
-        // The pixels of this row inside the ellipse a dx^2 + 2 b dx dy + c dy^2 <= r^2.
-        float disc = fp.FP_B * fp.FP_B * dy * dy - fp.FP_A * (fp.FP_C * dy * dy - args.cutoff2);
-        if (disc < 0.f) continue;
-        float inv_a = 1.f / fp.FP_A;
-        float centre = fp.FP_X - fp.FP_B * inv_a * dy, half_w = sqrt(disc) * inv_a;
-        int i0 = max((int)ceil(centre - half_w), px0);
-        int i1 = min((int)floor(centre + half_w), px_end - 1);
-        if (i0 > i1) continue;
-        bool real;
-        float4 f = ewa_splat_value(src, &args, (int)(k % (uint)args.ext_cols),
-                                   (int)(k / (uint)args.ext_cols), border, &real);
-        float cdy2 = fp.FP_C * dy * dy, bdy2 = 2.f * fp.FP_B * dy;
-        for (int px = i0; px <= i1; ++px) {
-            float dx = (float)px - fp.FP_X;
-            float q = fp.FP_A * dx * dx + bdy2 * dx + cdy2;
-            float w = fp.FP_W * fmax(exp(-0.5f * q) - args.w_cut, 0.f);
-            int c = px - px0;
-            sum[c] += w * f;
-            wsum[c] += w;
-            cov[c] += real ? w : 0.f;
+        int e = value_index[k];
+        bool real = e >= 0;
+        float4 f = e == EWA_SPLAT_BORDER_VALUE
+                       ? border
+                       : ewa_load(src, real ? e : EWA_SPLAT_RING_INDEX(e));  // its own inverse
+        float inv_a = 1.f / fp.FP_A, b_over_a = fp.FP_B * inv_a;
+        int row0 = max((int)ceil(fp.FP_Y - fp.FP_HY), py0);
+        int row1 = min((int)floor(fp.FP_Y + fp.FP_HY), py_end - 1);
+        for (int py = row0; py <= row1; ++py) {
+            // The pixels of this row inside the ellipse a dx^2 + 2 b dx dy + c dy^2 <= r^2.
+            float dy = (float)py - fp.FP_Y;
+            float disc = fp.FP_B * fp.FP_B * dy * dy - fp.FP_A * (fp.FP_C * dy * dy - args.cutoff2);
+            if (disc < 0.f) continue;
+            float centre = fp.FP_X - b_over_a * dy, half_w = sqrt(disc) * inv_a;
+            int i0 = max((int)ceil(centre - half_w), px0);
+            int i1 = min((int)floor(centre + half_w), px_end - 1);
+            float cdy2 = fp.FP_C * dy * dy, bdy2 = 2.f * fp.FP_B * dy;
+            int base = (py - py0) * EWA_SPLAT_TILE - px0;
+            for (int px = i0; px <= i1; ++px) {
+                float dx = (float)px - fp.FP_X;
+                float q = fp.FP_A * dx * dx + bdy2 * dx + cdy2;
+                float w = fp.FP_W * ewa_splat_weight(weight_table, q * args.table_scale);
+                sum[base + px] += w * f;
+                wsum[base + px] += w;
+                cov[base + px] += real ? w : 0.f;
+            }
         }
     }
 
     // Normalise (DESIGN.md 4.4). CONSTANT splats the border value itself, so it is gated on
     // the total weight (the silhouette fades into the border value); the other modes on the
     // source's own coverage.
-    for (int px = px0; px < px_end; ++px) {
-        int c = px - px0;
-        coverage[py * args.dst_cols + px] = cov[c];
-        float gate = BORDER == EWA_BORDER_CONSTANT ? wsum[c] : cov[c];
-        float4 out = border;
-        if (gate >= args.min_coverage) {
-            out = sum[c] / wsum[c];
-        } else if (BORDER == EWA_BORDER_TRANSPARENT) {
-            continue;
+    for (int py = py0; py < py_end; ++py) {
+        for (int px = px0; px < px_end; ++px) {
+            int c = (py - py0) * EWA_SPLAT_TILE + px - px0;
+            coverage[py * args.dst_cols + px] = cov[c];
+            float gate = BORDER == EWA_BORDER_CONSTANT ? wsum[c] : cov[c];
+            float4 out = border;
+            if (gate >= args.min_coverage) {
+                out = sum[c] / wsum[c];
+            } else if (BORDER == EWA_BORDER_TRANSPARENT) {
+                continue;
+            }
+            ewa_store(dst, py * args.dst_step + px * CN, out);
         }
-        ewa_store(dst, py * args.dst_step + px * CN, out);
     }
 }

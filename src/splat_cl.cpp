@@ -2,6 +2,7 @@
 // tiles by a prefix sum and a stable radix sort, accumulation per tile. All on the device;
 // the host reads back one number (the pair count, to size the pair arrays).
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,10 +40,10 @@ ewa_splat_args splatArgs(const SplatSpec& spec, const cv::Mat& src) {
     args.sigma_r2 = static_cast<float>(p.sigma_r * p.sigma_r);
     args.sigma_h2 = static_cast<float>(p.sigma_h * p.sigma_h);
     args.cutoff2 = static_cast<float>(p.cutoff * p.cutoff);
-    args.w_cut = static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
     args.weight_scale = static_cast<float>(splatWeightScale(p.cutoff));
     args.max_footprint = static_cast<float>(p.max_footprint);
     args.min_coverage = static_cast<float>(p.min_coverage);
+    args.table_scale = static_cast<float>((EWA_SPLAT_TABLE_SIZE - 1) / (p.cutoff * p.cutoff));
     args.src_rows = src.rows;
     args.src_cols = src.cols;
     args.src_step = src.cols * src.channels();
@@ -56,6 +57,17 @@ ewa_splat_args splatArgs(const SplatSpec& spec, const cv::Mat& src) {
     args.tiles_y = static_cast<int>(ceilDiv(spec.dsize.height, EWA_SPLAT_TILE));
     args.map_step = spec.map.empty() ? 0 : spec.map.cols;
     return args;
+}
+
+// exp(-q/2) - exp(-r^2/2) at q = n r^2 / (EWA_SPLAT_TABLE_SIZE - 1), and a 0 past the end.
+std::vector<cl_float> weightTable(double cutoff) {
+    const double r2 = cutoff * cutoff, w_cut = std::exp(-0.5 * r2);
+    std::vector<cl_float> table(EWA_SPLAT_TABLE_SIZE + 1, 0.f);
+    for (int n = 0; n < EWA_SPLAT_TABLE_SIZE; ++n) {
+        double q = n * r2 / (EWA_SPLAT_TABLE_SIZE - 1);
+        table[n] = static_cast<cl_float>(std::max(std::exp(-0.5 * q) - w_cut, 0.0));
+    }
+    return table;
 }
 
 // One enqueue of a 1D kernel over `items` work-items, its event kept for the timings.
@@ -162,14 +174,16 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
     cl::Program program = ctx.program(ewa_kernel_splat, splatOptions(src.type(), spec));
     cl::Program sort = ctx.program(ewa_kernel_sort, "-cl-std=CL1.2");
     cl::Buffer footprints(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_float8));
+    cl::Buffer value_index(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_int));
     cl::Buffer first_pair(ctx.context, CL_MEM_READ_WRITE, (samples + 1) * sizeof(cl_ulong));
     cl::Kernel setup(program, "ewa_splat_setup");
     setup.setArg(0, map_buf);
     setup.setArg(1, footprints);
-    setup.setArg(2, first_pair);
-    setup.setArg(3, sizeof(args), &args);
-    queue.enqueueNDRangeKernel(setup, cl::NullRange, cl::NDRange(args.ext_cols, args.ext_rows),
-                               cl::NullRange, nullptr, ctx.newEvent(&kernels));
+    setup.setArg(2, value_index);
+    setup.setArg(3, first_pair);
+    setup.setArg(4, static_cast<cl_uint>(samples));
+    setup.setArg(5, sizeof(args), &args);
+    enqueue1D(ctx, setup, samples, &kernels);
     const cl_ulong zero = 0;
     queue.enqueueFillBuffer(first_pair, zero, samples * sizeof(cl_ulong), sizeof(cl_ulong));
     scanInPlace(ctx, sort, first_pair, samples + 1, &kernels);
@@ -210,17 +224,22 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
 
     // 5. One work-group per tile accumulates, normalises and stores.
     cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY, dst.total() * sizeof(cl_float));
+    std::vector<cl_float> table = weightTable(spec.params.cutoff);
+    cl::Buffer table_buf(ctx.context, CL_MEM_READ_ONLY, table.size() * sizeof(cl_float));
+    queue.enqueueWriteBuffer(table_buf, CL_FALSE, 0, table.size() * sizeof(cl_float), table.data(),
+                             nullptr, ctx.newEvent(&uploads));
     cl::Kernel accumulate(program, "ewa_splat_accumulate");
     accumulate.setArg(0, src_buf);
     accumulate.setArg(1, footprints);
-    accumulate.setArg(2, vals);
-    accumulate.setArg(3, ranges);
-    accumulate.setArg(4, dst_buf);
-    accumulate.setArg(5, coverage_buf);
-    accumulate.setArg(6, sizeof(args), &args);
-    queue.enqueueNDRangeKernel(accumulate, cl::NullRange,
-                               cl::NDRange(args.tiles_x * EWA_SPLAT_TILE, args.tiles_y),
-                               cl::NDRange(EWA_SPLAT_TILE, 1), nullptr, ctx.newEvent(&kernels));
+    accumulate.setArg(2, value_index);
+    accumulate.setArg(3, vals);
+    accumulate.setArg(4, ranges);
+    accumulate.setArg(5, table_buf);
+    accumulate.setArg(6, dst_buf);
+    accumulate.setArg(7, coverage_buf);
+    accumulate.setArg(8, sizeof(args), &args);
+    queue.enqueueNDRangeKernel(accumulate, cl::NullRange, cl::NDRange(args.tiles_x, args.tiles_y),
+                               cl::NDRange(1, 1), nullptr, ctx.newEvent(&kernels));
     cl::Event read_done;
     queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr,
                             ctx.profiling ? &read_done : nullptr);
