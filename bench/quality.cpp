@@ -63,6 +63,20 @@ std::vector<Scene> makeScenes() {
                        A(1, 2) - 349.5 + 119.5, 0, 0, 1);
     scenes.push_back(
         {"photo_shrink_rotate", photo, Mphoto.inv(), dsize, cv::BORDER_REFLECT_101, cv::Scalar()});
+    // A 2-texel checkerboard shrunk 0.1x and turned 10 degrees: ~100 texels per pixel, the
+    // moire case for point sampling; forward and backward EWA must both reach the mean grey.
+    cv::Mat fine = ewa_scenes::checkerboard(2200, 2);
+    cv::Matx23d B = cv::getRotationMatrix2D(cv::Point2f(1099.5f, 1099.5f), 10.0, 0.1);
+    cv::Matx33d Mfine(B(0, 0), B(0, 1), B(0, 2) - 1099.5 + 159.5, B(1, 0), B(1, 1),
+                      B(1, 2) - 1099.5 + 119.5, 0, 0, 1);
+    scenes.push_back(
+        {"checker_shrink0.1", fine, Mfine.inv(), dsize, cv::BORDER_CONSTANT, cv::Scalar(128)});
+    // A small photograph magnified 4x: reconstruction, where a forward splat must leave no
+    // holes between its samples.
+    cv::Mat small = ewa_scenes::photo(cv::Size(80, 60));
+    cv::Matx33d Mmag(4, 0, 1.5, 0, 4, 1.5, 0, 0, 1);  // texel centres at pixel 4u + 1.5
+    scenes.push_back(
+        {"photo_magnify4", small, Mmag.inv(), dsize, cv::BORDER_REFLECT_101, cv::Scalar()});
     return scenes;
 }
 
@@ -213,6 +227,14 @@ cv::Mat runMagick(const Scene& s, const std::string& filter, const std::string& 
     return img.size() == s.dsize ? img : cv::Mat();
 }
 
+// The forward splat of the same warp. Meaningless on a WRAP plane (the source tiles an
+// infinite plane; a splat throws only the source's own samples and a ring), so not run there.
+cv::Mat runSplat(const Scene& s) {
+    cv::Mat dst;
+    ewa::splatPerspective(s.src, dst, s.N, s.dsize, cv::WARP_INVERSE_MAP, s.border, s.border_value);
+    return dst;
+}
+
 cv::Mat runEwa(const Scene& s, const ewa::Params& p) {
     cv::Mat dst;
     ewa::warpPerspective(s.src, dst, s.N, s.dsize, cv::WARP_INVERSE_MAP, s.border, s.border_value,
@@ -275,6 +297,10 @@ int main(int argc, char** argv) {
         exact.pyramid = false;
         ms = timed([&] { return runEwa(s, exact); }, &img);
         report("ewa_exact(no pyramid)", img, ms);
+        if (s.border != cv::BORDER_WRAP) {
+            ms = timed([&] { return runSplat(s); }, &img);
+            report("ewa_splat(forward)", img, ms);
+        }
         ms = timed(
             [&] {
                 cv::Mat d;

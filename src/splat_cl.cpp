@@ -243,6 +243,7 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
     cl::Event read_done;
     queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr,
                             ctx.profiling ? &read_done : nullptr);
+
     if (out.data != dst.data) out.copyTo(dst);
     if (coverage) {
         coverage->create(dst.size(), CV_32FC1);
