@@ -227,6 +227,25 @@ cv::Mat runMagick(const Scene& s, const std::string& filter, const std::string& 
     return img.size() == s.dsize ? img : cv::Mat();
 }
 
+// Pixels whose centre maps at least kInsideMargin texels inside the source's extent: where a
+// forward splat (which covers only the source) and a gather (which also shows the border
+// mode's extension) are both defined.
+constexpr double kInsideMargin = 1.0;
+cv::Mat insideSource(const Scene& s) {
+    cv::Mat mask(s.dsize, CV_8UC1, cv::Scalar(0));
+    for (int y = 0; y < s.dsize.height; ++y) {
+        for (int x = 0; x < s.dsize.width; ++x) {
+            cv::Vec3d p = s.N * cv::Vec3d(x, y, 1);
+            if (!(p[2] > 0)) continue;
+            double u = p[0] / p[2], v = p[1] / p[2], m = kInsideMargin - 0.5;
+            if (u >= m && v >= m && u <= s.src.cols - 1 - m && v <= s.src.rows - 1 - m) {
+                mask.at<uchar>(y, x) = 255;
+            }
+        }
+    }
+    return mask;
+}
+
 // The forward splat of the same warp. Meaningless on a WRAP plane (the source tiles an
 // infinite plane; a splat throws only the source's own samples and a ring), so not run there.
 cv::Mat runSplat(const Scene& s) {
@@ -271,16 +290,20 @@ int main(int argc, char** argv) {
         "PSNR in dB against the box-filtered truth (all = every fully visible pixel, "
         "far = where the warp minifies >= %.0fx)\n\n",
         kFarFieldScale);
-    std::printf("%-20s %-34s %8s %8s %9s\n", "scene", "method", "all", "far", "time_ms");
+    std::printf("%-20s %-34s %8s %8s %8s %9s\n", "scene", "method", "all", "far", "inside",
+                "time_ms");
     for (const Scene& s : makeScenes()) {
         cv::Mat valid, far, valid2, far2;
         cv::Mat truth = groundTruth(s, kSamplesPerTexel, &valid, &far);
         cv::Mat truth2 = groundTruth(s, 2 * kSamplesPerTexel, &valid2, &far2);
-        std::printf("%-20s %-34s %8.2f %8.2f %9s\n", s.name.c_str(), "(truth vs truth at 2x rate)",
-                    psnr(truth, truth2, valid), psnr(truth, truth2, far), "");
+        cv::Mat inside = valid & insideSource(s);
+        std::printf("%-20s %-34s %8.2f %8.2f %8.2f %9s\n", s.name.c_str(),
+                    "(truth vs truth at 2x rate)", psnr(truth, truth2, valid),
+                    psnr(truth, truth2, far), psnr(truth, truth2, inside), "");
         auto report = [&](const std::string& method, const cv::Mat& img, double ms) {
-            std::printf("%-20s %-34s %8.2f %8.2f %9.1f\n", s.name.c_str(), method.c_str(),
-                        psnr(img, truth, valid), psnr(img, truth, far), ms);
+            std::printf("%-20s %-34s %8.2f %8.2f %8.2f %9.1f\n", s.name.c_str(), method.c_str(),
+                        psnr(img, truth, valid), psnr(img, truth, far), psnr(img, truth, inside),
+                        ms);
             if (!out_dir.empty()) cv::imwrite(out_dir + "/" + s.name + "_" + method + ".png", img);
         };
         auto timed = [](auto fn, cv::Mat* img) {
