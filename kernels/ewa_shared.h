@@ -50,6 +50,8 @@ typedef struct {
     int dst_cols;
     int dst_step;   /* in elements of the destination type */
     int dst_offset; /* in elements */
+    int dst_y0;     /* first destination row of this launch (a band of band_rows rows) */
+    int band_rows;  /* rows of this launch; dst and texel_counts hold the band only */
     int map_step;   /* remap: step of the float2 map, in float2 elements */
     int num_levels; /* 1 for the exact filter */
     int level_rows[EWA_MAX_LEVELS];

@@ -229,9 +229,10 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
                          __global const float2* map, __global int* texel_counts,
                          const ewa_gather_args args) {
     int x = get_global_id(0);
-    int y = get_global_id(1);
-    if (x >= args.dst_cols || y >= args.dst_rows) return;
-    int dst_idx = args.dst_offset + y * args.dst_step + x * CN;
+    int band_y = get_global_id(1);
+    if (x >= args.dst_cols || band_y >= args.band_rows) return;
+    int y = args.dst_y0 + band_y;  // the row in the whole destination
+    int dst_idx = args.dst_offset + band_y * args.dst_step + x * CN;
     float4 border = vload4(0, args.border);
     int texels = 0;
 
@@ -269,7 +270,7 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
                                 &texels);
 #endif
 #if COUNT_TEXELS
-    texel_counts[y * args.dst_cols + x] = texels;
+    texel_counts[band_y * args.dst_cols + x] = texels;
 #endif
 #if BORDER == EWA_BORDER_TRANSPARENT
     if (!hit) return;  // a pixel with no weight keeps what dst held

@@ -1,5 +1,6 @@
 #include "cl_runtime.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -83,9 +84,58 @@ double eventsMs(const std::vector<cl::Event>& events) {
 
 void setLastCallTimings(const Timings& t) { t_last_timings = t; }
 
+DeviceMemoryLimits deviceMemoryLimits(const Context::Impl& ctx, size_t budget_bytes) {
+    DeviceMemoryLimits limits;
+    limits.total_bytes = ctx.device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+    limits.buffer_bytes = ctx.device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+    if (budget_bytes > 0 && budget_bytes < limits.total_bytes) {
+        limits.total_bytes = budget_bytes;
+        limits.from_budget = true;
+    }
+    limits.buffer_bytes = std::min(limits.buffer_bytes, limits.total_bytes);
+    return limits;
+}
+
+void checkDeviceMemory(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole) {
+    bandRows(limits, whole, 1, 0, 1);
+}
+
+int bandRows(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole,
+             size_t band_row_bytes, size_t buffer_row_bytes, int rows) {
+    constexpr double kMiB = 1024.0 * 1024.0;
+    const char* source =
+        limits.from_budget ? "Params::device_memory_budget" : "the OpenCL device's memory";
+    size_t fixed = 0;
+    for (const NamedBytes& b : whole) {
+        if (b.bytes > limits.buffer_bytes) {
+            CV_Error(cv::Error::StsNoMem,
+                     cv::format("ewa: %s needs %.1f MiB of device memory in one buffer, above "
+                                "the largest buffer %s allows (%.1f MiB)",
+                                b.what, b.bytes / kMiB, source, limits.buffer_bytes / kMiB));
+        }
+        fixed += b.bytes;
+    }
+    if (fixed + band_row_bytes > limits.total_bytes || buffer_row_bytes > limits.buffer_bytes) {
+        CV_Error(
+            cv::Error::StsNoMem,
+            cv::format("ewa: the call needs %.1f MiB of device memory for its inputs and "
+                       "%.3f MiB per output row, above %s (%.1f MiB)",
+                       fixed / kMiB, band_row_bytes / kMiB, source, limits.total_bytes / kMiB));
+    }
+    size_t band = (limits.total_bytes - fixed) / band_row_bytes;
+    if (buffer_row_bytes > 0) band = std::min(band, limits.buffer_bytes / buffer_row_bytes);
+    return static_cast<int>(std::min<size_t>(band, static_cast<size_t>(rows)));
+}
+
 void rethrowClError(const cl::Error& e) {
-    CV_Error(cv::Error::OpenCLApiCallError, cv::format("ewa: OpenCL call %s failed: %s (%d)",
-                                                       e.what(), clErrorName(e.err()), e.err()));
+    bool memory = e.err() == CL_MEM_OBJECT_ALLOCATION_FAILURE || e.err() == CL_OUT_OF_RESOURCES ||
+                  e.err() == CL_OUT_OF_HOST_MEMORY || e.err() == CL_INVALID_BUFFER_SIZE;
+    CV_Error(
+        cv::Error::OpenCLApiCallError,
+        cv::format("ewa: OpenCL call %s failed: %s (%d)%s", e.what(), clErrorName(e.err()), e.err(),
+                   memory ? ": the device is out of memory for this call; use a smaller "
+                            "image or set Params::device_memory_budget"
+                          : ""));
 }
 
 }  // namespace detail

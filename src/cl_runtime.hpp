@@ -5,6 +5,7 @@
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
 #define CL_HPP_ENABLE_EXCEPTIONS
 #include <CL/opencl.hpp>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <string>
@@ -48,6 +49,32 @@ Context::Impl& openCVContext();
 // Device time of a profiled command, and of several, in milliseconds.
 double eventMs(const cl::Event& e);
 double eventsMs(const std::vector<cl::Event>& events);
+
+// Device memory one call may use: all of it (Params::device_memory_budget, or else the
+// device's CL_DEVICE_GLOBAL_MEM_SIZE), and the largest single buffer
+// (CL_DEVICE_MAX_MEM_ALLOC_SIZE, or the budget when smaller).
+struct DeviceMemoryLimits {
+    size_t total_bytes = 0;
+    size_t buffer_bytes = 0;
+    bool from_budget = false;  // total_bytes is the caller's budget, not the device's size
+};
+DeviceMemoryLimits deviceMemoryLimits(const Context::Impl& ctx, size_t budget_bytes);
+
+// A buffer a call needs whole, by name (for the error message).
+struct NamedBytes {
+    const char* what;
+    size_t bytes;
+};
+
+// Rows of output per launch so that the whole buffers plus one band of band_row_bytes per row
+// (its largest buffer buffer_row_bytes per row) fit the limits: rows when everything fits.
+// Throws cv::Exception (StsNoMem) naming the buffer and the limit when not even one row fits,
+// before anything is allocated.
+int bandRows(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole,
+             size_t band_row_bytes, size_t buffer_row_bytes, int rows);
+
+// Throws as bandRows does when the buffers in `whole` together do not fit the limits.
+void checkDeviceMemory(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole);
 
 // Sets what ewa::lastCallTimings returns on the calling thread.
 void setLastCallTimings(const Timings& t);

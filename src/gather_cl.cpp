@@ -40,6 +40,7 @@ ewa_gather_args gatherArgs(const GatherSpec& spec, cv::Size dsize) {
     args.w_cut = static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
     args.dst_rows = dsize.height;
     args.dst_cols = dsize.width;
+    args.band_rows = dsize.height;
     args.map_step = spec.map.empty() ? 0 : spec.map.cols;
     return args;
 }
@@ -64,12 +65,16 @@ void ensureLevels(Context::Impl& ctx, DeviceSource& in, cv::Size size, int type,
     in.layout = &in.fresh_layout;
 }
 
-// Fills the level geometry of args and enqueues ewa_gather; dst_buf holds the destination
-// at args.dst_offset / dst_step. Returns the kernel's event slot (or nullptr).
-void launchGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size, int type,
-                  const GatherSpec& spec, ewa_gather_args& args, const cl::Buffer& dst_buf,
-                  const cl::Buffer& count_buf, bool count, std::vector<cl::Event>* uploads,
-                  cl::Event* done) {
+// ewa_gather ready to launch on `in`: the level geometry filled into args, the map uploaded
+// (remap), the program built. Launch it per band with enqueueBand.
+struct GatherKernel {
+    cl::Kernel kernel;
+    cl::Buffer map;
+};
+
+GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size, int type,
+                           const GatherSpec& spec, ewa_gather_args& args, bool count,
+                           std::vector<cl::Event>* uploads) {
     const int cn = CV_MAT_CN(type);
     const bool float_levels = in.layout != nullptr;
     if (float_levels) {
@@ -88,36 +93,46 @@ void launchGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size,
         args.level_step[0] = static_cast<int>(in.step_elems);
         args.level_offset[0] = static_cast<int>(in.offset_elems);
     }
-    cl::Buffer map_buf;
+    GatherKernel g;
     if (spec.homography) {
-        map_buf = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2));
+        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2));
     } else {
         size_t map_bytes = spec.map.total() * spec.map.elemSize();
-        map_buf = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
-        ctx.queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
+        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
+        ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
                                      ctx.newEvent(uploads));
     }
     cl::Program program = ctx.program(
         ewa_kernel_gather, gatherOptions(type, spec, spec.params.pyramid, float_levels, count));
-    cl::Kernel kernel(program, "ewa_gather");
-    kernel.setArg(0, float_levels ? in.levels : in.buffer);
-    kernel.setArg(1, dst_buf);
-    kernel.setArg(2, map_buf);
-    kernel.setArg(3, count_buf);
-    kernel.setArg(4, sizeof(args), &args);
-    ctx.queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(args.dst_cols, args.dst_rows),
-                                   cl::NullRange, nullptr, ctx.profiling ? done : nullptr);
+    g.kernel = cl::Kernel(program, "ewa_gather");
+    g.kernel.setArg(0, float_levels ? in.levels : in.buffer);
+    g.kernel.setArg(2, g.map);
+    return g;
+}
+
+// Enqueues rows [args.dst_y0, + args.band_rows) into dst_buf (and count_buf), which hold that
+// band at args.dst_offset / dst_step; its event goes to events.
+void enqueueBand(Context::Impl& ctx, GatherKernel& g, const ewa_gather_args& args,
+                 const cl::Buffer& dst_buf, const cl::Buffer& count_buf,
+                 std::vector<cl::Event>* events) {
+    g.kernel.setArg(1, dst_buf);
+    g.kernel.setArg(3, count_buf);
+    g.kernel.setArg(4, sizeof(args), &args);
+    ctx.queue.enqueueNDRangeKernel(g.kernel, cl::NullRange,
+                                   cl::NDRange(args.dst_cols, args.band_rows), cl::NullRange,
+                                   nullptr, ctx.newEvent(events));
 }
 
 void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploads,
-                   const std::vector<cl::Event>& pyramid, const cl::Event* kernel,
-                   const cl::Event* download) {
+                   const std::vector<cl::Event>& pyramid, const std::vector<cl::Event>& kernels,
+                   const std::vector<cl::Event>& downloads, int bands) {
     Timings t;
+    t.bands = bands;
     if (ctx.profiling) {  // e.g. OpenCV's queue: no profiling information
         t.upload_ms = eventsMs(uploads);
         t.pyramid_ms = eventsMs(pyramid);
-        if (kernel) t.kernel_ms = eventMs(*kernel);
-        if (download) t.download_ms = eventMs(*download);
+        t.kernel_ms = eventsMs(kernels);
+        t.download_ms = eventsMs(downloads);
     }
     setLastCallTimings(t);
 }
@@ -133,6 +148,20 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     std::vector<cl::Event> uploads, pyramid_events;
     DeviceSource in;
     in.step_elems = src.cols * cn;
+    // Device memory: the source, its pyramid and the map stay whole; the destination is
+    // produced in bands of rows when all of it would not fit (README: "Limits").
+    const bool count = counts != nullptr;
+    const size_t src_bytes = src.total() * src.elemSize();
+    const size_t pyramid_bytes =
+        build_levels ? pyramidLayout(src.size(), cn, spec.num_levels).total_floats * sizeof(float)
+                     : 0;
+    const size_t map_bytes = spec.homography ? 0 : spec.map.total() * spec.map.elemSize();
+    const size_t row_bytes = dst.cols * dst.elemSize();
+    const int band_rows = bandRows(
+        deviceMemoryLimits(ctx, spec.params.device_memory_budget),
+        {{"the source", src_bytes}, {"its pyramid", pyramid_bytes}, {"the map", map_bytes}},
+        row_bytes + (count ? dst.cols * sizeof(cl_int) : 0), row_bytes, dst.rows);
+
     if (prepared) {
         in.buffer = prepared->deviceImage(ctx, &uploads);
         if (build_levels) {
@@ -142,38 +171,45 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
             in.layout = &pyr.layout;
         }
     } else {
-        in.buffer = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
-        queue.enqueueWriteBuffer(in.buffer, CL_FALSE, 0, src.total() * src.elemSize(), src.data,
-                                 nullptr, ctx.newEvent(&uploads));
+        in.buffer = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
+        queue.enqueueWriteBuffer(in.buffer, CL_FALSE, 0, src_bytes, src.data, nullptr,
+                                 ctx.newEvent(&uploads));
     }
     ensureLevels(ctx, in, src.size(), src.type(), spec, &pyramid_events);
 
     // dst: continuous staging when dst is a ROI; TRANSPARENT needs its current pixels.
     cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
-    const size_t dst_bytes = out.total() * out.elemSize();
-    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, dst_bytes);
-    if (spec.border == cv::BORDER_TRANSPARENT) {
-        if (out.data != dst.data) dst.copyTo(out);
-        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, dst_bytes, out.data, nullptr,
-                                 ctx.newEvent(&uploads));
-    }
-    const bool count = counts != nullptr;
+    if (spec.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
+    if (count) counts->create(dst.size(), CV_32SC1);
+    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
-                         count ? dst.total() * sizeof(cl_int) : sizeof(cl_int));
+                         count ? band_rows * dst.cols * sizeof(cl_int) : sizeof(cl_int));
     ewa_gather_args args = gatherArgs(spec, dst.size());
     args.dst_step = dst.cols * cn;
     args.dst_offset = 0;
-    cl::Event gather_done, read_done;
-    launchGather(ctx, in, src.size(), src.type(), spec, args, dst_buf, count_buf, count, &uploads,
-                 &gather_done);
-    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr,
-                            ctx.profiling ? &read_done : nullptr);
-    recordTimings(ctx, uploads, pyramid_events, &gather_done, &read_done);
-    if (out.data != dst.data) out.copyTo(dst);
-    if (count) {
-        counts->create(dst.size(), CV_32SC1);
-        queue.enqueueReadBuffer(count_buf, CL_TRUE, 0, dst.total() * sizeof(cl_int), counts->data);
+    GatherKernel gather =
+        prepareGather(ctx, in, src.size(), src.type(), spec, args, count, &uploads);
+    std::vector<cl::Event> kernels, downloads;
+    int bands = 0;
+    for (int y0 = 0; y0 < dst.rows; y0 += band_rows, ++bands) {
+        args.dst_y0 = y0;
+        args.band_rows = std::min(band_rows, dst.rows - y0);
+        const size_t band_bytes = args.band_rows * row_bytes;
+        if (spec.border == cv::BORDER_TRANSPARENT) {
+            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
+                                     ctx.newEvent(&uploads));
+        }
+        enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);
+        // Blocking: the next band reuses the buffers.
+        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
+                                ctx.newEvent(&downloads));
+        if (count) {
+            queue.enqueueReadBuffer(count_buf, CL_TRUE, 0,
+                                    args.band_rows * dst.cols * sizeof(cl_int), counts->ptr(y0));
+        }
     }
+    recordTimings(ctx, uploads, pyramid_events, kernels, downloads, bands);
+    if (out.data != dst.data) out.copyTo(dst);
 }
 
 // UMat in, UMat out, on OpenCV's own context and in-order queue: the kernels read and write
@@ -201,10 +237,11 @@ void gatherUMatImpl(const cv::UMat& src, cv::UMat& dst, const GatherSpec& spec) 
     ewa_gather_args args = gatherArgs(spec, dst.size());
     args.dst_step = static_cast<int>(dst.step / esz);
     args.dst_offset = static_cast<int>(dst.offset / esz);
-    cl::Event gather_done;
-    launchGather(ctx, in, src.size(), src.type(), spec, args, dst_buf, count_buf, false, &uploads,
-                 &gather_done);
-    recordTimings(ctx, uploads, pyramid_events, nullptr, nullptr);
+    GatherKernel gather =
+        prepareGather(ctx, in, src.size(), src.type(), spec, args, false, &uploads);
+    std::vector<cl::Event> kernels;
+    enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);  // one band: all of dst
+    recordTimings(ctx, uploads, pyramid_events, kernels, {}, 1);
 }
 
 }  // namespace

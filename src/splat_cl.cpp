@@ -150,6 +150,17 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
     const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
     std::vector<cl::Event> uploads, kernels;
 
+    // Device memory, checked before anything is allocated (the pairs once they are counted).
+    const DeviceMemoryLimits limits = deviceMemoryLimits(ctx, spec.params.device_memory_budget);
+    const size_t dst_pixels = spec.dsize.area();
+    const NamedBytes src_need{"the source", src.total() * src.elemSize()};
+    const NamedBytes map_need{"the forward map", spec.map.total() * spec.map.elemSize()};
+    const NamedBytes footprint_need{"the footprints",
+                                    samples * (sizeof(cl_float8) + sizeof(cl_int))};
+    const NamedBytes offsets_need{"the pair offsets", (samples + 1) * sizeof(cl_ulong)};
+    const NamedBytes dst_need{"the destination", dst_pixels * (dst.elemSize() + sizeof(cl_float))};
+    checkDeviceMemory(limits, {src_need, map_need, footprint_need, offsets_need, dst_need});
+
     // Uploads: the source, the forward map, and (TRANSPARENT) the destination as it is.
     cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
     queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data, nullptr,
@@ -196,6 +207,10 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
                             "above the limit of %lld: lower Params::max_footprint or dsize",
                             static_cast<unsigned long long>(pairs), kMaxSplatPairs));
     }
+    // Keys and values, twice (the radix sort's ping-pong).
+    const NamedBytes pairs_need{"the (footprint, tile) pairs", 4 * pairs * sizeof(cl_uint)};
+    checkDeviceMemory(limits,
+                      {src_need, map_need, footprint_need, offsets_need, dst_need, pairs_need});
 
     // 3. Pairs emitted, sorted by tile; 4. each tile's run of pairs.
     cl::Buffer ranges(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));

@@ -22,6 +22,7 @@ ewa_test(homography_test)
 ewa_test(threads_test)
 ewa_test(splat_test)
 ewa_test(splat_properties_test)
+ewa_test(reliability_test)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")

@@ -13,6 +13,7 @@ struct Timings {
     double pyramid_ms = 0;   // building the source pyramid
     double kernel_ms = 0;    // ewa_gather, or all of the splat's kernels
     double download_ms = 0;  // reading the destination back
+    int bands = 0;           // gather: destination bands launched (1 unless device memory is tight)
 };
 Timings lastCallTimings();
 

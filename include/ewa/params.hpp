@@ -1,6 +1,8 @@
 // ewa::Params: the filter's settings, each with its default and its trade-off.
 #pragma once
 
+#include <cstddef>
+
 namespace ewa {
 
 // Which implementation runs a call.
@@ -35,6 +37,12 @@ struct Params {
     // would be wider (with the default filter: magnified more than ~58 times) is skipped
     // rather than let one sample stall a tile. Larger allows more magnification at more cost. >= 1.
     double max_footprint = 128.0;
+    // Device memory one call may use, in bytes; 0: the device's own size. The gather keeps
+    // its source, pyramid and map whole and produces the destination in bands of rows that
+    // fit (bit-identical to one launch); the splat refuses a call that does not fit. A call
+    // whose whole inputs do not fit is refused (StsNoMem) before anything is allocated.
+    // Not used on the UMat path, whose buffers OpenCV owns.
+    size_t device_memory_budget = 0;
     // Implementation to run.
     Backend backend = Backend::OpenCL;
 };
