@@ -11,12 +11,23 @@ endif()
 option(EWA_BUILD_TESTS "Build the tests" ON)
 option(EWA_BUILD_BENCH "Build the benchmarks" ON)
 option(EWA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EWA_FUZZ "Build the libFuzzer targets (clang; implies ASan and UBSan)" OFF)
 
 find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
-if(EWA_SANITIZE)
-    add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+if(EWA_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+        message(FATAL_ERROR "EWA_FUZZ needs clang (e.g. CXX=clang++-14)")
+    endif()
+    # Coverage instrumentation for libFuzzer everywhere; the fuzz targets link -fsanitize=fuzzer.
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+elseif(EWA_SANITIZE)
+    # UB is an error (a failed test), not a warning in the log.
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                        -fno-omit-frame-pointer)
     add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -60,8 +71,14 @@ add_library(ewa_scenes STATIC src/scenes/scenes.cpp)
 target_link_libraries(ewa_scenes PUBLIC ${OpenCV_LIBS})
 target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
 
-add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp src/cli/options.cpp)
-target_link_libraries(ewa-warp PRIVATE ewa ewa_scenes)
+# The CLI's option parsing, also linked by the fuzz targets.
+add_library(ewa_cli_options STATIC src/cli/options.cpp)
+target_link_libraries(ewa_cli_options PUBLIC ewa)
+target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp)
+target_link_libraries(ewa-warp PRIVATE ewa ewa_cli_options ewa_scenes)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 
 include(GNUInstallDirs)

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package ewa needs to build, test and run.
+# Installs every Debian 12 package ewa needs to build, test and run, and any further
+# packages named as arguments (scripts/fuzz.sh adds clang for libFuzzer).
 # Idempotent: packages already present are skipped; apt-get runs only when
 # something is missing. Must run as root (or with sudo available).
 set -euo pipefail
@@ -10,6 +11,7 @@ PACKAGES=(
     pocl-opencl-icd clinfo
     libopencv-dev
     libgtest-dev libgmock-dev libbenchmark-dev
+    "$@"
 )
 
 missing=()

@@ -1,5 +1,6 @@
 // Argument checks for the public entry points: each failure names the argument and the
 // problem, as a cv::Exception with OpenCV's error code for it.
+#include <cfloat>
 #include <cmath>
 
 #include "ewa/gather.hpp"
@@ -18,6 +19,11 @@ constexpr double kMaxSourceBytes = 2147483647.0;
 // Largest condition number of M accepted (its inverse then keeps ~3 significant digits more
 // than the kernels' float needs).
 constexpr double kMaxCondition = 1e12;
+
+// Parameter ranges (README: "Limits").
+constexpr double kMinSigma = 1e-3, kMaxSigma = 1e3;  // texels / pixels
+constexpr double kMinCutoff = 0.5, kMaxCutoff = 8;   // Mahalanobis radius; seed: 2 to 4
+constexpr double kMaxAnisotropy = 64;
 
 bool finite(double x) { return std::isfinite(x); }
 
@@ -50,20 +56,18 @@ void checkSource(const cv::Mat& src) {
 }
 
 void checkParams(const Params& p) {
-    auto positive = [](double v, const char* name) {
-        if (!(finite(v) && v > 0)) {
+    // Each in [lo, hi]: outside, the filter means nothing, and its cost (r^2 A texels per
+    // pixel) would no longer be bounded.
+    auto within = [](double v, double lo, double hi, const char* name) {
+        if (!(finite(v) && v >= lo && v <= hi)) {
             CV_Error(cv::Error::StsOutOfRange,
-                     cv::format("ewa: Params::%s = %g; it must be finite and > 0", name, v));
+                     cv::format("ewa: Params::%s = %g; it must be in [%g, %g]", name, v, lo, hi));
         }
     };
-    positive(p.sigma_r, "sigma_r");
-    positive(p.sigma_h, "sigma_h");
-    positive(p.cutoff, "cutoff");
-    if (!(finite(p.max_anisotropy) && p.max_anisotropy >= 1)) {
-        CV_Error(cv::Error::StsOutOfRange,
-                 cv::format("ewa: Params::max_anisotropy = %g; it must be finite and >= 1",
-                            p.max_anisotropy));
-    }
+    within(p.sigma_r, kMinSigma, kMaxSigma, "sigma_r");
+    within(p.sigma_h, kMinSigma, kMaxSigma, "sigma_h");
+    within(p.cutoff, kMinCutoff, kMaxCutoff, "cutoff");
+    within(p.max_anisotropy, 1, kMaxAnisotropy, "max_anisotropy");
     if (!(finite(p.min_coverage) && p.min_coverage > 0 && p.min_coverage <= 1)) {
         CV_Error(
             cv::Error::StsOutOfRange,
@@ -97,6 +101,12 @@ void checkBorder(int borderMode, const cv::Scalar& borderValue) {
     for (int c = 0; c < 4; ++c) {
         if (!finite(borderValue[c])) {
             CV_Error(cv::Error::StsBadArg, "ewa: borderValue has a NaN or infinite entry");
+        }
+        // The kernels hold it as float: beyond FLT_MAX it would become infinite in dst.
+        if (std::abs(borderValue[c]) > FLT_MAX) {
+            CV_Error(cv::Error::StsBadArg,
+                     cv::format("ewa: borderValue entry %g is outside float's range",
+                                borderValue[c]));
         }
     }
 }

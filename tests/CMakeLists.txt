@@ -36,3 +36,5 @@ add_test(NAME install_test
 set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
 ewa_test(umat_test)
+
+add_subdirectory(fuzz)

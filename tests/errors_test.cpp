@@ -108,6 +108,17 @@ TEST(GatherErrors, Params) {
     expectRefused(
         [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.max_anisotropy = 0.5; })); },
         cv::Error::StsOutOfRange, "max_anisotropy");
+    // Upper bounds: past them the cost per pixel (r^2 A texels) would not be bounded.
+    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.cutoff = 9; })); },
+                  cv::Error::StsOutOfRange, "[0.5, 8]");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.max_anisotropy = 65; })); },
+        cv::Error::StsOutOfRange, "[1, 64]");
+    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_r = 1e4; })); },
+                  cv::Error::StsOutOfRange, "sigma_r");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = 1e-4; })); },
+        cv::Error::StsOutOfRange, "sigma_h");
 }
 
 TEST(GatherErrors, ExactFilterCostBounded) {
@@ -144,6 +155,10 @@ TEST(GatherErrors, BorderModeAndValue) {
     expectRefused(
         [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(kNaN)); },
         cv::Error::StsBadArg, "borderValue");
+    // Found by fuzz_api: a finite double beyond float's range became -inf in a float dst.
+    expectRefused(
+        [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(1, -6e104)); },
+        cv::Error::StsBadArg, "outside float's range");
 }
 
 TEST(GatherErrors, RemapMaps) {

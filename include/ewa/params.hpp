@@ -13,12 +13,12 @@ enum class Backend {
 
 struct Params {
     // Reconstruction kernel R = sigma_r^2 I in source texels. Keeps magnified output smooth;
-    // larger blurs, smaller shows the texel grid. Must be > 0.
+    // larger blurs, smaller shows the texel grid. In [1e-3, 1e3].
     double sigma_r = 0.55;
     // Anti-alias prefilter H = sigma_h^2 I in destination pixels. Larger is softer and
-    // aliases less; smaller is sharper and lets more moire through. Must be > 0.
+    // aliases less; smaller is sharper and lets more moire through. In [1e-3, 1e3].
     double sigma_h = 0.4;
-    // Mahalanobis cut-off r of the Gaussian (DESIGN.md 2); cost grows as r^2. Must be > 0.
+    // Mahalanobis cut-off r of the Gaussian (DESIGN.md 2); cost grows as r^2. In [0.5, 8].
     double cutoff = 2.0;
     // Gaussian pyramid with anisotropy clamp: bounded cost at any minification (DESIGN.md 5).
     // false gives the exact filter, whose cost grows without bound near a horizon
@@ -26,6 +26,7 @@ struct Params {
     bool pyramid = true;  // gather only: the splat's cost is per source sample already
     // Largest ratio of the ellipse's axes before the minor one is raised (pyramid only).
     // Larger keeps more detail along strongly oblique directions and costs up to A times more.
+    // In [1, 64].
     double max_anisotropy = 9.0;
     // Splat only: pixels whose coverage (the summed footprint weight of the source's own
     // samples; ~1 inside the warped image, ~0.5 on its edge) is below this get borderValue

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz, clang-14, ASan + UBSan; build-fuzz/) and runs each
+# for FUZZ_SECONDS (default 60) from the committed seed corpus (tests/fuzz/corpus/TARGET).
+# New coverage goes to build-fuzz/corpus/TARGET; an input that crashes, hangs (30 s) or
+# leaks is written to build-fuzz/crashes/TARGET/ and fails the run: fix the bug, then add the
+# input to tests/fuzz/regressions/TARGET/, which every build replays (ctest *_regressions).
+# usage: FUZZ_SECONDS=60 bash scripts/fuzz.sh [TARGET ...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh clang-14 libclang-rt-14-dev
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DEWA_FUZZ=ON -DEWA_BUILD_BENCH=OFF >/dev/null
+TARGETS=("$@")
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_points fuzz_matrix fuzz_api)
+cmake --build build-fuzz -j2 --target "${TARGETS[@]}"
+# Kernel builds: the test build's cache when there is one (same sources, same options).
+export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl_cache}"
+mkdir -p "$POCL_CACHE_DIR"
+export ASAN_OPTIONS="detect_leaks=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
+status=0
+for t in "${TARGETS[@]}"; do
+    mkdir -p "build-fuzz/corpus/$t" "build-fuzz/crashes/$t"
+    log="build-fuzz/$t.log"
+    if ! "build-fuzz/tests/fuzz/$t" -max_total_time="${FUZZ_SECONDS:-60}" -timeout=30 \
+        -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/crashes/$t/" \
+        "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1; then
+        echo "fuzz: $t FAILED; input in build-fuzz/crashes/$t/, log $log" >&2
+        tail -40 "$log" >&2
+        status=1
+    fi
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+    corpus=$(ls "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" | grep -vc ':$' || true)
+    echo "fuzz: $t: $runs executions in ${FUZZ_SECONDS:-60} s, corpus $corpus inputs"
+done
+exit $status

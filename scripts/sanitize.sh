@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer
+# (build-asan/, GCC), leaks included: PoCL's own allocations at exit are suppressed
+# (tests/lsan.supp), any UB aborts its test. Left out: install_test, whose consumer project
+# links the installed library without the sanitizer runtimes. Run by .ci/run after the
+# normal build and tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEWA_SANITIZE=ON -DEWA_BUILD_BENCH=OFF
+cmake --build build-asan -j2
+cd build-asan
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --output-on-failure -j2 --timeout 1200 -E '^install_test$'
