@@ -109,10 +109,12 @@ typedef struct {
     int ext_cols; /* src_cols + 2 ring */
     int dst_rows;
     int dst_cols;
-    int dst_step; /* in elements of the destination type */
-    int tiles_x;  /* tiles per destination row */
-    int tiles_y;
-    int map_step; /* forward map: step of the float2 map, in float2 elements */
+    int dst_step;  /* in elements of the destination type */
+    int tiles_x;   /* tiles per destination row */
+    int tiles_y;   /* tile rows of this band */
+    int band_y0;   /* first destination row of this band (dst and coverage hold the band) */
+    int band_rows; /* rows of this band */
+    int map_step;  /* forward map: step of the float2 map, in float2 elements */
 } ewa_splat_args;
 
 #endif /* EWA_SHARED_H */

@@ -54,16 +54,21 @@ inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* m
 }
 #endif
 
-// The tiles a footprint's pixels fall in, (tx0, ty0, tx1, ty1); tx1 < tx0 when none. A pixel
-// (px, py) is the footprint's when |px - x| <= hx and |py - y| <= hy.
+// The tiles of the band a footprint's pixels fall in, (tx0, ty0, tx1, ty1), ty counted from
+// the band's first row; tx1 < tx0 when none. A pixel (px, py) is the footprint's when
+// |px - x| <= hx and |py - y| <= hy.
 inline int4 ewa_splat_tiles(const ewa_splat_args* args, float8 fp) {
     if (!(fp.FP_HX >= 0.f)) return (int4)(0, 0, -1, -1);
     int px0 = max((int)ceil(fp.FP_X - fp.FP_HX), 0);
     int px1 = min((int)floor(fp.FP_X + fp.FP_HX), args->dst_cols - 1);
-    int py0 = max((int)ceil(fp.FP_Y - fp.FP_HY), 0);
-    int py1 = min((int)floor(fp.FP_Y + fp.FP_HY), args->dst_rows - 1);
+    int py0 = max((int)ceil(fp.FP_Y - fp.FP_HY), args->band_y0);
+    int py1 = min((int)floor(fp.FP_Y + fp.FP_HY), args->band_y0 + args->band_rows - 1);
     if (px0 > px1 || py0 > py1) return (int4)(0, 0, -1, -1);
-    return (int4)(px0, py0, px1, py1) / EWA_SPLAT_TILE;
+    return (int4)(px0, py0 - args->band_y0, px1, py1 - args->band_y0) / EWA_SPLAT_TILE;
+}
+
+inline ulong ewa_splat_tile_count(int4 t) {
+    return t.z < t.x ? 0 : (ulong)((t.z - t.x + 1) * (t.w - t.y + 1));
 }
 
 // Where sample (i, j) of the extended grid takes its value from (EWA_SPLAT_BORDER_VALUE and
@@ -108,10 +113,17 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float8* footp
                           fabs(detJ) * args.weight_scale * rsqrt(detV), hx, hy);
         }
     }
-    int4 t = ewa_splat_tiles(&args, fp);
     footprints[k] = fp;
     value_index[k] = ewa_splat_value_index(&args, i, j);
-    tile_counts[k] = t.z < t.x ? 0 : (ulong)((t.z - t.x + 1) * (t.w - t.y + 1));
+    tile_counts[k] = ewa_splat_tile_count(ewa_splat_tiles(&args, fp));
+}
+
+// The tile counts of a later band (ewa_splat_setup counts the first).
+__kernel void ewa_splat_count(__global const float8* footprints, __global ulong* tile_counts,
+                              uint num_samples, const ewa_splat_args args) {
+    uint k = get_global_id(0);
+    if (k >= num_samples) return;
+    tile_counts[k] = ewa_splat_tile_count(ewa_splat_tiles(&args, footprints[k]));
 }
 
 // Writes sample k's (tile, k) pairs from its first pair, first_pair[k] (the scanned counts).
@@ -158,9 +170,9 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
     __global const uint* vals, __global const uint2* ranges, __constant float* weight_table,
     __global DST_T* dst, __global float* coverage, const ewa_splat_args args) {
     int tx = get_group_id(0), ty = get_group_id(1);
-    int px0 = tx * EWA_SPLAT_TILE, py0 = ty * EWA_SPLAT_TILE;
+    int px0 = tx * EWA_SPLAT_TILE, py0 = args.band_y0 + ty * EWA_SPLAT_TILE;
     int px_end = min(px0 + EWA_SPLAT_TILE, args.dst_cols);
-    int py_end = min(py0 + EWA_SPLAT_TILE, args.dst_rows);
+    int py_end = min(py0 + EWA_SPLAT_TILE, args.band_y0 + args.band_rows);
     float4 border = vload4(0, args.border);
 
     float4 sum[EWA_SPLAT_TILE * EWA_SPLAT_TILE];
@@ -209,7 +221,8 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
     for (int py = py0; py < py_end; ++py) {
         for (int px = px0; px < px_end; ++px) {
             int c = (py - py0) * EWA_SPLAT_TILE + px - px0;
-            coverage[py * args.dst_cols + px] = cov[c];
+            int band_py = py - args.band_y0;
+            coverage[band_py * args.dst_cols + px] = cov[c];
             float gate = BORDER == EWA_BORDER_CONSTANT ? wsum[c] : cov[c];
             float4 out = border;
             if (gate >= args.min_coverage) {
@@ -217,7 +230,7 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
             } else if (BORDER == EWA_BORDER_TRANSPARENT) {
                 continue;
             }
-            ewa_store(dst, py * args.dst_step + px * CN, out);
+            ewa_store(dst, band_py * args.dst_step + px * CN, out);
         }
     }
 }

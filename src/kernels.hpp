@@ -11,5 +11,5 @@ extern const char* const ewa_kernel_sort;
 static_assert(sizeof(ewa_gather_args) == (9 + 4 + 5 + 8 + 4 * EWA_MAX_LEVELS) * 4,
               "ewa_gather_args must have no padding: the kernels read it as laid out here");
 static_assert(sizeof(ewa_pyr_args) == (4 + 8) * 4, "ewa_pyr_args must have no padding");
-static_assert(sizeof(ewa_splat_args) == (9 + 4 + 7 + 12) * 4,
+static_assert(sizeof(ewa_splat_args) == (9 + 4 + 7 + 14) * 4,
               "ewa_splat_args must have no padding");

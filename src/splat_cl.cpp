@@ -55,6 +55,8 @@ ewa_splat_args splatArgs(const SplatSpec& spec, const cv::Mat& src) {
     args.dst_step = spec.dsize.width * src.channels();
     args.tiles_x = static_cast<int>(ceilDiv(spec.dsize.width, EWA_SPLAT_TILE));
     args.tiles_y = static_cast<int>(ceilDiv(spec.dsize.height, EWA_SPLAT_TILE));
+    args.band_y0 = 0;
+    args.band_rows = spec.dsize.height;
     args.map_step = spec.map.empty() ? 0 : spec.map.cols;
     return args;
 }
@@ -141,135 +143,210 @@ int keyBits(size_t num_tiles) {
     return bits;
 }
 
+// The splat's kernels and the buffers they share across the destination's bands.
+struct SplatRun {
+    Context::Impl& ctx;
+    cl::Program program, sort;
+    cl::Buffer src, footprints, value_index, first_pair, table;
+    size_t samples;
+    std::vector<cl::Event> uploads, kernels, downloads;
+};
+
+// Tile counts of the band in args (the set-up's, or ewa_splat_count's) scanned into first
+// pairs; returns the band's pair count.
+cl_ulong scanPairs(SplatRun& run, const ewa_splat_args& args, bool count) {
+    if (count) {
+        cl::Kernel k(run.program, "ewa_splat_count");
+        k.setArg(0, run.footprints);
+        k.setArg(1, run.first_pair);
+        k.setArg(2, static_cast<cl_uint>(run.samples));
+        k.setArg(3, sizeof(args), &args);
+        enqueue1D(run.ctx, k, run.samples, &run.kernels);
+    }
+    const cl_ulong zero = 0;  // the extra last element: the scan turns it into the total
+    run.ctx.queue.enqueueFillBuffer(run.first_pair, zero, run.samples * sizeof(cl_ulong),
+                                    sizeof(cl_ulong));
+    scanInPlace(run.ctx, run.sort, run.first_pair, run.samples + 1, &run.kernels);
+    cl_ulong pairs = 0;
+    run.ctx.queue.enqueueReadBuffer(run.first_pair, CL_TRUE, run.samples * sizeof(cl_ulong),
+                                    sizeof(cl_ulong), &pairs);
+    return pairs;
+}
+
+// Emits, sorts and accumulates the band in args into dst_buf and coverage_buf (which hold
+// the band).
+void splatBand(SplatRun& run, const ewa_splat_args& args, cl_ulong pairs, const cl::Buffer& dst_buf,
+               const cl::Buffer& coverage_buf) {
+    Context::Impl& ctx = run.ctx;
+    const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
+    const cl_ulong zero = 0;
+    cl::Buffer ranges(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));
+    ctx.queue.enqueueFillBuffer(ranges, zero, 0, num_tiles * sizeof(cl_uint2));
+    cl::Buffer keys, vals;
+    if (pairs > 0) {
+        keys = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+        vals = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+        cl::Kernel emit(run.program, "ewa_splat_emit");
+        emit.setArg(0, run.footprints);
+        emit.setArg(1, run.first_pair);
+        emit.setArg(2, keys);
+        emit.setArg(3, vals);
+        emit.setArg(4, static_cast<cl_uint>(run.samples));
+        emit.setArg(5, sizeof(args), &args);
+        enqueue1D(ctx, emit, run.samples, &run.kernels);
+        radixSort(ctx, run.sort, &keys, &vals, pairs, keyBits(num_tiles), &run.kernels);
+        cl::Kernel tile_ranges(run.program, "ewa_splat_tile_ranges");
+        tile_ranges.setArg(0, keys);
+        tile_ranges.setArg(1, static_cast<cl_uint>(pairs));
+        tile_ranges.setArg(2, ranges);
+        enqueue1D(ctx, tile_ranges, pairs, &run.kernels);
+    } else {
+        vals = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_uint));  // never read
+    }
+    cl::Kernel accumulate(run.program, "ewa_splat_accumulate");
+    accumulate.setArg(0, run.src);
+    accumulate.setArg(1, run.footprints);
+    accumulate.setArg(2, run.value_index);
+    accumulate.setArg(3, vals);
+    accumulate.setArg(4, ranges);
+    accumulate.setArg(5, run.table);
+    accumulate.setArg(6, dst_buf);
+    accumulate.setArg(7, coverage_buf);
+    accumulate.setArg(8, sizeof(args), &args);
+    ctx.queue.enqueueNDRangeKernel(accumulate, cl::NullRange,
+                                   cl::NDRange(args.tiles_x, args.tiles_y), cl::NDRange(1, 1),
+                                   nullptr, ctx.newEvent(&run.kernels));
+}
+
+void setBand(ewa_splat_args& args, int y0, int rows) {
+    args.band_y0 = y0;
+    args.band_rows = rows;
+    args.tiles_y = static_cast<int>(ceilDiv(rows, EWA_SPLAT_TILE));
+}
+
 void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::Mat* coverage) {
     Context::Impl& ctx = Context::instance().impl();
     cl::CommandQueue& queue = ctx.queue;
     const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
     ewa_splat_args args = splatArgs(spec, src);
-    const size_t samples = static_cast<size_t>(args.ext_rows) * args.ext_cols;
-    const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
-    std::vector<cl::Event> uploads, kernels;
+    SplatRun run{
+        ctx, {}, {}, {}, {}, {}, {}, {}, static_cast<size_t>(args.ext_rows) * args.ext_cols,
+        {},  {}, {}};
+    const size_t samples = run.samples;
 
-    // Device memory, checked before anything is allocated (the pairs once they are counted).
+    // Device memory, checked before anything is allocated: the source, map and footprints
+    // whole, the destination (and coverage) in bands of rows that fit with their pairs.
     const DeviceMemoryLimits limits = deviceMemoryLimits(ctx, spec.params.device_memory_budget);
-    const size_t dst_pixels = spec.dsize.area();
-    const NamedBytes src_need{"the source", src.total() * src.elemSize()};
-    const NamedBytes map_need{"the forward map", spec.map.total() * spec.map.elemSize()};
-    const NamedBytes footprint_need{"the footprints",
-                                    samples * (sizeof(cl_float8) + sizeof(cl_int))};
-    const NamedBytes offsets_need{"the pair offsets", (samples + 1) * sizeof(cl_ulong)};
-    const NamedBytes dst_need{"the destination", dst_pixels * (dst.elemSize() + sizeof(cl_float))};
-    checkDeviceMemory(limits, {src_need, map_need, footprint_need, offsets_need, dst_need});
+    const size_t src_bytes = src.total() * src.elemSize();
+    const size_t map_bytes = spec.map.total() * spec.map.elemSize();
+    const size_t footprint_bytes = samples * (sizeof(cl_float8) + sizeof(cl_int));
+    const size_t offsets_bytes = (samples + 1) * sizeof(cl_ulong);
+    const size_t row_bytes = dst.cols * (dst.elemSize() + sizeof(cl_float));
+    const size_t fixed_bytes = src_bytes + map_bytes + footprint_bytes + offsets_bytes;
+    int band_rows = bandRows(limits,
+                             {{"the source", src_bytes},
+                              {"the forward map", map_bytes},
+                              {"the footprints", footprint_bytes},
+                              {"the pair offsets", offsets_bytes}},
+                             row_bytes, row_bytes, dst.rows);
 
-    // Uploads: the source, the forward map, and (TRANSPARENT) the destination as it is.
-    cl::Buffer src_buf(ctx.context, CL_MEM_READ_ONLY, src.total() * src.elemSize());
-    queue.enqueueWriteBuffer(src_buf, CL_FALSE, 0, src.total() * src.elemSize(), src.data, nullptr,
-                             ctx.newEvent(&uploads));
-    size_t map_bytes = spec.homography ? sizeof(cl_float2) : spec.map.total() * spec.map.elemSize();
-    cl::Buffer map_buf(ctx.context, CL_MEM_READ_ONLY, map_bytes);
+    // Uploads: the source, the forward map, the weight table.
+    run.src = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
+    queue.enqueueWriteBuffer(run.src, CL_FALSE, 0, src_bytes, src.data, nullptr,
+                             ctx.newEvent(&run.uploads));
+    cl::Buffer map_buf(ctx.context, CL_MEM_READ_ONLY, std::max(map_bytes, sizeof(cl_float2)));
     if (!spec.homography) {
         queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
-                                 ctx.newEvent(&uploads));
+                                 ctx.newEvent(&run.uploads));
     }
-    cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
-    const size_t dst_bytes = out.total() * out.elemSize();
-    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, dst_bytes);
-    if (spec.border == cv::BORDER_TRANSPARENT) {
-        if (out.data != dst.data) dst.copyTo(out);
-        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, dst_bytes, out.data, nullptr,
-                                 ctx.newEvent(&uploads));
-    }
+    std::vector<cl_float> table = weightTable(spec.params.cutoff);
+    run.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, table.size() * sizeof(cl_float));
+    queue.enqueueWriteBuffer(run.table, CL_FALSE, 0, table.size() * sizeof(cl_float), table.data(),
+                             nullptr, ctx.newEvent(&run.uploads));
 
-    // 1. Footprints and tile counts; 2. counts scanned into first pairs (the extra last
-    // element, 0, becomes the total).
-    cl::Program program = ctx.program(ewa_kernel_splat, splatOptions(src.type(), spec));
-    cl::Program sort = ctx.program(ewa_kernel_sort, "-cl-std=CL1.2");
-    cl::Buffer footprints(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_float8));
-    cl::Buffer value_index(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_int));
-    cl::Buffer first_pair(ctx.context, CL_MEM_READ_WRITE, (samples + 1) * sizeof(cl_ulong));
-    cl::Kernel setup(program, "ewa_splat_setup");
+    // Footprints, and the whole destination's pair count: kMaxSplatPairs bounds the call's
+    // work whatever the banding.
+    run.program = ctx.program(ewa_kernel_splat, splatOptions(src.type(), spec));
+    run.sort = ctx.program(ewa_kernel_sort, "-cl-std=CL1.2");
+    run.footprints = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_float8));
+    run.value_index = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_int));
+    run.first_pair = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, offsets_bytes);
+    cl::Kernel setup(run.program, "ewa_splat_setup");
     setup.setArg(0, map_buf);
-    setup.setArg(1, footprints);
-    setup.setArg(2, value_index);
-    setup.setArg(3, first_pair);
+    setup.setArg(1, run.footprints);
+    setup.setArg(2, run.value_index);
+    setup.setArg(3, run.first_pair);
     setup.setArg(4, static_cast<cl_uint>(samples));
-    setup.setArg(5, sizeof(args), &args);
-    enqueue1D(ctx, setup, samples, &kernels);
-    const cl_ulong zero = 0;
-    queue.enqueueFillBuffer(first_pair, zero, samples * sizeof(cl_ulong), sizeof(cl_ulong));
-    scanInPlace(ctx, sort, first_pair, samples + 1, &kernels);
-    cl_ulong pairs = 0;
-    queue.enqueueReadBuffer(first_pair, CL_TRUE, samples * sizeof(cl_ulong), sizeof(cl_ulong),
-                            &pairs);
+    setup.setArg(5, sizeof(args), &args);  // the band: all of dst
+    enqueue1D(ctx, setup, samples, &run.kernels);
+    cl_ulong pairs = scanPairs(run, args, false);
     if (pairs > static_cast<cl_ulong>(kMaxSplatPairs)) {
         CV_Error(cv::Error::StsOutOfRange,
                  cv::format("ewa: the splat's footprints cover %llu (footprint, tile) pairs, "
                             "above the limit of %lld: lower Params::max_footprint or dsize",
                             static_cast<unsigned long long>(pairs), kMaxSplatPairs));
     }
-    // Keys and values, twice (the radix sort's ping-pong).
-    const NamedBytes pairs_need{"the (footprint, tile) pairs", 4 * pairs * sizeof(cl_uint)};
-    checkDeviceMemory(limits,
-                      {src_need, map_need, footprint_need, offsets_need, dst_need, pairs_need});
 
-    // 3. Pairs emitted, sorted by tile; 4. each tile's run of pairs.
-    cl::Buffer ranges(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));
-    queue.enqueueFillBuffer(ranges, zero, 0, num_tiles * sizeof(cl_uint2));
-    cl::Buffer keys, vals;
-    if (pairs > 0) {
-        keys = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
-        vals = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
-        cl::Kernel emit(program, "ewa_splat_emit");
-        emit.setArg(0, footprints);
-        emit.setArg(1, first_pair);
-        emit.setArg(2, keys);
-        emit.setArg(3, vals);
-        emit.setArg(4, static_cast<cl_uint>(samples));
-        emit.setArg(5, sizeof(args), &args);
-        enqueue1D(ctx, emit, samples, &kernels);
-        radixSort(ctx, sort, &keys, &vals, pairs, keyBits(num_tiles), &kernels);
-        cl::Kernel tile_ranges(program, "ewa_splat_tile_ranges");
-        tile_ranges.setArg(0, keys);
-        tile_ranges.setArg(1, static_cast<cl_uint>(pairs));
-        tile_ranges.setArg(2, ranges);
-        enqueue1D(ctx, tile_ranges, pairs, &kernels);
-    } else {
-        vals = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_uint));  // never read
+    // Bands: each with its own pairs (keys and values, twice for the radix sort), halved until
+    // they fit; one band, with the counts above, when everything fits.
+    const size_t pair_bytes = 4 * sizeof(cl_uint);
+    auto fits = [&](int rows, cl_ulong band_pairs) {
+        return fixed_bytes + rows * row_bytes + band_pairs * pair_bytes <= limits.total_bytes &&
+               band_pairs * sizeof(cl_uint) <= limits.buffer_bytes;
+    };
+    if (!fits(dst.rows, pairs) && band_rows >= dst.rows) band_rows = dst.rows / 2;
+    if (band_rows < dst.rows) {
+        band_rows = std::max(EWA_SPLAT_TILE, band_rows / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
     }
-
-    // 5. One work-group per tile accumulates, normalises and stores.
-    cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY, dst.total() * sizeof(cl_float));
-    std::vector<cl_float> table = weightTable(spec.params.cutoff);
-    cl::Buffer table_buf(ctx.context, CL_MEM_READ_ONLY, table.size() * sizeof(cl_float));
-    queue.enqueueWriteBuffer(table_buf, CL_FALSE, 0, table.size() * sizeof(cl_float), table.data(),
-                             nullptr, ctx.newEvent(&uploads));
-    cl::Kernel accumulate(program, "ewa_splat_accumulate");
-    accumulate.setArg(0, src_buf);
-    accumulate.setArg(1, footprints);
-    accumulate.setArg(2, value_index);
-    accumulate.setArg(3, vals);
-    accumulate.setArg(4, ranges);
-    accumulate.setArg(5, table_buf);
-    accumulate.setArg(6, dst_buf);
-    accumulate.setArg(7, coverage_buf);
-    accumulate.setArg(8, sizeof(args), &args);
-    queue.enqueueNDRangeKernel(accumulate, cl::NullRange, cl::NDRange(args.tiles_x, args.tiles_y),
-                               cl::NDRange(1, 1), nullptr, ctx.newEvent(&kernels));
-    cl::Event read_done;
-    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, dst_bytes, out.data, nullptr,
-                            ctx.profiling ? &read_done : nullptr);
-
+    cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
+    if (spec.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
+    if (coverage) coverage->create(dst.size(), CV_32FC1);
+    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * dst.cols * dst.elemSize());
+    cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY,
+                            band_rows * dst.cols * sizeof(cl_float));
+    int bands = 0;
+    for (int y0 = 0; y0 < dst.rows;) {
+        const int rows = std::min(band_rows, dst.rows - y0);
+        if (rows < dst.rows) {
+            setBand(args, y0, rows);
+            pairs = scanPairs(run, args, true);
+            if (!fits(rows, pairs)) {
+                if (rows > EWA_SPLAT_TILE) {  // too many pairs here: halve the band, retry
+                    band_rows =
+                        std::max(EWA_SPLAT_TILE, rows / 2 / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
+                    continue;
+                }
+                checkDeviceMemory(limits, {{"the source", src_bytes},
+                                           {"the forward map", map_bytes},
+                                           {"the footprints", footprint_bytes},
+                                           {"the pair offsets", offsets_bytes},
+                                           {"a band of 16 rows", rows * row_bytes},
+                                           {"its (footprint, tile) pairs", pairs * pair_bytes}});
+            }
+        }
+        const size_t band_bytes = rows * dst.cols * dst.elemSize();
+        if (spec.border == cv::BORDER_TRANSPARENT) {
+            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
+                                     ctx.newEvent(&run.uploads));
+        }
+        splatBand(run, args, pairs, dst_buf, coverage_buf);
+        // Blocking: the next band reuses the buffers.
+        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
+                                ctx.newEvent(&run.downloads));
+        if (coverage) {
+            queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, rows * dst.cols * sizeof(cl_float),
+                                    coverage->ptr(y0));
+        }
+        y0 += rows;
+        ++bands;
+    }
     if (out.data != dst.data) out.copyTo(dst);
-    if (coverage) {
-        coverage->create(dst.size(), CV_32FC1);
-        queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, dst.total() * sizeof(cl_float),
-                                coverage->data);
-    }
     Timings t;
+    t.bands = bands;
     if (ctx.profiling) {
-        t.upload_ms = eventsMs(uploads);
-        t.kernel_ms = eventsMs(kernels);
-        t.download_ms = eventMs(read_done);
+        t.upload_ms = eventsMs(run.uploads);
+        t.kernel_ms = eventsMs(run.kernels);
+        t.download_ms = eventsMs(run.downloads);
     }
     setLastCallTimings(t);
 }

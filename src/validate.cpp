@@ -104,9 +104,9 @@ void checkBorder(int borderMode, const cv::Scalar& borderValue) {
         }
         // The kernels hold it as float: beyond FLT_MAX it would become infinite in dst.
         if (std::abs(borderValue[c]) > FLT_MAX) {
-            CV_Error(cv::Error::StsBadArg,
-                     cv::format("ewa: borderValue entry %g is outside float's range",
-                                borderValue[c]));
+            CV_Error(
+                cv::Error::StsBadArg,
+                cv::format("ewa: borderValue entry %g is outside float's range", borderValue[c]));
         }
     }
 }

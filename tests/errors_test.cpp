@@ -114,8 +114,9 @@ TEST(GatherErrors, Params) {
     expectRefused(
         [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.max_anisotropy = 65; })); },
         cv::Error::StsOutOfRange, "[1, 64]");
-    expectRefused([&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_r = 1e4; })); },
-                  cv::Error::StsOutOfRange, "sigma_r");
+    expectRefused(
+        [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_r = 1e4; })); },
+        cv::Error::StsOutOfRange, "sigma_r");
     expectRefused(
         [&] { warp(smallImage(), kIdentity, {}, with([](auto& p) { p.sigma_h = 1e-4; })); },
         cv::Error::StsOutOfRange, "sigma_h");

@@ -15,6 +15,7 @@
 #include "gather_spec.hpp"
 #include "pyramid.hpp"
 #include "scenes.hpp"
+#include "splat_spec.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -98,6 +99,36 @@ TEST_F(Reliability, BandedGatherEqualsOneLaunch) {
     ewa::gatherTexelCounts(src, counts_banded, shrink, size, 0, cv::BORDER_CONSTANT, tight);
     EXPECT_GT(ewa::lastCallTimings().bands, 1);
     EXPECT_TRUE(bitIdentical(counts_whole, counts_banded)) << "texel counts";
+}
+
+TEST_F(Reliability, BandedSplatEqualsOneLaunch) {
+    // The splat keeps its source and footprints whole (44 bytes a sample, 8 more for the pair
+    // offsets) and bands the destination, 16 rows at least: a budget for those plus ~40 rows
+    // and their pairs gives several bands, each result the same bits as one launch.
+    cv::Size size(150, 130);
+    cv::Mat src = ewa_test::randomImage(size, CV_32FC3, 26);
+    for (const auto& warp : ewa_test::standardWarps(size)) {
+        for (int border : {cv::BORDER_CONSTANT, cv::BORDER_TRANSPARENT}) {
+            cv::Mat prior = ewa_test::randomImage(size, src.type(), 27);
+            cv::Mat whole = prior.clone(), banded = prior.clone(), cov_whole, cov_banded;
+            ewa::splatPerspective(src, whole, warp.M, size, warp.flags, border, cv::Scalar(), {},
+                                  cov_whole);
+            // Whole: the source, footprints and offsets of source and ring; then 40 rows of
+            // dst and coverage, and 100 KB for pairs: the identity's whole destination needs
+            // ~470 KB of pairs, so it runs in bands (and so may others).
+            int ring = ewa::detail::splatRing(
+                ewa::detail::forwardHomography(warp.M, warp.flags, size), size, border, {});
+            size_t samples = size_t(size.width + 2 * ring) * (size.height + 2 * ring);
+            ewa::Params tight;
+            tight.device_memory_budget =
+                src.total() * src.elemSize() + samples * 52 + 8 + 40 * size.width * 16 + 100000;
+            ewa::splatPerspective(src, banded, warp.M, size, warp.flags, border, cv::Scalar(),
+                                  tight, cov_banded);
+            if (warp.name == "identity") EXPECT_GT(ewa::lastCallTimings().bands, 1);
+            EXPECT_TRUE(bitIdentical(whole, banded)) << warp.name << " border " << border;
+            EXPECT_TRUE(bitIdentical(cov_whole, cov_banded)) << warp.name << " coverage";
+        }
+    }
 }
 
 TEST_F(Reliability, CallsThatCannotFitAreRefusedBeforeAllocating) {

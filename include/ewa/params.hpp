@@ -39,9 +39,9 @@ struct Params {
     // rather than let one sample stall a tile. Larger allows more magnification at more cost. >= 1.
     double max_footprint = 128.0;
     // Device memory one call may use, in bytes; 0: the device's own size. The gather keeps
-    // its source, pyramid and map whole and produces the destination in bands of rows that
-    // fit (bit-identical to one launch); the splat refuses a call that does not fit. A call
-    // whose whole inputs do not fit is refused (StsNoMem) before anything is allocated.
+    // its source, pyramid and map whole, the splat its source, map and footprints, and both
+    // produce the destination in bands of rows that fit (bit-identical to one launch). A
+    // call whose whole inputs do not fit is refused (StsNoMem) before anything is allocated.
     // Not used on the UMat path, whose buffers OpenCV owns.
     size_t device_memory_budget = 0;
     // Implementation to run.

@@ -92,8 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                 break;
             }
             case 2:
-                ewa::splatPerspective(src, dst, M, dsize, flags, border, border_value, p,
-                                      coverage);
+                ewa::splatPerspective(src, dst, M, dsize, flags, border, border_value, p, coverage);
                 checkOutput(dst, dsize.empty() ? src_size : dsize, type);
                 check(cv::checkRange(coverage), "coverage has NaN or Inf");
                 break;

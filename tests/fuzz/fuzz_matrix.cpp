@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string option = kOptions[data[0] % 3];
     const std::string value(reinterpret_cast<const char*>(data + 1), size - 1);
     try {
-        ewa_cli::Options o = ewa_cli::parseOptions({"in.png", "out.png", option, value,
-                                                    option == "--matrix" ? "--size" : "--matrix",
-                                                    option == "--matrix" ? "8x8" : "1,0,0,0,1,0,0,0,1"});
+        ewa_cli::Options o = ewa_cli::parseOptions(
+            {"in.png", "out.png", option, value, option == "--matrix" ? "--size" : "--matrix",
+             option == "--matrix" ? "8x8" : "1,0,0,0,1,0,0,0,1"});
         for (double h : o.matrix.val) {
             if (!std::isfinite(h)) __builtin_trap();  // accepted numbers are finite
         }
