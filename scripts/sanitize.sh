@@ -9,6 +9,12 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEWA_SANITIZE=ON -DEWA_BUILD_BENCH=OFF
 cmake --build build-asan -j2
+# The kernels are the same sources and options as the normal build's: start from its PoCL
+# cache when there is one.
+if [ -d build/pocl_cache ]; then
+    mkdir -p build-asan/pocl_cache
+    cp -rn build/pocl_cache/. build-asan/pocl_cache/
+fi
 cd build-asan
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp:print_suppressions=0"

@@ -77,7 +77,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     p.backend = in.byte() % 8 == 0 ? ewa::Backend::Reference : ewa::Backend::OpenCL;
 
     cv::Mat src(src_size, type);
-    if (!src.empty()) cv::randu(src, 0, depth == CV_16U ? 65535 : 255);
+    // Content from the input itself, not OpenCV's global RNG: each input must replay alike
+    // whatever ran before it.
+    cv::RNG rng(0x9e3779b97f4a7c15ULL ^ size);
+    if (!src.empty()) rng.fill(src, cv::RNG::UNIFORM, 0, depth == CV_16U ? 65535 : 255);
     cv::Mat dst, coverage;
     try {
         switch (op) {

@@ -3,6 +3,7 @@
 // and every input a fuzz run once crashed on (tests/fuzz/regressions/).
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -14,6 +15,7 @@ extern "C" __attribute__((weak)) int LLVMFuzzerInitialize(int* argc, char*** arg
 int main(int argc, char** argv) {
     if (LLVMFuzzerInitialize) LLVMFuzzerInitialize(&argc, &argv);
     int files = 0;
+    const bool verbose = std::getenv("EWA_REPLAY_VERBOSE") != nullptr;  // name each input
     for (int i = 1; i < argc; ++i) {
         std::vector<std::filesystem::path> paths;
         if (std::filesystem::is_directory(argv[i])) {
@@ -31,6 +33,7 @@ int main(int argc, char** argv) {
             }
             std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)),
                                        std::istreambuf_iterator<char>());
+            if (verbose) std::fprintf(stderr, "replay: %s\n", path.c_str());
             LLVMFuzzerTestOneInput(bytes.data(), bytes.size());
             ++files;
         }
