@@ -66,6 +66,20 @@ inline float2 ewa_map_derivative(__global const float2* map, int idx, int pos, i
     return (float2)(0.f);
 }
 
+// Map entry (x, y) of a cols x rows map (step in float2) and its Jacobian by central
+// differences, J = (dmx/dx, dmx/dy, dmy/dx, dmy/dy); false when the entry is not valid.
+inline bool ewa_map_at(__global const float2* map, int x, int y, int cols, int rows, int step,
+                       float2* m, float4* J) {
+    int idx = y * step + x;
+    float2 c = map[idx];
+    if (!ewa_map_valid(c)) return false;
+    *m = c;
+    float2 d_dx = ewa_map_derivative(map, idx, x, cols, 1, c);
+    float2 d_dy = ewa_map_derivative(map, idx, y, rows, step, c);
+    *J = (float4)(d_dx.x, d_dy.x, d_dx.y, d_dy.y);
+    return true;
+}
+
 #ifdef DST_T
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
     dst[idx] = CONVERT_DST(f.x);

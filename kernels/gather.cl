@@ -27,14 +27,7 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 #else
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
                             float2* u, float4* K) {
-    int idx = y * args->map_step + x;
-    float2 m = map[idx];
-    if (!ewa_map_valid(m)) return false;
-    *u = m;
-    float2 d_dx = ewa_map_derivative(map, idx, x, args->dst_cols, 1, m);
-    float2 d_dy = ewa_map_derivative(map, idx, y, args->dst_rows, args->map_step, m);
-    *K = (float4)(d_dx.x, d_dy.x, d_dx.y, d_dy.y);
-    return true;
+    return ewa_map_at(map, x, y, args->dst_cols, args->dst_rows, args->map_step, u, K);
 }
 #endif
 

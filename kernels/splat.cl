@@ -43,14 +43,7 @@ inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* m
 #else
 inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* map, int i, int j,
                             float2* x, float4* J) {
-    int idx = j * args->map_step + i;
-    float2 m = map[idx];
-    if (!ewa_map_valid(m)) return false;
-    *x = m;
-    float2 d_du = ewa_map_derivative(map, idx, i, args->src_cols, 1, m);
-    float2 d_dv = ewa_map_derivative(map, idx, j, args->src_rows, args->map_step, m);
-    *J = (float4)(d_du.x, d_dv.x, d_du.y, d_dv.y);
-    return true;
+    return ewa_map_at(map, i, j, args->src_cols, args->src_rows, args->map_step, x, J);
 }
 #endif
 

@@ -19,10 +19,8 @@ thread_local BufferHandles t_last_buffers;
 std::string gatherOptions(int type, const GatherSpec& spec, bool pyramid, bool float_levels,
                           bool count) {
     int depth = CV_MAT_DEPTH(type);
-    return "-cl-std=CL1.2 -DSRC_T=" +
-           (float_levels ? std::string("float") : elementTypeName(depth)) +
-           " -DDST_T=" + elementTypeName(depth) + " -DCONVERT_DST=" + convertName(depth) +
-           " -DCN=" + std::to_string(CV_MAT_CN(type)) + " -DBORDER=" + std::to_string(spec.border) +
+    return pixelOptions(float_levels ? std::string("float") : elementTypeName(depth), depth,
+                        CV_MAT_CN(type), spec.border) +
            " -DMAP_KIND=" + std::to_string(spec.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP) +
            " -DPYRAMID=" + std::to_string(pyramid ? 1 : 0) +
            " -DCOUNT_TEXELS=" + std::to_string(count ? 1 : 0);

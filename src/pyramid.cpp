@@ -45,6 +45,12 @@ std::string convertName(int depth) {
     }
 }
 
+std::string pixelOptions(const std::string& src_t, int depth, int cn, int border) {
+    return "-cl-std=CL1.2 -DSRC_T=" + src_t + " -DDST_T=" + elementTypeName(depth) +
+           " -DCONVERT_DST=" + convertName(depth) + " -DCN=" + std::to_string(cn) +
+           " -DBORDER=" + std::to_string(border);
+}
+
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
                         int border, const cv::Scalar& border_value,

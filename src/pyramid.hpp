@@ -23,6 +23,10 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels);
 // OpenCL C element type for a cv depth: uchar, ushort or float.
 std::string elementTypeName(int depth);
 
+// Build options of the pixel-type family shared by the gather and splat programs: SRC_T,
+// DST_T, CONVERT_DST for dst depth, CN and BORDER (common.cl).
+std::string pixelOptions(const std::string& src_t, int depth, int cn, int border);
+
 // The kernels' saturating conversion from float to that type (float: none, "").
 std::string convertName(int depth);
 

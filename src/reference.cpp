@@ -84,6 +84,20 @@ cv::Vec2d ewa_map_derivative(const cv::Mat& map, int x, int y, int dx, int dy) {
     return next - prev;  // one-sided, or zero when neither neighbour is valid
 }
 
+bool ewa_map_at(const cv::Mat& map, int x, int y, double m[2], double J[4]) {
+    cv::Vec2f c = map.at<cv::Vec2f>(y, x);
+    if (!ewa_map_valid(c)) return false;
+    m[0] = c[0];
+    m[1] = c[1];
+    cv::Vec2d d_dx = ewa_map_derivative(map, x, y, 1, 0);
+    cv::Vec2d d_dy = ewa_map_derivative(map, x, y, 0, 1);
+    J[0] = d_dx[0];
+    J[1] = d_dy[0];
+    J[2] = d_dx[1];
+    J[3] = d_dy[1];
+    return true;
+}
+
 namespace {
 
 struct Vec4 {
@@ -112,17 +126,7 @@ struct Level {
 };
 
 bool ewa_inverse_map_remap(const cv::Mat& map, int x, int y, double u[2], double K[4]) {
-    cv::Vec2f m = map.at<cv::Vec2f>(y, x);
-    if (!ewa_map_valid(m)) return false;
-    u[0] = m[0];
-    u[1] = m[1];
-    cv::Vec2d d_dx = ewa_map_derivative(map, x, y, 1, 0);
-    cv::Vec2d d_dy = ewa_map_derivative(map, x, y, 0, 1);
-    K[0] = d_dx[0];
-    K[1] = d_dy[0];
-    K[2] = d_dx[1];
-    K[3] = d_dy[1];
-    return true;
+    return ewa_map_at(map, x, y, u, K);
 }
 
 double ewa_filter_level(const Level& level, double u, double v, double V00, double V01, double V11,

@@ -17,6 +17,10 @@ bool ewa_map_valid(const cv::Vec2f& m);
 // where a neighbour is missing or invalid, zero where both are.
 cv::Vec2d ewa_map_derivative(const cv::Mat& map, int x, int y, int dx, int dy);
 
+// Map entry (x, y) and its Jacobian by central differences, J = (dmx/dx, dmx/dy, dmy/dx,
+// dmy/dy); false when the entry is not valid.
+bool ewa_map_at(const cv::Mat& map, int x, int y, double m[2], double J[4]);
+
 // Writes the first dst.channels() of f to pixel (x, y), rounded and saturated to dst's depth.
 void ewa_store(cv::Mat& dst, int x, int y, const double f[4]);
 

@@ -26,9 +26,7 @@ size_t ceilDiv(size_t n, size_t d) { return (n + d - 1) / d; }
 
 std::string splatOptions(int type, const SplatSpec& spec) {
     int depth = CV_MAT_DEPTH(type);
-    return "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(depth) +
-           " -DDST_T=" + elementTypeName(depth) + " -DCONVERT_DST=" + convertName(depth) +
-           " -DCN=" + std::to_string(CV_MAT_CN(type)) + " -DBORDER=" + std::to_string(spec.border) +
+    return pixelOptions(elementTypeName(depth), depth, CV_MAT_CN(type), spec.border) +
            " -DMAP_KIND=" + std::to_string(spec.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP);
 }
 

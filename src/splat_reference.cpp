@@ -17,17 +17,7 @@ namespace {
 // ewa_forward_map: destination position x and Jacobian J = dx/du of sample (u, v).
 bool ewa_forward_map(const SplatSpec& spec, int u, int v, double x[2], double J[4]) {
     if (spec.homography) return ewa_inverse_map_homography(spec.M, u, v, x, J);  // same formulas
-    cv::Vec2f m = spec.map.at<cv::Vec2f>(v, u);
-    if (!ewa_map_valid(m)) return false;
-    x[0] = m[0];
-    x[1] = m[1];
-    cv::Vec2d d_du = ewa_map_derivative(spec.map, u, v, 1, 0);
-    cv::Vec2d d_dv = ewa_map_derivative(spec.map, u, v, 0, 1);
-    J[0] = d_du[0];
-    J[1] = d_dv[0];
-    J[2] = d_du[1];
-    J[3] = d_dv[1];
-    return true;
+    return ewa_map_at(spec.map, u, v, x, J);
 }
 
 // Per-pixel sums: sum rho f (4 channels), sum rho, and the source's own sum rho.

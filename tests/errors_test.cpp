@@ -6,24 +6,15 @@
 #include <string>
 
 #include "ewa/ewa.hpp"
+#include "test_util.hpp"
 
 namespace {
+
+using ewa_test::expectRefused;
 
 const cv::Matx33d kIdentity = cv::Matx33d::eye();
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const double kInf = std::numeric_limits<double>::infinity();
-
-// Expects fn to throw cv::Exception with `code` and a message containing `needle`.
-template <typename Fn>
-void expectRefused(Fn fn, int code, const std::string& needle) {
-    try {
-        fn();
-        ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-    } catch (const cv::Exception& e) {
-        EXPECT_EQ(e.code, code) << e.err;
-        EXPECT_NE(e.err.find(needle), std::string::npos) << "message: " << e.err;
-    }
-}
 
 cv::Mat smallImage(int type = CV_8UC1) {
     cv::Mat img(8, 8, type);

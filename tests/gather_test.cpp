@@ -60,7 +60,7 @@ void maskUndecidable(const ewa_test::Warp& warp, cv::Size src_size, int border, 
     }
 }
 
-using Case = std::tuple<int, int, int>;  // depth, channels, border
+using Case = ewa_test::TypeBorderCase;
 
 class GatherVsReference : public ::testing::TestWithParam<Case> {
   protected:
@@ -95,22 +95,7 @@ TEST_P(GatherVsReference, MatchesReference) {
     }
 }
 
-std::string caseName(const ::testing::TestParamInfo<Case>& info) {
-    static const char* borders[] = {"constant", "replicate",  "reflect",
-                                    "wrap",     "reflect101", "transparent"};
-    auto [depth, cn, border] = info.param;
-    return std::string(depth == CV_8U    ? "u8"
-                       : depth == CV_16U ? "u16"
-                                         : "f32") +
-           "_c" + std::to_string(cn) + "_" + borders[border];
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    All, GatherVsReference,
-    ::testing::Combine(::testing::Values(CV_8U, CV_16U, CV_32F), ::testing::Values(1, 3, 4),
-                       ::testing::Values(cv::BORDER_CONSTANT, cv::BORDER_REPLICATE,
-                                         cv::BORDER_REFLECT, cv::BORDER_WRAP,
-                                         cv::BORDER_REFLECT_101, cv::BORDER_TRANSPARENT)),
-    caseName);
+INSTANTIATE_TEST_SUITE_P(All, GatherVsReference, ewa_test::allTypesAndBorders(),
+                         ewa_test::typeBorderName);
 
 }  // namespace

@@ -20,29 +20,14 @@
 
 namespace {
 
+using ewa_test::expectRefused;
+
+using ewa_test::bitIdentical;
+
 class Reliability : public ::testing::Test {
   protected:
     void SetUp() override { ewa_test::announceDevice(); }
 };
-
-bool bitIdentical(const cv::Mat& a, const cv::Mat& b) {
-    if (a.size() != b.size() || a.type() != b.type()) return false;
-    for (int y = 0; y < a.rows; ++y) {
-        if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
-    }
-    return true;
-}
-
-template <typename Fn>
-void expectRefused(Fn fn, int code, const std::string& needle) {
-    try {
-        fn();
-        ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
-    } catch (const cv::Exception& e) {
-        EXPECT_EQ(e.code, code) << e.err;
-        EXPECT_NE(e.err.find(needle), std::string::npos) << "message: " << e.err;
-    }
-}
 
 TEST_F(Reliability, BandedGatherEqualsOneLaunch) {
     // Budgets that leave room for the source (and its full pyramid) plus a few output rows:

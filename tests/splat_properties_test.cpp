@@ -14,6 +14,8 @@
 
 namespace {
 
+using ewa_test::bitIdentical;
+
 using ewa_test::imagesNear;
 
 // Coverage ripple: footprints are Gaussians cut and shifted to zero at the cut-off, whose sum
@@ -25,14 +27,6 @@ class SplatProperties : public ::testing::Test {
   protected:
     void SetUp() override { ewa_test::announceDevice(); }
 };
-
-bool bitIdentical(const cv::Mat& a, const cv::Mat& b) {
-    if (a.size() != b.size() || a.type() != b.type()) return false;
-    for (int y = 0; y < a.rows; ++y) {
-        if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
-    }
-    return true;
-}
 
 // The forward maps of homography M (source -> destination) over the source's size.
 void forwardMaps(const cv::Matx33d& M, cv::Size src_size, cv::Mat& map_x, cv::Mat& map_y) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "ewa/ewa.hpp"
@@ -68,6 +69,31 @@ std::vector<Warp> standardWarps(cv::Size size) {
 }
 
 bool allFinite(const cv::Mat& img) { return cv::checkRange(img); }
+
+bool bitIdentical(const cv::Mat& a, const cv::Mat& b) {
+    if (a.size() != b.size() || a.type() != b.type()) return false;
+    for (int y = 0; y < a.rows; ++y) {
+        if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+    }
+    return true;
+}
+
+::testing::internal::ParamGenerator<TypeBorderCase> allTypesAndBorders() {
+    return ::testing::Combine(
+        ::testing::Values(CV_8U, CV_16U, CV_32F), ::testing::Values(1, 3, 4),
+        ::testing::Values(cv::BORDER_CONSTANT, cv::BORDER_REPLICATE, cv::BORDER_REFLECT,
+                          cv::BORDER_WRAP, cv::BORDER_REFLECT_101, cv::BORDER_TRANSPARENT));
+}
+
+std::string typeBorderName(const ::testing::TestParamInfo<TypeBorderCase>& info) {
+    static const char* borders[] = {"constant", "replicate",  "reflect",
+                                    "wrap",     "reflect101", "transparent"};
+    auto [depth, cn, border] = info.param;
+    return std::string(depth == CV_8U    ? "u8"
+                       : depth == CV_16U ? "u16"
+                                         : "f32") +
+           "_c" + std::to_string(cn) + "_" + borders[border];
+}
 
 void announceDevice() {
     static bool done = false;

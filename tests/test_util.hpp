@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace ewa_test {
@@ -31,6 +32,27 @@ std::vector<Warp> standardWarps(cv::Size size);
 
 // True when no element of a CV_32F image is NaN or infinite.
 bool allFinite(const cv::Mat& img);
+
+// Same size, type and bytes (ROIs compared row by row).
+bool bitIdentical(const cv::Mat& a, const cv::Mat& b);
+
+// Expects fn to throw cv::Exception with `code` and a message containing `needle`.
+template <typename Fn>
+void expectRefused(Fn fn, int code, const std::string& needle) {
+    try {
+        fn();
+        ADD_FAILURE() << "no exception; expected one mentioning '" << needle << "'";
+    } catch (const cv::Exception& e) {
+        EXPECT_EQ(e.code, code) << e.err;
+        EXPECT_NE(e.err.find(needle), std::string::npos) << "message: " << e.err;
+    }
+}
+
+// The depth x channels x border mode matrix of the reference comparisons, and its test names
+// ("u8_c3_reflect101").
+using TypeBorderCase = std::tuple<int, int, int>;  // depth, channels, border
+::testing::internal::ParamGenerator<TypeBorderCase> allTypesAndBorders();
+std::string typeBorderName(const ::testing::TestParamInfo<TypeBorderCase>& info);
 
 // Sets POCL_CACHE_DIR (if unset) and prints the device once.
 void announceDevice();
