@@ -48,6 +48,21 @@ inline float4 ewa_load(__global const SRC_T* base, int idx) {
 #endif
 }
 
+// The projective map H (row-major 3x3, sign-normalised) at (x, y): the mapped point and its
+// exact Jacobian (DESIGN.md 3.2). False when p2 = (H (x, y, 1))_2 is not strictly on the
+// visible side (DESIGN.md 3.1; relative to the terms that cancel) or the point lies beyond
+// EWA_COORD_LIMIT. The gather calls it with N, the splat with M.
+inline bool ewa_projective_map(const float* H, float x, float y, float2* p, float4* J) {
+    float p2 = H[6] * x + H[7] * y + H[8];
+    if (!(p2 > EWA_HORIZON_EPS * (fabs(H[6] * x) + fabs(H[7] * y) + fabs(H[8])))) return false;
+    float px = (H[0] * x + H[1] * y + H[2]) / p2;
+    float py = (H[3] * x + H[4] * y + H[5]) / p2;
+    if (!(fabs(px) < EWA_COORD_LIMIT && fabs(py) < EWA_COORD_LIMIT)) return false;
+    *p = (float2)(px, py);
+    *J = (float4)(H[0] - px * H[6], H[1] - px * H[7], H[3] - py * H[6], H[4] - py * H[7]) / p2;
+    return true;
+}
+
 // Remap-style maps (float2 per pixel): an entry is valid when finite and within
 // EWA_COORD_LIMIT.
 inline bool ewa_map_valid(float2 m) {

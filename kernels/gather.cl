@@ -12,17 +12,8 @@
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
                             float2* u, float4* K) {
-    const float* N = args->N;
-    float fx = (float)x, fy = (float)y;
-    float p2 = N[6] * fx + N[7] * fy + N[8];
-    if (!(p2 > EWA_HORIZON_EPS * (fabs(N[6] * fx) + fabs(N[7] * fy) + fabs(N[8])))) return false;
-    float uu = (N[0] * fx + N[1] * fy + N[2]) / p2;
-    float vv = (N[3] * fx + N[4] * fy + N[5]) / p2;
-    if (!(fabs(uu) < EWA_COORD_LIMIT && fabs(vv) < EWA_COORD_LIMIT)) return false;
-    *u = (float2)(uu, vv);
-    // Exact derivatives of the projective map (DESIGN.md 3.2); K = (du/dx, du/dy, dv/dx, dv/dy).
-    *K = (float4)(N[0] - uu * N[6], N[1] - uu * N[7], N[3] - vv * N[6], N[4] - vv * N[7]) / p2;
-    return true;
+    // K = (du/dx, du/dy, dv/dx, dv/dy).
+    return ewa_projective_map(args->N, (float)x, (float)y, u, K);
 }
 #else
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,

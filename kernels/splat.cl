@@ -27,18 +27,8 @@
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY
 inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* map, int i, int j,
                             float2* x, float4* J) {
-    const float* M = args->M;
-    float u = (float)(i - args->ring), v = (float)(j - args->ring);
-    float p2 = M[6] * u + M[7] * v + M[8];
-    if (!(p2 > EWA_HORIZON_EPS * (fabs(M[6] * u) + fabs(M[7] * v) + fabs(M[8])))) return false;
-    float inv_p2 = 1.f / p2;
-    float xx = (M[0] * u + M[1] * v + M[2]) * inv_p2;
-    float yy = (M[3] * u + M[4] * v + M[5]) * inv_p2;
-    if (!(fabs(xx) < EWA_COORD_LIMIT && fabs(yy) < EWA_COORD_LIMIT)) return false;
-    *x = (float2)(xx, yy);
     // DESIGN.md 4.2: the formulas of 3.2 with M in place of N.
-    *J = (float4)(M[0] - xx * M[6], M[1] - xx * M[7], M[3] - yy * M[6], M[4] - yy * M[7]) * inv_p2;
-    return true;
+    return ewa_projective_map(args->M, (float)(i - args->ring), (float)(j - args->ring), x, J);
 }
 #else
 inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* map, int i, int j,
