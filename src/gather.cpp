@@ -12,9 +12,7 @@ namespace {
 
 void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spec, cv::Mat* counts,
          Source::Impl* prepared = nullptr) {
-    // TRANSPARENT keeps dst's pixels where nothing lands, so dst is only (re)created when
-    // its size or type differs, exactly as cv::warpPerspective does.
-    dst_.create(spec.dsize, src.type());
+    detail::createDestination(dst_, spec.dsize, src.type(), spec.border, spec.border_value);
     cv::Mat dst = dst_.getMat();
     if (spec.params.backend == Backend::Reference) {
         detail::gatherReference(src, dst, spec, counts);
@@ -50,7 +48,7 @@ bool useUMatPath(cv::InputArray src, cv::OutputArray dst, const Params& params) 
 
 void runUMat(cv::InputArray src_, cv::OutputArray dst_, const detail::GatherSpec& spec) {
     cv::UMat src = src_.getUMat();
-    dst_.create(spec.dsize, src.type());
+    detail::createDestination(dst_, spec.dsize, src.type(), spec.border, spec.border_value);
     cv::UMat dst = dst_.getUMat();
     // In place: read the source from a device-side copy.
     if (dst.u == src.u) src = src.clone();
@@ -60,6 +58,16 @@ void runUMat(cv::InputArray src_, cv::OutputArray dst_, const detail::GatherSpec
 }  // namespace
 
 namespace detail {
+
+void createDestination(cv::OutputArray dst, cv::Size size, int type, int border,
+                       const cv::Scalar& border_value) {
+    // TRANSPARENT keeps dst's pixels where nothing lands, so dst is only (re)created when its
+    // size or type differs, as cv::warpPerspective does; a dst created here starts as
+    // borderValue rather than as whatever the allocator returned (which may hold NaN).
+    bool fresh = dst.empty() || dst.size() != size || dst.type() != type;
+    dst.create(size, type);
+    if (fresh && border == cv::BORDER_TRANSPARENT) dst.setTo(border_value);
+}
 
 // src may alias dst (in place): the source must then be read from a copy.
 cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {

@@ -51,6 +51,11 @@ void checkDstSize(cv::Size dsize);
 // validated (3x3, float, finite, not singular) and normalised for the kernels.
 cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size);
 
+// dst.create(size, type); under TRANSPARENT a dst this allocates (it was empty or of another
+// size or type) is filled with border_value, so no pixel holds uninitialised memory.
+void createDestination(cv::OutputArray dst, cv::Size size, int type, int border,
+                       const cv::Scalar& border_value);
+
 // src, or a copy of it when it aliases dst (in place calls read the source from the copy).
 cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst);
 

@@ -65,9 +65,7 @@ void run(const cv::Mat& src, cv::OutputArray dst_, const detail::SplatSpec& spec
                             "is above the limit of %lld",
                             samples, src.cols, src.rows, spec.ring, kMaxSplatSamples));
     }
-    // TRANSPARENT keeps dst's pixels where nothing lands: dst is only (re)created when its
-    // size or type differs.
-    dst_.create(spec.dsize, src.type());
+    detail::createDestination(dst_, spec.dsize, src.type(), spec.border, spec.border_value);
     cv::Mat dst = dst_.getMat();
     cv::Mat coverage;
     cv::Mat* cov = coverage_.needed() ? &coverage : nullptr;

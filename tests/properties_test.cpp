@@ -351,4 +351,32 @@ TEST_F(GatherProperties, HorizonRowsConvergeToTheMean) {
     EXPECT_GT(std::abs(mean[0] - 120.0) + stddev[0], 30.0);
 }
 
+TEST_F(GatherProperties, TransparentFillsADestinationItAllocates) {
+    // Found by fuzz_api: a dst the call allocates has no pixels to keep. It starts as the
+    // border value (here: pixels whose source point is outside the image), never as
+    // uninitialised memory, for the gather and the splat.
+    cv::Mat src = ewa_test::randomImage(cv::Size(17, 17), CV_32FC4, 31);
+    cv::Matx33d M(0.5, 0, 2, 0, 0.5, 2, 0, 0, 1);
+    const cv::Scalar bv(1.5, 2.5, 3.5, 4.5);
+    for (int run = 0; run < 2; ++run) {
+        cv::Mat gathered, splatted;
+        if (run == 0) {
+            ewa::warpPerspective(src, gathered, M, cv::Size(13, 11), 0, cv::BORDER_TRANSPARENT, bv);
+            ewa::splatPerspective(src, splatted, M, cv::Size(13, 11), 0, cv::BORDER_TRANSPARENT,
+                                  bv);
+        } else {  // of another size: reallocated too
+            gathered.create(5, 5, CV_32FC4);
+            splatted.create(5, 5, CV_8UC1);
+            ewa::warpPerspective(src, gathered, M, cv::Size(13, 11), 0, cv::BORDER_TRANSPARENT, bv);
+            ewa::splatPerspective(src, splatted, M, cv::Size(13, 11), 0, cv::BORDER_TRANSPARENT,
+                                  bv);
+        }
+        for (const cv::Mat& out : {gathered, splatted}) {
+            EXPECT_TRUE(ewa_test::allFinite(out));
+            cv::Vec4f corner = out.at<cv::Vec4f>(10, 12);  // maps outside the source
+            EXPECT_EQ(corner, cv::Vec4f(1.5f, 2.5f, 3.5f, 4.5f));
+        }
+    }
+}
+
 }  // namespace
