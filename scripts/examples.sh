@@ -18,3 +18,9 @@ mkdir -p docs
 ./build/ewa-warp demo/demo_checkerboard.png docs/example_plane.png \
     --points "0,0 290,120  511,0 350,120  511,511 370,140  0,511 270,140" \
     --size 640x360 --border wrap --compare docs/example_plane_compare.png --time
+
+# 3. Forward (EWA splatting): the checkerboard tile thrown onto a tilted card, with its
+# coverage (the antialiased silhouette, usable as alpha).
+./build/ewa-warp demo/demo_checkerboard.png docs/example_forward.png \
+    --matrix "0.6,0.3,40,-0.05,0.5,60,-0.0004,0.0009,1" --size 640x400 \
+    --mode forward --coverage docs/example_forward_coverage.png --time
