@@ -208,7 +208,7 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
             coverage[band_py * args.dst_cols + px] = cov[c];
             float gate = BORDER == EWA_BORDER_CONSTANT ? wsum[c] : cov[c];
             float4 out = border;
-            if (gate >= args.min_coverage) {
+            if (gate >= args.min_coverage && wsum[c] > 0.f) {
                 out = sum[c] / wsum[c];
             } else if (BORDER == EWA_BORDER_TRANSPARENT) {
                 continue;

@@ -106,7 +106,7 @@ void splatReference(const cv::Mat& src, cv::Mat& dst, const SplatSpec& spec, cv:
             // Gating as ewa_splat_accumulate: CONSTANT on the total weight, others on coverage.
             double gate = spec.border == cv::BORDER_CONSTANT ? sums.weight[i] : sums.coverage[i];
             double out[4];
-            if (gate >= spec.params.min_coverage) {
+            if (gate >= spec.params.min_coverage && sums.weight[i] > 0) {
                 for (int c = 0; c < 4; ++c) out[c] = sums.value[4 * i + c] / sums.weight[i];
             } else if (spec.border == cv::BORDER_TRANSPARENT) {
                 continue;

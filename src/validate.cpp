@@ -24,6 +24,7 @@ constexpr double kMaxCondition = 1e12;
 constexpr double kMinSigma = 1e-3, kMaxSigma = 1e3;  // texels / pixels
 constexpr double kMinCutoff = 0.5, kMaxCutoff = 8;   // Mahalanobis radius; seed: 2 to 4
 constexpr double kMaxAnisotropy = 64;
+constexpr double kMinCoverage = 1e-6;
 
 bool finite(double x) { return std::isfinite(x); }
 
@@ -68,11 +69,9 @@ void checkParams(const Params& p) {
     within(p.sigma_h, kMinSigma, kMaxSigma, "sigma_h");
     within(p.cutoff, kMinCutoff, kMaxCutoff, "cutoff");
     within(p.max_anisotropy, 1, kMaxAnisotropy, "max_anisotropy");
-    if (!(finite(p.min_coverage) && p.min_coverage > 0 && p.min_coverage <= 1)) {
-        CV_Error(
-            cv::Error::StsOutOfRange,
-            cv::format("ewa: Params::min_coverage = %g; it must be in (0, 1]", p.min_coverage));
-    }
+    // At least kMinCoverage: a smaller value rounds to 0 in the kernels' float, and a pixel
+    // with no weight at all would pass the gate (fuzz_api found the NaN that gave).
+    within(p.min_coverage, kMinCoverage, 1, "min_coverage");
     if (!(finite(p.max_footprint) && p.max_footprint >= 1)) {
         CV_Error(cv::Error::StsOutOfRange,
                  cv::format("ewa: Params::max_footprint = %g; it must be finite and >= 1",

@@ -206,7 +206,8 @@ TEST(SplatErrors, WhatTheGatherRefuses) {
 }
 
 TEST(SplatErrors, SplatParams) {
-    for (double bad : {0.0, -0.1, 1.5, kNaN}) {
+    // 1e-170 found by fuzz_api: it rounded to 0 in float and let empty pixels through (NaN).
+    for (double bad : {0.0, -0.1, 1.5, kNaN, 1e-170}) {
         ewa::Params p;
         p.min_coverage = bad;
         expectRefused([&] { splatWarp(smallImage(), kIdentity, {}, p); }, cv::Error::StsOutOfRange,

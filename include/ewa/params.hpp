@@ -32,7 +32,7 @@ struct Params {
     // samples; ~1 inside the warped image, ~0.5 on its edge) is below this get borderValue
     // (TRANSPARENT: stay as they were). CONSTANT gates on the total weight instead, border
     // samples included, so the silhouette fades into borderValue. 0.5 puts the edge where a
-    // pixel centre leaves the image; lower keeps more of partly covered pixels. In (0, 1].
+    // pixel centre leaves the image; lower keeps more of partly covered pixels. In [1e-6, 1].
     double min_coverage = 0.5;
     // Splat only: largest footprint side in destination pixels. A sample whose footprint
     // would be wider (with the default filter: magnified more than ~58 times) is skipped
