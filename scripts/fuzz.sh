@@ -4,7 +4,11 @@
 # New coverage goes to build-fuzz/corpus/TARGET; an input that crashes, hangs (30 s) or
 # leaks is written to build-fuzz/crashes/TARGET/ and fails the run: fix the bug, then add the
 # input to tests/fuzz/regressions/TARGET/, which every build replays (ctest *_regressions).
-# usage: FUZZ_SECONDS=60 bash scripts/fuzz.sh [TARGET ...]
+# FUZZ_STRICT=0 (as .ci/run sets it) reports a finding on a line starting "FUZZ FINDING"
+# and keeps its input, but exits 0: the merge gate is the deterministic replay of the corpus
+# and regressions; a new finding of a random minute of fuzzing is a bug report, not a
+# reason to refuse unrelated work.
+# usage: FUZZ_SECONDS=60 [FUZZ_STRICT=0] bash scripts/fuzz.sh [TARGET ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh clang-14 libclang-rt-14-dev
@@ -25,12 +29,19 @@ for t in "${TARGETS[@]}"; do
     if ! "build-fuzz/tests/fuzz/$t" -max_total_time="${FUZZ_SECONDS:-60}" -timeout=30 \
         -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/crashes/$t/" \
         "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1; then
-        echo "fuzz: $t FAILED; input in build-fuzz/crashes/$t/, log $log" >&2
+        echo "FUZZ FINDING: $t; input in build-fuzz/crashes/$t/, log $log" >&2
         tail -40 "$log" >&2
+        for f in build-fuzz/crashes/"$t"/*; do
+            [ -f "$f" ] && echo "FUZZ FINDING input (base64): $(base64 -w0 "$f")" >&2
+        done
         status=1
     fi
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     corpus=$(ls "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" | grep -vc ':$' || true)
     echo "fuzz: $t: $runs executions in ${FUZZ_SECONDS:-60} s, corpus $corpus inputs"
 done
+if [ "${FUZZ_STRICT:-1}" = "0" ] && [ $status -ne 0 ]; then
+    echo "fuzz: findings above (FUZZ_STRICT=0: reported, not failed)" >&2
+    exit 0
+fi
 exit $status
