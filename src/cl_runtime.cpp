@@ -96,11 +96,11 @@ DeviceMemoryLimits deviceMemoryLimits(const Context::Impl& ctx, size_t budget_by
     return limits;
 }
 
-void checkDeviceMemory(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole) {
+void checkDeviceMemory(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole) {
     bandRows(limits, whole, 1, 0, 1);
 }
 
-int bandRows(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole,
+int bandRows(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole,
              size_t band_row_bytes, size_t buffer_row_bytes, int rows) {
     constexpr double kMiB = 1024.0 * 1024.0;
     const char* source =

@@ -5,7 +5,6 @@
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
 #define CL_HPP_ENABLE_EXCEPTIONS
 #include <CL/opencl.hpp>
-#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <string>
@@ -70,11 +69,11 @@ struct NamedBytes {
 // (its largest buffer buffer_row_bytes per row) fit the limits: rows when everything fits.
 // Throws cv::Exception (StsNoMem) naming the buffer and the limit when not even one row fits,
 // before anything is allocated.
-int bandRows(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole,
+int bandRows(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole,
              size_t band_row_bytes, size_t buffer_row_bytes, int rows);
 
 // Throws as bandRows does when the buffers in `whole` together do not fit the limits.
-void checkDeviceMemory(const DeviceMemoryLimits& limits, std::initializer_list<NamedBytes> whole);
+void checkDeviceMemory(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole);
 
 // Sets what ewa::lastCallTimings returns on the calling thread.
 void setLastCallTimings(const Timings& t);

@@ -241,12 +241,11 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
     const size_t offsets_bytes = (samples + 1) * sizeof(cl_ulong);
     const size_t row_bytes = dst.cols * (dst.elemSize() + sizeof(cl_float));
     const size_t fixed_bytes = src_bytes + map_bytes + footprint_bytes + offsets_bytes;
-    int band_rows = bandRows(limits,
-                             {{"the source", src_bytes},
-                              {"the forward map", map_bytes},
-                              {"the footprints", footprint_bytes},
-                              {"the pair offsets", offsets_bytes}},
-                             row_bytes, row_bytes, dst.rows);
+    const std::vector<NamedBytes> whole = {{"the source", src_bytes},
+                                           {"the forward map", map_bytes},
+                                           {"the footprints", footprint_bytes},
+                                           {"the pair offsets", offsets_bytes}};
+    int band_rows = bandRows(limits, whole, row_bytes, row_bytes, dst.rows);
 
     // Uploads: the source, the forward map, the weight table.
     run.src = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
@@ -314,12 +313,10 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
                         std::max(EWA_SPLAT_TILE, rows / 2 / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
                     continue;
                 }
-                checkDeviceMemory(limits, {{"the source", src_bytes},
-                                           {"the forward map", map_bytes},
-                                           {"the footprints", footprint_bytes},
-                                           {"the pair offsets", offsets_bytes},
-                                           {"a band of 16 rows", rows * row_bytes},
-                                           {"its (footprint, tile) pairs", pairs * pair_bytes}});
+                std::vector<NamedBytes> need = whole;
+                need.push_back({"one band of rows", rows * row_bytes});
+                need.push_back({"its (footprint, tile) pairs", pairs * pair_bytes});
+                checkDeviceMemory(limits, need);
             }
         }
         const size_t band_bytes = rows * dst.cols * dst.elemSize();

@@ -54,13 +54,24 @@ void ewa_splat_value(const cv::Mat& src, const SplatSpec& spec, int u, int v, do
     }
 }
 
+// What every footprint of a call shares, computed once per call.
+struct FootprintConstants {
+    double sr2, sh2, r2, w_cut, weight_scale;
+    explicit FootprintConstants(const Params& p)
+        : sr2(p.sigma_r * p.sigma_r),
+          sh2(p.sigma_h * p.sigma_h),
+          r2(p.cutoff * p.cutoff),
+          w_cut(std::exp(-0.5 * r2)),
+          weight_scale(splatWeightScale(p.cutoff)) {}
+};
+
 // Splats sample (u, v) into sums.
-void splatSample(const cv::Mat& src, const SplatSpec& spec, int u, int v, Sums* sums) {
+void splatSample(const cv::Mat& src, const SplatSpec& spec, const FootprintConstants& k, int u,
+                 int v, Sums* sums) {
     const Params& p = spec.params;
     double x[2], J[4];
     if (!ewa_forward_map(spec, u, v, x, J)) return;
-    const double sr2 = p.sigma_r * p.sigma_r, sh2 = p.sigma_h * p.sigma_h;
-    const double r2 = p.cutoff * p.cutoff, w_cut = std::exp(-0.5 * r2);
+    const double sr2 = k.sr2, sh2 = k.sh2, r2 = k.r2, w_cut = k.w_cut;
     double V00 = sr2 * (J[0] * J[0] + J[1] * J[1]) + sh2;
     double V01 = sr2 * (J[0] * J[2] + J[1] * J[3]);
     double V11 = sr2 * (J[2] * J[2] + J[3] * J[3]) + sh2;
@@ -68,7 +79,7 @@ void splatSample(const cv::Mat& src, const SplatSpec& spec, int u, int v, Sums* 
     double detV = sr2 * sr2 * detJ * detJ + sh2 * (V00 + V11 - sh2);
     double hx = std::sqrt(r2 * V00), hy = std::sqrt(r2 * V11);
     if (!(std::isfinite(detV) && 2 * hx <= p.max_footprint && 2 * hy <= p.max_footprint)) return;
-    double weight = std::abs(detJ) * splatWeightScale(p.cutoff) / std::sqrt(detV);
+    double weight = std::abs(detJ) * k.weight_scale / std::sqrt(detV);
     double f[4];
     bool real;
     ewa_splat_value(src, spec, u, v, f, &real);
@@ -95,8 +106,10 @@ void splatSample(const cv::Mat& src, const SplatSpec& spec, int u, int v, Sums* 
 
 void splatReference(const cv::Mat& src, cv::Mat& dst, const SplatSpec& spec, cv::Mat* coverage) {
     Sums sums(spec.dsize);
+    const FootprintConstants k(spec.params);
     for (int v = -spec.ring; v < src.rows + spec.ring; ++v) {
-        for (int u = -spec.ring; u < src.cols + spec.ring; ++u) splatSample(src, spec, u, v, &sums);
+        for (int u = -spec.ring; u < src.cols + spec.ring; ++u)
+            splatSample(src, spec, k, u, v, &sums);
     }
     if (coverage) coverage->create(spec.dsize, CV_32FC1);
     for (int y = 0; y < dst.rows; ++y) {

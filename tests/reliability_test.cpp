@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstring>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <string>

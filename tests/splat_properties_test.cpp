@@ -4,7 +4,6 @@
 // behind the camera skipped, forward maps equal to the homography's.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 

@@ -2,7 +2,6 @@
 // depth x channels x border mode x warp x size, and the splat's determinism.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
