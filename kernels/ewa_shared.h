@@ -54,17 +54,20 @@ typedef struct {
     int band_rows;  /* rows of this launch; dst and texel_counts hold the band only */
     int map_step;   /* remap: step of the float2 map, in float2 elements */
     int num_levels; /* 1 for the exact filter */
-    int level_rows[EWA_MAX_LEVELS];
+    int level_rows[EWA_MAX_LEVELS]; /* stored sizes, margins included */
     int level_cols[EWA_MAX_LEVELS];
     int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */
     int level_offset[EWA_MAX_LEVELS]; /* in elements */
+    int level_origin[EWA_MAX_LEVELS]; /* stored index of the level's texel 0 (its margin) */
 } ewa_gather_args;
 
-/* Arguments of ewa_pyr_down: one level from the one below. */
+/* Arguments of ewa_pyr_down: one level from the one below. Sizes are the stored ones; a
+ * level's texel i is stored at index i + origin (its margin, src/pyramid.hpp). */
 typedef struct {
     float border[4];
     int src_rows, src_cols, src_step, src_offset; /* steps/offsets in floats */
     int dst_rows, dst_cols, dst_step, dst_offset;
+    int src_origin, dst_origin;
 } ewa_pyr_args;
 
 /* Forward splatting (kernels/splat.cl): the destination is cut into square tiles of

@@ -151,8 +151,9 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     v00 += lift;
     v11 += lift;
     float inv = ldexp(1.f, -L);
-    return ewa_filter_normalised(levels, args, L, u.x * inv, u.y * inv, v00, v01, v11,
-                                 v00 * v11 - v01 * v01, border, out, texels);
+    float origin = (float)args->level_origin[L];  // level texel i is stored at i + origin
+    return ewa_filter_normalised(levels, args, L, u.x * inv + origin, u.y * inv + origin, v00, v01,
+                                 v11, v00 * v11 - v01 * v01, border, out, texels);
 }
 
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):

@@ -27,22 +27,24 @@ __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_o
 
 // Level L+1 from level L: the 5x5 binomial [1 4 6 4 1]/16 (separable) centred on level-L
 // texel (2x, 2y), honouring the border mode: CONSTANT taps read the border value,
-// TRANSPARENT taps are dropped and the rest renormalised.
+// TRANSPARENT taps are dropped and the rest renormalised. A level's texel i is stored at
+// index i + origin (its margin); the work-item ids are stored indices of level L+1.
 __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
                            const ewa_pyr_args args) {
-    int x = get_global_id(0);
-    int y = get_global_id(1);
-    if (x >= args.dst_cols || y >= args.dst_rows) return;
+    int dx = get_global_id(0);
+    int dy = get_global_id(1);
+    if (dx >= args.dst_cols || dy >= args.dst_rows) return;
+    // The centre tap's stored index in level L.
+    int cx = 2 * (dx - args.dst_origin) + args.src_origin;
+    int cy = 2 * (dy - args.dst_origin) + args.src_origin;
 
     const float taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16};
     float4 border = vload4(0, args.border);
     float4 acc = (float4)(0.f);
     float wsum = 0.f;
-    if (2 * x - 2 >= 0 && 2 * y - 2 >= 0 && 2 * x + 2 < args.src_cols &&
-        2 * y + 2 < args.src_rows) {
+    if (cx - 2 >= 0 && cy - 2 >= 0 && cx + 2 < args.src_cols && cy + 2 < args.src_rows) {
         // Interior: all 25 taps inside, no border logic.
-        __global const float* p =
-            src + args.src_offset + (2 * y - 2) * args.src_step + (2 * x - 2) * CN;
+        __global const float* p = src + args.src_offset + (cy - 2) * args.src_step + (cx - 2) * CN;
         for (int b = 0; b < 5; ++b, p += args.src_step) {
             float4 row = (float4)(0.f);
             for (int a = 0; a < 5; ++a) row += taps[a] * ewa_load_float(p + a * CN);
@@ -51,10 +53,10 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
         wsum = 1.f;
     } else {
         for (int b = 0; b < 5; ++b) {
-            int j = ewa_border_index(2 * y + b - 2, args.src_rows);
+            int j = ewa_border_index(cy + b - 2, args.src_rows);
             for (int a = 0; a < 5; ++a) {
                 float w = taps[a] * taps[b];
-                int i = ewa_border_index(2 * x + a - 2, args.src_cols);
+                int i = ewa_border_index(cx + a - 2, args.src_cols);
                 if (i >= 0 && j >= 0) {
                     __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
                     acc += w * ewa_load_float(p);
@@ -66,9 +68,10 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
             }
         }
     }
-    // wsum > 0 always: the centre tap (2x, 2y) lies inside level L by construction.
+    // wsum > 0: TRANSPARENT has no margins, so its centre tap lies inside level L; CONSTANT
+    // weighs every tap.
     acc /= wsum;
-    __global float* d = dst + args.dst_offset + y * args.dst_step + x * CN;
+    __global float* d = dst + args.dst_offset + dy * args.dst_step + dx * CN;
     d[0] = acc.x;
     if (CN > 1) d[1] = acc.y;
     if (CN > 2) d[2] = acc.z;

@@ -57,7 +57,7 @@ struct DeviceSource {
 void ensureLevels(Context::Impl& ctx, DeviceSource& in, cv::Size size, int type,
                   const GatherSpec& spec, std::vector<cl::Event>* events) {
     if (!spec.params.pyramid || spec.num_levels <= 1 || in.layout) return;
-    in.fresh_layout = pyramidLayout(size, CV_MAT_CN(type), spec.num_levels);
+    in.fresh_layout = pyramidLayout(size, CV_MAT_CN(type), spec.num_levels, spec.border);
     in.levels = buildPyramid(ctx, in.buffer, type, in.step_elems, in.offset_elems, in.fresh_layout,
                              spec.border, spec.border_value, events);
     in.layout = &in.fresh_layout;
@@ -83,6 +83,7 @@ GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size 
             args.level_cols[L] = in.layout->sizes[L].width;
             args.level_step[L] = in.layout->sizes[L].width * cn;
             args.level_offset[L] = static_cast<int>(in.layout->offsets[L]);
+            args.level_origin[L] = in.layout->origins[L];
         }
     } else {
         args.num_levels = 1;
@@ -151,7 +152,8 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     const bool count = counts != nullptr;
     const size_t src_bytes = src.total() * src.elemSize();
     const size_t pyramid_bytes =
-        build_levels ? pyramidLayout(src.size(), cn, spec.num_levels).total_floats * sizeof(float)
+        build_levels ? pyramidLayout(src.size(), cn, spec.num_levels, spec.border).total_floats *
+                           sizeof(float)
                      : 0;
     const size_t map_bytes = spec.homography ? 0 : spec.map.total() * spec.map.elemSize();
     const size_t row_bytes = dst.cols * dst.elemSize();

@@ -63,7 +63,8 @@ void checkExactCost(const GatherSpec& spec) {
 }
 
 int fullPyramidDepth(cv::Size size) {
-    return static_cast<int>(pyramidLayout(size, 1, EWA_MAX_LEVELS).sizes.size());
+    return static_cast<int>(
+        pyramidLayout(size, 1, EWA_MAX_LEVELS, cv::BORDER_REPLICATE).sizes.size());
 }
 
 int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size) {

@@ -8,12 +8,15 @@
 namespace ewa {
 namespace detail {
 
-PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels) {
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border) {
     PyramidLayout layout;
     for (;;) {
-        layout.sizes.push_back(size);
+        int margin = layout.sizes.empty() || border != cv::BORDER_CONSTANT ? 0 : kPyramidMargin;
+        cv::Size stored(size.width + 2 * margin, size.height + 2 * margin);
+        layout.sizes.push_back(stored);
+        layout.origins.push_back(margin);
         layout.offsets.push_back(layout.total_floats);
-        layout.total_floats += static_cast<size_t>(size.area()) * channels;
+        layout.total_floats += static_cast<size_t>(stored.area()) * channels;
         if ((size.width == 1 && size.height == 1) ||
             static_cast<int>(layout.sizes.size()) >= std::min(max_levels, EWA_MAX_LEVELS)) {
             break;
@@ -84,6 +87,8 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
         args.dst_cols = d.width;
         args.dst_step = d.width * cn;
         args.dst_offset = static_cast<int>(layout.offsets[L]);
+        args.src_origin = layout.origins[L - 1];
+        args.dst_origin = layout.origins[L];
         cl::Kernel down(program, "ewa_pyr_down");
         down.setArg(0, levels);
         down.setArg(1, levels);

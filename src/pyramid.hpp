@@ -10,15 +10,23 @@
 namespace ewa {
 namespace detail {
 
+// Texels a CONSTANT pyramid keeps beyond each side of a level (L >= 1): the level's texels
+// whose binomial support still reaches the image, so that none of the image's mass near its
+// edge is replaced by the border value (with 2, every texel not equal to the border value is
+// kept, from any level to the next).
+constexpr int kPyramidMargin = 2;
+
 struct PyramidLayout {
-    std::vector<cv::Size> sizes;  // level L's size; level 0 is the source's
+    std::vector<cv::Size> sizes;  // level L's stored size, margins included; level 0: the source
+    std::vector<int> origins;     // stored index of level L's texel 0 (its margin)
     std::vector<size_t> offsets;  // first float of level L in the buffer
     size_t total_floats = 0;
 };
 
 // Levels halve (rounding up) until both sides are 1: level L+1 texel i sits on level-L texel
-// 2i, so level-L texel i is at source position i * 2^L. At most max_levels levels.
-PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels);
+// 2i, so level-L texel i is at source position i * 2^L, stored at index i + origins[L]. Under
+// CONSTANT, levels L >= 1 carry kPyramidMargin texels beyond each side. At most max_levels.
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border);
 
 // OpenCL C element type for a cv depth: uchar, ushort or float.
 std::string elementTypeName(int depth);

@@ -8,6 +8,7 @@
 
 #include "gather_spec.hpp"
 #include "kernels.hpp"
+#include "pyramid.hpp"
 
 namespace ewa {
 namespace detail {
@@ -113,9 +114,10 @@ Vec4 operator*(double w, const Vec4& a) {
     return r;
 }
 
-// A level: CN doubles per texel, continuous.
+// A level: CN doubles per texel, continuous; texel i stored at index i + origin (margins as
+// pyramidLayout's).
 struct Level {
-    int rows = 0, cols = 0, cn = 0;
+    int rows = 0, cols = 0, cn = 0, origin = 0;  // stored sizes
     std::vector<double> data;
     Vec4 at(int row, int col) const {
         Vec4 f;
@@ -197,28 +199,30 @@ bool ewa_sample_level(const std::vector<Level>& levels, const GatherSpec& spec, 
     double lift = std::max(sigma_r2 - lmin, 0.0);
     v00 += lift;
     v11 += lift;
-    double inv = std::ldexp(1.0, -L);
-    return ewa_filter_normalised(levels, spec, L, u[0] * inv, u[1] * inv, v00, v01, v11,
-                                 v00 * v11 - v01 * v01, bval, out, texels);
+    double inv = std::ldexp(1.0, -L), origin = levels[L].origin;
+    return ewa_filter_normalised(levels, spec, L, u[0] * inv + origin, u[1] * inv + origin, v00,
+                                 v01, v11, v00 * v11 - v01 * v01, bval, out, texels);
 }
 
-// ewa_pyr_down: level L+1 from level L.
-Level ewa_pyr_down(const Level& src, int border, const Vec4& bval) {
+// ewa_pyr_down: level L+1 (of stored size `size`, texel 0 at `origin`) from level L.
+Level ewa_pyr_down(const Level& src, cv::Size size, int origin, int border, const Vec4& bval) {
     static const double taps[5] = {1 / 16., 4 / 16., 6 / 16., 4 / 16., 1 / 16.};
     Level dst;
-    dst.rows = (src.rows + 1) / 2;
-    dst.cols = (src.cols + 1) / 2;
+    dst.rows = size.height;
+    dst.cols = size.width;
     dst.cn = src.cn;
+    dst.origin = origin;
     dst.data.resize(static_cast<size_t>(dst.rows) * dst.cols * dst.cn);
     for (int y = 0; y < dst.rows; ++y) {
         for (int x = 0; x < dst.cols; ++x) {
+            int cx = 2 * (x - origin) + src.origin, cy = 2 * (y - origin) + src.origin;
             Vec4 acc;
             double wsum = 0;
             for (int b = 0; b < 5; ++b) {
-                int j = ewa_border_index(2 * y + b - 2, src.rows, border);
+                int j = ewa_border_index(cy + b - 2, src.rows, border);
                 for (int a = 0; a < 5; ++a) {
                     double w = taps[a] * taps[b];
-                    int i = ewa_border_index(2 * x + a - 2, src.cols, border);
+                    int i = ewa_border_index(cx + a - 2, src.cols, border);
                     if (i >= 0 && j >= 0) {
                         acc += w * src.at(j, i);
                         wsum += w;
@@ -246,8 +250,10 @@ std::vector<Level> buildLevels(const cv::Mat& src, const GatherSpec& spec, const
     base.data.assign(as_double.ptr<double>(),
                      as_double.ptr<double>() + as_double.total() * base.cn);
     std::vector<Level> levels{base};
-    while (static_cast<int>(levels.size()) < spec.num_levels) {
-        levels.push_back(ewa_pyr_down(levels.back(), spec.border, bval));
+    PyramidLayout layout = pyramidLayout(src.size(), base.cn, spec.num_levels, spec.border);
+    for (size_t L = 1; L < layout.sizes.size(); ++L) {
+        levels.push_back(
+            ewa_pyr_down(levels.back(), layout.sizes[L], layout.origins[L], spec.border, bval));
     }
     return levels;
 }

@@ -39,7 +39,8 @@ const Source::Impl::Pyramid& Source::Impl::pyramid(Context::Impl& ctx, int borde
     if (it != pyramids_.end()) return it->second;
     Pyramid p;
     int cn = image.channels();
-    p.layout = detail::pyramidLayout(image.size(), cn, detail::fullPyramidDepth(image.size()));
+    p.layout =
+        detail::pyramidLayout(image.size(), cn, detail::fullPyramidDepth(image.size()), border);
     p.levels = detail::buildPyramid(ctx, src, image.type(), image.cols * cn, 0, p.layout, border,
                                     bv, events);
     ctx.queue.finish();  // later calls, from any thread, read it without waiting on events

@@ -257,6 +257,24 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
     EXPECT_GT(hi, 20 * bound) << "exact filter near the horizon";
 }
 
+TEST_F(GatherProperties, PyramidKeepsTheImageEdge) {
+    // CONSTANT: a flat image on a black border shrunk 0.07x, so the edge is filtered on coarse
+    // levels. The coarse levels must keep all the image's mass near its edge (their margins),
+    // so the pyramid's silhouette matches the exact filter's; without the margins the
+    // right and bottom edges lost up to 3.5 texels of image at level 3 (28 levels off on this
+    // 200-on-0 edge; now at most 5, in a corner). Even and odd sizes, 8-bit.
+    for (cv::Size size : {cv::Size(400, 300), cv::Size(401, 299)}) {
+        cv::Mat src(size, CV_8UC1, cv::Scalar(200)), pyr, exact;
+        cv::Matx33d M(0.07, 0, 3.3, 0, 0.07, 2.6, 0, 0, 1);
+        cv::Size dsize(36, 28);
+        ewa::Params params;
+        ewa::warpPerspective(src, pyr, M, dsize, 0, cv::BORDER_CONSTANT, cv::Scalar(0), params);
+        params.pyramid = false;
+        ewa::warpPerspective(src, exact, M, dsize, 0, cv::BORDER_CONSTANT, cv::Scalar(0), params);
+        EXPECT_TRUE(imagesNear(pyr, exact, 6.0, cv::format("%dx%d", size.width, size.height)));
+    }
+}
+
 TEST_F(GatherProperties, LevelBoundLosesNothing) {
     // The host builds only the levels the warp can use (a grid of samples plus a margin).
     // The result must equal the full pyramid's: OpenCL with the bounded pyramid against the

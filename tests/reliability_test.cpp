@@ -35,7 +35,8 @@ TEST_F(Reliability, BandedGatherEqualsOneLaunch) {
     cv::Mat src = ewa_test::randomImage(size, CV_8UC4, 21);
     const size_t src_bytes = src.total() * src.elemSize();
     const size_t pyramid_bytes =
-        ewa::detail::pyramidLayout(size, 4, ewa::detail::fullPyramidDepth(size)).total_floats *
+        ewa::detail::pyramidLayout(size, 4, ewa::detail::fullPyramidDepth(size), cv::BORDER_REFLECT)
+            .total_floats *
         sizeof(float);
     const size_t row_bytes = size.width * src.elemSize();
     for (const auto& warp : ewa_test::standardWarps(size)) {
