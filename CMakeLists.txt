@@ -50,6 +50,8 @@ add_library(ewa
     src/gather.cpp
     src/gather_cl.cpp
     src/homography.cpp
+    src/colour.cpp
+    src/filters.cpp
     src/levels.cpp
     src/pyramid.cpp
     src/reference.cpp

@@ -4,11 +4,12 @@
 // count per pixel follows the local Jacobian (about kSamplesPerTexel per source texel along
 // each axis, capped); convergence is checked by doubling the rate.
 //
-// usage: ewa_quality [--out DIR] [--sweep] [--no-magick]
+// usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME]
 //   --out DIR    also write every method's image and the truth as PNGs
 //   --sweep      score max_anisotropy in {4 ... 16} for ewa, and with EWA_SWEEP_SIGMAS=1
 //                also a grid of (sigma_h, sigma_r, cutoff): how the defaults were chosen
 //   --no-magick  skip ImageMagick even when `convert` is installed
+//   --scene NAME only the scenes whose name contains NAME
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -265,6 +266,7 @@ cv::Mat runEwa(const Scene& s, const ewa::Params& p) {
 
 int main(int argc, char** argv) {
     std::string out_dir;
+    std::string only;  // --scene: names containing it
     bool sweep = false, magick = true;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -274,8 +276,10 @@ int main(int argc, char** argv) {
             sweep = true;
         } else if (a == "--no-magick") {
             magick = false;
+        } else if (a == "--scene" && i + 1 < argc) {
+            only = argv[++i];
         } else {
-            std::fprintf(stderr, "usage: ewa_quality [--out DIR] [--sweep] [--no-magick]\n");
+            std::fprintf(stderr, "usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME]\n");
             return 2;
         }
     }
@@ -293,6 +297,7 @@ int main(int argc, char** argv) {
     std::printf("%-20s %-34s %8s %8s %8s %9s\n", "scene", "method", "all", "far", "inside",
                 "time_ms");
     for (const Scene& s : makeScenes()) {
+        if (!only.empty() && s.name.find(only) == std::string::npos) continue;
         cv::Mat valid, far, valid2, far2;
         cv::Mat truth = groundTruth(s, kSamplesPerTexel, &valid, &far);
         cv::Mat truth2 = groundTruth(s, 2 * kSamplesPerTexel, &valid2, &far2);
@@ -320,6 +325,16 @@ int main(int argc, char** argv) {
         exact.pyramid = false;
         ms = timed([&] { return runEwa(s, exact); }, &img);
         report("ewa_exact(no pyramid)", img, ms);
+        for (auto [filter, name] : {std::pair(ewa::Filter::Robidoux, "robidoux"),
+                                    std::pair(ewa::Filter::Lanczos, "lanczos")}) {
+            ewa::Params p;
+            p.filter = filter;
+            ms = timed([&] { return runEwa(s, p); }, &img);
+            report(std::string("ewa_") + name, img, ms);
+            p.pyramid = false;
+            ms = timed([&] { return runEwa(s, p); }, &img);
+            report(std::string("ewa_") + name + "_exact", img, ms);
+        }
         if (s.border != cv::BORDER_WRAP) {
             ms = timed([&] { return runSplat(s); }, &img);
             report("ewa_splat(forward)", img, ms);

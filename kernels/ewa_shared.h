@@ -37,15 +37,29 @@
  * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
 #define EWA_LEVEL_TARGET_VAR 2.0f
 
+/* The gather's filter family (build option FILTER): the Gaussian, evaluated by recurrence,
+ * or a radial weight from a table of EWA_FILTER_TABLE_SIZE entries over the squared radius
+ * q in [0, support^2] (linearly interpolated), plus one 0 entry past the end. */
+#define EWA_FILTER_GAUSSIAN 0
+#define EWA_FILTER_TABLE 1
+#define EWA_FILTER_TABLE_SIZE 1024
+/* A table filter's negative weights count for at most this share of its positive weight
+ * (scaled down together where they would weigh more: only where a footprint is cut). */
+#define EWA_MAX_NEGATIVE_SHARE 0.5f
+
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
-    float N[9];       /* destination -> source homography, row-major, sign-normalised */
-    float border[4];  /* border value, per channel, in the source's units */
-    float sigma_r2;   /* reconstruction variance R = sigma_r^2 (texels^2) */
-    float sigma_h2;   /* prefilter variance H = sigma_h^2 (pixels^2) */
-    float cutoff2;    /* r^2: Mahalanobis cut-off of the kernel */
-    float max_aniso2; /* A^2: largest allowed lmax / lmin (pyramid path) */
-    float w_cut;      /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
+    float N[9];            /* destination -> source homography, row-major, sign-normalised */
+    float border[4];       /* border value, per channel, in the source's units */
+    float sigma_r2;        /* reconstruction variance R = sigma_r^2 (texels^2) */
+    float sigma_h2;        /* prefilter variance H = sigma_h^2 (pixels^2) */
+    float cutoff2;         /* r^2: Mahalanobis cut-off (table filters: the support^2) */
+    float max_aniso2;      /* A^2: largest allowed lmax / lmin (pyramid path) */
+    float w_cut;           /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
+    float table_scale;     /* table filters: (EWA_FILTER_TABLE_SIZE - 1) / support^2 */
+    float prefilter_scale; /* share of the pyramid's blur taken out of V (1 or 0) */
+    float level_target;    /* minor-axis variance (level texels^2) the level choice aims at */
+    float level_floor;     /* smallest eigenvalue of V on a level, once its blur is removed */
     int dst_rows;
     int dst_cols;
     int dst_step;   /* in elements of the destination type */

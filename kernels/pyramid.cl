@@ -1,6 +1,6 @@
 // Source pyramid for the gather (DESIGN.md section 5).
-// Build options: SRC_T, CN, BORDER (see common.cl). Levels are float, CN channels,
-// continuous rows.
+// Build options: SRC_T, CN, BORDER (see common.cl), LINEAR, PREMULTIPLY and ONE (see
+// ewa_pyr_convert). Levels are float, CN channels, continuous rows.
 #include "common.cl"
 
 // The CN channels of a float level texel.
@@ -14,15 +14,30 @@ inline float4 ewa_load_float(__global const float* p) {
 #endif
 }
 
-// Level 0: the source converted to float, element for element.
+// Level 0: the source converted to float, element for element. With LINEAR (8/16-bit) the
+// colour channels are decoded from sRGB by `decode` (one entry per code value, linear light
+// in the same range); with PREMULTIPLY (4 channels) colour is then weighted by alpha / ONE
+// (ONE: the depth's full scale, 255, 65535 or 1).
 __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_offset, int rows,
-                              int cols, __global float* dst) {
+                              int cols, __global float* dst, __global const float* decode) {
     int x = get_global_id(0);
     int y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     __global const SRC_T* s = src + src_offset + y * src_step + x * CN;
     __global float* d = dst + (y * cols + x) * CN;
-    for (int c = 0; c < CN; ++c) d[c] = convert_float(s[c]);
+    float f[CN];
+    for (int c = 0; c < CN; ++c) {
+#if LINEAR
+        f[c] = (CN < 4 || c < 3) ? decode[s[c]] : convert_float(s[c]);
+#else
+        f[c] = convert_float(s[c]);
+#endif
+    }
+#if PREMULTIPLY
+    float a = f[3] * (1.f / ONE);
+    for (int c = 0; c < 3; ++c) f[c] *= a;
+#endif
+    for (int c = 0; c < CN; ++c) d[c] = f[c];
 }
 
 // Level L+1 from level L: the 5x5 binomial [1 4 6 4 1]/16 (separable) centred on level-L

@@ -21,10 +21,11 @@ void run(const cv::Mat& src, cv::OutputArray dst_, const detail::GatherSpec& spe
     }
 }
 
-detail::GatherSpec homographySpec(cv::Size src_size, cv::InputArray M, cv::Size dsize, int flags,
-                                  int borderMode, const cv::Scalar& borderValue,
+detail::GatherSpec homographySpec(cv::Size src_size, int src_type, cv::InputArray M, cv::Size dsize,
+                                  int flags, int borderMode, const cv::Scalar& borderValue,
                                   const Params& params) {
     detail::checkParams(params);
+    detail::checkColourParams(params, src_type);
     detail::checkBorder(borderMode, borderValue);
     detail::GatherSpec spec;
     spec.homography = true;
@@ -87,13 +88,14 @@ void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M,
         cv::UMat src = src_.getUMat();
         detail::checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.dims);
         runUMat(src_, dst,
-                homographySpec(src.size(), M, dsize, flags, borderMode, borderValue, params));
+                homographySpec(src.size(), src.type(), M, dsize, flags, borderMode, borderValue,
+                               params));
         return;
     }
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
     detail::GatherSpec spec =
-        homographySpec(src.size(), M, dsize, flags, borderMode, borderValue, params);
+        homographySpec(src.size(), src.type(), M, dsize, flags, borderMode, borderValue, params);
     run(detail::sourceCopyIfAliased(src, dst), dst, spec, nullptr);
 }
 
@@ -101,8 +103,8 @@ void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, c
                      int flags, int borderMode, const cv::Scalar& borderValue,
                      const Params& params) {
     const cv::Mat& image = src.image();
-    detail::GatherSpec spec =
-        homographySpec(image.size(), M, dsize, flags, borderMode, borderValue, params);
+    detail::GatherSpec spec = homographySpec(image.size(), image.type(), M, dsize, flags,
+                                             borderMode, borderValue, params);
     // dst cannot alias the Source's own copy, which no caller can reach.
     run(image, dst, spec, nullptr, &src.impl());
 }
@@ -113,6 +115,7 @@ void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::In
     cv::Size src_size = src_.size();
     detail::checkSourceShape(src_.empty() ? cv::Size() : src_size, src_.type(), src_.dims());
     detail::checkParams(params);
+    detail::checkColourParams(params, src_.type());
     detail::checkBorder(borderMode, borderValue);
     detail::GatherSpec spec;
     spec.homography = false;
@@ -135,7 +138,7 @@ void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputAr
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
     detail::GatherSpec spec =
-        homographySpec(src.size(), M, dsize, flags, borderMode, cv::Scalar(), params);
+        homographySpec(src.size(), src.type(), M, dsize, flags, borderMode, cv::Scalar(), params);
     cv::Mat dst, counts;
     run(src, dst, spec, &counts);
     counts.copyTo(counts_);

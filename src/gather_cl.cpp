@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "colour.hpp"
+#include "filters.hpp"
 #include "gather_spec.hpp"
 #include "kernels.hpp"
 #include "pyramid.hpp"
@@ -19,23 +21,37 @@ thread_local BufferHandles t_last_buffers;
 std::string gatherOptions(int type, const GatherSpec& spec, bool pyramid, bool float_levels,
                           bool count) {
     int depth = CV_MAT_DEPTH(type);
+    ColourSpace cs = colourSpace(spec.params, type);
     return pixelOptions(float_levels ? std::string("float") : elementTypeName(depth), depth,
                         CV_MAT_CN(type), spec.border) +
            " -DMAP_KIND=" + std::to_string(spec.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP) +
            " -DPYRAMID=" + std::to_string(pyramid ? 1 : 0) +
-           " -DCOUNT_TEXELS=" + std::to_string(count ? 1 : 0);
+           " -DCOUNT_TEXELS=" + std::to_string(count ? 1 : 0) + " -DFILTER=" +
+           std::to_string(spec.params.filter == Filter::Gaussian ? EWA_FILTER_GAUSSIAN
+                                                                 : EWA_FILTER_TABLE) +
+           " -DANTI_RINGING=" + std::to_string(spec.params.anti_ringing ? 1 : 0) +
+           colourOptions(cs, depth);
 }
 
-ewa_gather_args gatherArgs(const GatherSpec& spec, cv::Size dsize) {
+ewa_gather_args gatherArgs(const GatherSpec& spec, cv::Size dsize, int type) {
     ewa_gather_args args{};
     for (int i = 0; i < 9; ++i) args.N[i] = static_cast<float>(spec.N.val[i]);
-    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(spec.border_value[c]);
+    // The border value in the levels' colour space, as the pyramid's.
+    cv::Scalar border = toWorkingSpace(spec.border_value, colourSpace(spec.params, type),
+                                       CV_MAT_DEPTH(type), CV_MAT_CN(type));
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(border[c]);
     const Params& p = spec.params;
     args.sigma_r2 = static_cast<float>(p.sigma_r * p.sigma_r);
     args.sigma_h2 = static_cast<float>(p.sigma_h * p.sigma_h);
-    args.cutoff2 = static_cast<float>(p.cutoff * p.cutoff);
     args.max_aniso2 = static_cast<float>(p.max_anisotropy * p.max_anisotropy);
-    args.w_cut = static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
+    const bool table = p.filter != Filter::Gaussian;
+    const double support = filterSupport(p.filter, p);
+    args.cutoff2 = static_cast<float>(support * support);
+    args.w_cut = table ? 0.f : static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
+    args.table_scale = static_cast<float>((EWA_FILTER_TABLE_SIZE - 1) / (support * support));
+    args.prefilter_scale = static_cast<float>(filterPrefilterScale(p.filter));
+    args.level_target = static_cast<float>(filterLevelTarget(p.filter));
+    args.level_floor = static_cast<float>(filterLevelFloor(p.filter, p));
     args.dst_rows = dsize.height;
     args.dst_cols = dsize.width;
     args.band_rows = dsize.height;
@@ -53,13 +69,22 @@ struct DeviceSource {
     PyramidLayout fresh_layout;
 };
 
-// Builds the pyramid of `in` into in.levels when the warp needs one and none is there yet.
+// Float levels the warp reads: the pyramid's, or level 0 alone when only the colour space
+// needs converting (the exact filter, or no minification); 0 when it reads the source as it is.
+int floatLevels(const GatherSpec& spec, int type) {
+    if (spec.params.pyramid && spec.num_levels > 1) return spec.num_levels;
+    return colourSpace(spec.params, type).active() ? 1 : 0;
+}
+
+// Builds the float levels of `in` into in.levels when the warp needs them and none are there.
 void ensureLevels(Context::Impl& ctx, DeviceSource& in, cv::Size size, int type,
                   const GatherSpec& spec, std::vector<cl::Event>* events) {
-    if (!spec.params.pyramid || spec.num_levels <= 1 || in.layout) return;
-    in.fresh_layout = pyramidLayout(size, CV_MAT_CN(type), spec.num_levels, spec.border);
-    in.levels = buildPyramid(ctx, in.buffer, type, in.step_elems, in.offset_elems, in.fresh_layout,
-                             spec.border, spec.border_value, events);
+    const int levels = floatLevels(spec, type);
+    if (levels == 0 || in.layout) return;
+    in.fresh_layout = pyramidLayout(size, CV_MAT_CN(type), levels, spec.border);
+    in.levels =
+        buildPyramid(ctx, in.buffer, type, in.step_elems, in.offset_elems, in.fresh_layout,
+                     spec.border, spec.border_value, colourSpace(spec.params, type), events);
     in.layout = &in.fresh_layout;
 }
 
@@ -68,6 +93,7 @@ void ensureLevels(Context::Impl& ctx, DeviceSource& in, cv::Size size, int type,
 struct GatherKernel {
     cl::Kernel kernel;
     cl::Buffer map;
+    cl::Buffer table;  // the filter's weight table (one unused float for the Gaussian)
 };
 
 GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size, int type,
@@ -101,11 +127,19 @@ GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size 
         ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
                                      ctx.newEvent(uploads));
     }
+    if (spec.params.filter == Filter::Gaussian) {
+        g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float));
+    } else {
+        std::vector<float> table = filterTable(spec.params.filter);
+        g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                             table.size() * sizeof(float), table.data());
+    }
     cl::Program program = ctx.program(
         ewa_kernel_gather, gatherOptions(type, spec, spec.params.pyramid, float_levels, count));
     g.kernel = cl::Kernel(program, "ewa_gather");
     g.kernel.setArg(0, float_levels ? in.levels : in.buffer);
     g.kernel.setArg(2, g.map);
+    g.kernel.setArg(5, g.table);
     return g;
 }
 
@@ -142,7 +176,7 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     cl::CommandQueue& queue = ctx.queue;
     const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
     const int cn = src.channels();
-    const bool build_levels = spec.params.pyramid && spec.num_levels > 1;
+    const int levels = floatLevels(spec, src.type());
 
     std::vector<cl::Event> uploads, pyramid_events;
     DeviceSource in;
@@ -152,9 +186,8 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     const bool count = counts != nullptr;
     const size_t src_bytes = src.total() * src.elemSize();
     const size_t pyramid_bytes =
-        build_levels ? pyramidLayout(src.size(), cn, spec.num_levels, spec.border).total_floats *
-                           sizeof(float)
-                     : 0;
+        levels ? pyramidLayout(src.size(), cn, levels, spec.border).total_floats * sizeof(float)
+               : 0;
     const size_t map_bytes = spec.homography ? 0 : spec.map.total() * spec.map.elemSize();
     const size_t row_bytes = dst.cols * dst.elemSize();
     const int band_rows = bandRows(
@@ -164,9 +197,10 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
 
     if (prepared) {
         in.buffer = prepared->deviceImage(ctx, &uploads);
-        if (build_levels) {
+        if (levels) {
             const Source::Impl::Pyramid& pyr =
-                prepared->pyramid(ctx, spec.border, spec.border_value, &pyramid_events);
+                prepared->pyramid(ctx, spec.border, spec.border_value,
+                                  colourSpace(spec.params, src.type()), &pyramid_events);
             in.levels = pyr.levels;
             in.layout = &pyr.layout;
         }
@@ -184,7 +218,7 @@ void gatherImpl(const cv::Mat& src_in, cv::Mat& dst, const GatherSpec& spec, cv:
     cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
                          count ? band_rows * dst.cols * sizeof(cl_int) : sizeof(cl_int));
-    ewa_gather_args args = gatherArgs(spec, dst.size());
+    ewa_gather_args args = gatherArgs(spec, dst.size(), src.type());
     args.dst_step = dst.cols * cn;
     args.dst_offset = 0;
     GatherKernel gather =
@@ -234,7 +268,7 @@ void gatherUMatImpl(const cv::UMat& src, cv::UMat& dst, const GatherSpec& spec) 
         true);
     t_last_buffers.dst = dst_buf();
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_int));
-    ewa_gather_args args = gatherArgs(spec, dst.size());
+    ewa_gather_args args = gatherArgs(spec, dst.size(), src.type());
     args.dst_step = static_cast<int>(dst.step / esz);
     args.dst_offset = static_cast<int>(dst.offset / esz);
     GatherKernel gather =

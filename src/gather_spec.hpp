@@ -44,6 +44,11 @@ int pyramidLevelsNeeded(const GatherSpec& spec, cv::Size src_size);
 void checkSource(const cv::Mat& src);
 void checkSourceShape(cv::Size size, int type, int dims);
 void checkParams(const Params& p);
+// The gather's colour options against the source type: premultiplied alpha needs 4 channels,
+// linear light an 8- or 16-bit source.
+void checkColourParams(const Params& p, int type);
+// What the splat does not support: the table filters, premultiplied alpha, linear light.
+void checkSplatParams(const Params& p);
 void checkBorder(int borderMode, const cv::Scalar& borderValue);
 void checkDstSize(cv::Size dsize);
 

@@ -1,6 +1,7 @@
 // How many pyramid levels a gather needs, decided on the host before any work.
 #include <cmath>
 
+#include "filters.hpp"
 #include "gather_spec.hpp"
 #include "kernels.hpp"
 #include "pyramid.hpp"
@@ -32,7 +33,7 @@ double levelAt(const GatherSpec& spec, double x, double y) {
     double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
     double lmin = std::max(detV / lmax, lmax / (p.max_anisotropy * p.max_anisotropy));
     if (!std::isfinite(lmin)) return HUGE_VAL;
-    return 0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR);
+    return 0.5 * std::log2(lmin / filterLevelTarget(p.filter));
 }
 
 // Texels the exact filter visits at (x, y): the ellipse area pi r^2 sqrt|V| (0 beyond the
@@ -41,8 +42,8 @@ double exactTexelsAt(const GatherSpec& spec, double x, double y) {
     double u[2], K[4], V00, V01, V11, detV;
     if (!ewa_inverse_map_homography(spec.N, x, y, u, K)) return 0;
     ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV);
-    const Params& p = spec.params;
-    return CV_PI * p.cutoff * p.cutoff * std::sqrt(detV) + 2 * p.cutoff;
+    const double r = filterSupport(spec.params.filter, spec.params);
+    return CV_PI * r * r * std::sqrt(detV) + 2 * r;
 }
 
 }  // namespace

@@ -56,11 +56,12 @@ std::string pixelOptions(const std::string& src_t, int depth, int cn, int border
 
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
-                        int border, const cv::Scalar& border_value,
+                        int border, const cv::Scalar& border_value, const ColourSpace& cs,
                         std::vector<cl::Event>* events) {
-    int cn = CV_MAT_CN(type);
-    std::string options = "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(CV_MAT_DEPTH(type)) +
-                          " -DCN=" + std::to_string(cn) + " -DBORDER=" + std::to_string(border);
+    int cn = CV_MAT_CN(type), depth = CV_MAT_DEPTH(type);
+    std::string options = "-cl-std=CL1.2 -DSRC_T=" + elementTypeName(depth) +
+                          " -DCN=" + std::to_string(cn) + " -DBORDER=" + std::to_string(border) +
+                          colourOptions(cs, depth);
     cl::Program program = ctx.program(ewa_kernel_pyramid, options);
     cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, layout.total_floats * sizeof(float));
 
@@ -72,11 +73,16 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
     convert.setArg(3, static_cast<cl_int>(s0.height));
     convert.setArg(4, static_cast<cl_int>(s0.width));
     convert.setArg(5, levels);
+    std::vector<float> decode = cs.linear ? srgbDecodeTable(depth) : std::vector<float>(1, 0.f);
+    cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                          decode.size() * sizeof(float), decode.data());
+    convert.setArg(6, decode_buf);
     ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
                                    cl::NullRange, nullptr, ctx.newEvent(events));
 
     ewa_pyr_args args{};
-    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(border_value[c]);
+    cv::Scalar working = toWorkingSpace(border_value, cs, depth, cn);
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(working[c]);
     for (size_t L = 1; L < layout.sizes.size(); ++L) {
         cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
         args.src_rows = s.height;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cl_runtime.hpp"
+#include "colour.hpp"
 
 namespace ewa {
 namespace detail {
@@ -38,11 +39,13 @@ std::string pixelOptions(const std::string& src_t, int depth, int cn, int border
 // The kernels' saturating conversion from float to that type (float: none, "").
 std::string convertName(int depth);
 
-// Builds every level of src_buf (src's layout, type `type`) into a new float buffer;
-// appends one profiling event per kernel to events.
+// Builds every level of src_buf (src's layout, type `type`) into a new float buffer, in the
+// colour space cs (border_value given in the source's own values); appends one profiling
+// event per kernel to events.
 cl::Buffer buildPyramid(Context::Impl& ctx, const cl::Buffer& src_buf, int type,
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
-                        int border, const cv::Scalar& border_value, std::vector<cl::Event>* events);
+                        int border, const cv::Scalar& border_value, const ColourSpace& cs,
+                        std::vector<cl::Event>* events);
 
 }  // namespace detail
 }  // namespace ewa

@@ -3,9 +3,12 @@
 // (kernels/common.cl, kernels/gather.cl, kernels/pyramid.cl). The tests' oracle.
 #include "reference.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "colour.hpp"
+#include "filters.hpp"
 #include "gather_spec.hpp"
 #include "kernels.hpp"
 #include "pyramid.hpp"
@@ -37,6 +40,20 @@ bool ewa_inverse_map_homography(const cv::Matx33d& N, double x, double y, double
 
 bool ewa_source_variance(const Params& p, const double K[4], double* V00, double* V01, double* V11,
                          double* detV) {
+    if (p.filter != Filter::Gaussian) {
+        // K K^T with its eigenvalues raised to at least 1 (ImageMagick's clamp).
+        double m00 = K[0] * K[0] + K[1] * K[1], m01 = K[0] * K[2] + K[1] * K[3];
+        double m11 = K[2] * K[2] + K[3] * K[3], detK = K[0] * K[3] - K[1] * K[2];
+        double l1 = 0.5 * (m00 + m11) + std::hypot(0.5 * (m00 - m11), m01);
+        double l2 = l1 > 0 ? detK * detK / l1 : 0;
+        double c1 = std::max(l1, 1.0), c2 = std::max(l2, 1.0);
+        double s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0;
+        *V00 = c2 + s * (m00 - l2);
+        *V01 = s * m01;
+        *V11 = c2 + s * (m11 - l2);
+        *detV = c1 * c2;
+        return std::isfinite(*V00 + *V11 + *detV);
+    }
     double sh2 = p.sigma_h * p.sigma_h, sr2 = p.sigma_r * p.sigma_r;
     *V00 = sh2 * (K[0] * K[0] + K[1] * K[1]) + sr2;
     *V01 = sh2 * (K[0] * K[2] + K[1] * K[3]);
@@ -131,19 +148,29 @@ bool ewa_inverse_map_remap(const cv::Mat& map, int x, int y, double u[2], double
     return ewa_map_at(map, x, y, u, K);
 }
 
+// The weight at squared radius q: the shifted Gaussian, or a table filter's exact weight.
+double ewa_weight(Filter filter, double q, double cutoff2) {
+    if (filter == Filter::Gaussian)
+        return std::max(std::exp(-0.5 * q) - std::exp(-0.5 * cutoff2), 0.0);
+    return q >= cutoff2 ? 0.0 : filterWeight(filter, std::sqrt(q));
+}
+
 double ewa_filter_level(const Level& level, double u, double v, double V00, double V01, double V11,
-                        double det, double cutoff2, int border, const Vec4& bval, Vec4* acc,
-                        int* texels) {
+                        double det, double cutoff2, Filter filter, int border, const Vec4& bval,
+                        Vec4* acc, Vec4* lo, Vec4* hi, int* texels) {
     double a = V11 / det, b = -V01 / det, c = V00 / det;
-    double w_cut = std::exp(-0.5 * cutoff2);
+    for (int ch = 0; ch < 4; ++ch) {
+        lo->v[ch] = HUGE_VAL;
+        hi->v[ch] = -HUGE_VAL;
+    }
     double half_v = std::sqrt(cutoff2 * V11);
     int j0 = static_cast<int>(std::ceil(v - half_v)), j1 = static_cast<int>(std::floor(v + half_v));
     if (border == EWA_BORDER_TRANSPARENT) {
         j0 = std::max(j0, 0);
         j1 = std::min(j1, level.rows - 1);
     }
-    double wsum = 0;
-    Vec4 sum;
+    double wsum = 0, wneg = 0;
+    Vec4 sum, sum_neg;
     for (int j = j0; j <= j1; ++j) {
         double dj = j - v;
         double disc = b * b * dj * dj - a * (c * dj * dj - cutoff2);
@@ -159,32 +186,55 @@ double ewa_filter_level(const Level& level, double u, double v, double V00, doub
         for (int i = i0; i <= i1; ++i) {
             double di = i - u;
             double q = a * di * di + 2 * b * di * dj + c * dj * dj;
-            double w = std::max(std::exp(-0.5 * q) - w_cut, 0.0);
+            double w = ewa_weight(filter, q, cutoff2);
             int col = ewa_border_index(i, level.cols, border);
+            Vec4 f;
             if (row >= 0 && col >= 0) {
-                sum += w * level.at(row, col);
-                wsum += w;
+                f = level.at(row, col);
             } else if (border == EWA_BORDER_CONSTANT) {
-                sum += w * bval;
+                f = bval;
+            } else {
+                continue;
+            }
+            if (w > 0 || filter == Filter::Gaussian) {
+                sum += w * f;
                 wsum += w;
+                for (int ch = 0; ch < 4; ++ch) {
+                    lo->v[ch] = std::min(lo->v[ch], f.v[ch]);
+                    hi->v[ch] = std::max(hi->v[ch], f.v[ch]);
+                }
+            } else {
+                sum_neg += w * f;
+                wneg += w;
             }
         }
         *texels += std::max(i1 - i0 + 1, 0);
     }
+    // The negative lobes weigh at most EWA_MAX_NEGATIVE_SHARE of the positive weight.
+    double lambda = wneg < 0 ? std::min(1.0, -EWA_MAX_NEGATIVE_SHARE * wsum / wneg) : 1.0;
+    sum += lambda * sum_neg;
+    wsum += lambda * wneg;
     *acc = sum;
     return wsum;
 }
 
-// ewa_filter_normalised: ewa_filter_level on level L, normalised by the weight.
+// ewa_filter_normalised: ewa_filter_level on level L, normalised by the weight, clamped to
+// the positively weighted texels' range with anti-ringing (table filters).
 bool ewa_filter_normalised(const std::vector<Level>& levels, const GatherSpec& spec, int L,
                            double u, double v, double V00, double V01, double V11, double det,
                            const Vec4& bval, Vec4* out, int* texels) {
-    Vec4 acc;
-    double wsum =
-        ewa_filter_level(levels[L], u, v, V00, V01, V11, det,
-                         spec.params.cutoff * spec.params.cutoff, spec.border, bval, &acc, texels);
+    const Params& p = spec.params;
+    const double support = filterSupport(p.filter, p);
+    Vec4 acc, lo, hi;
+    double wsum = ewa_filter_level(levels[L], u, v, V00, V01, V11, det, support * support, p.filter,
+                                   spec.border, bval, &acc, &lo, &hi, texels);
     if (!(wsum > 0)) return false;
     *out = (1 / wsum) * acc;
+    if (p.filter != Filter::Gaussian && p.anti_ringing) {
+        for (int ch = 0; ch < 4; ++ch) {
+            out->v[ch] = std::min(std::max(out->v[ch], lo.v[ch]), hi.v[ch]);
+        }
+    }
     return true;
 }
 
@@ -192,11 +242,10 @@ bool ewa_sample_level(const std::vector<Level>& levels, const GatherSpec& spec, 
                       const double u[2], double V00, double V01, double V11, const Vec4& bval,
                       Vec4* out, int* texels) {
     double scale = std::ldexp(1.0, -2 * L);
-    double prefiltered = (1 - scale) / 3;
+    double prefiltered = (1 - scale) / 3 * filterPrefilterScale(spec.params.filter);
     double v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
     double lmin = 0.5 * (v00 + v11) - std::hypot(0.5 * (v00 - v11), v01);
-    double sigma_r2 = spec.params.sigma_r * spec.params.sigma_r;
-    double lift = std::max(sigma_r2 - lmin, 0.0);
+    double lift = std::max(filterLevelFloor(spec.params.filter, spec.params) - lmin, 0.0);
     v00 += lift;
     v11 += lift;
     double inv = std::ldexp(1.0, -L), origin = levels[L].origin;
@@ -249,6 +298,16 @@ std::vector<Level> buildLevels(const cv::Mat& src, const GatherSpec& spec, const
     src.convertTo(as_double, CV_64F);
     base.data.assign(as_double.ptr<double>(),
                      as_double.ptr<double>() + as_double.total() * base.cn);
+    // Into the working colour space (ewa_pyr_convert), by the exact transfer function.
+    const ColourSpace cs = colourSpace(spec.params, src.type());
+    if (cs.active()) {
+        for (size_t i = 0; i < base.data.size(); i += base.cn) {
+            cv::Scalar v;
+            for (int c = 0; c < base.cn; ++c) v[c] = base.data[i + c];
+            v = toWorkingSpace(v, cs, src.depth(), base.cn);
+            for (int c = 0; c < base.cn; ++c) base.data[i + c] = v[c];
+        }
+    }
     std::vector<Level> levels{base};
     PyramidLayout layout = pyramidLayout(src.size(), base.cn, spec.num_levels, spec.border);
     for (size_t L = 1; L < layout.sizes.size(); ++L) {
@@ -276,7 +335,7 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec
         detV = lmax * lmin_new;
     }
     int top = static_cast<int>(levels.size()) - 1;
-    double level = std::max(0.5 * std::log2(lmin / EWA_LEVEL_TARGET_VAR), 0.0);
+    double level = std::max(0.5 * std::log2(lmin / filterLevelTarget(p.filter)), 0.0);
     int L0 = std::min(static_cast<int>(std::floor(level)), top);
     double t = L0 < top ? level - L0 : 0.0;
     if (L0 == top && level > top) {
@@ -316,7 +375,8 @@ bool gatherPixel(const std::vector<Level>& levels, const GatherSpec& spec, int x
     double V00, V01, V11, detV;
     if (!ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV)) return false;
     if (!spec.params.pyramid) {
-        double cutoff2 = spec.params.cutoff * spec.params.cutoff;
+        double support = filterSupport(spec.params.filter, spec.params);
+        double cutoff2 = support * support;
         return std::sqrt(cutoff2 * V00) < EWA_COORD_LIMIT &&
                std::sqrt(cutoff2 * V11) < EWA_COORD_LIMIT &&
                ewa_filter_normalised(levels, spec, 0, u[0], u[1], V00, V01, V11, detV, bval, result,
@@ -347,8 +407,10 @@ void ewa_store(cv::Mat& dst, int x, int y, const double f[4]) {
 }
 
 void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, cv::Mat* counts) {
+    const ColourSpace cs = colourSpace(spec.params, src.type());
+    const cv::Scalar working = toWorkingSpace(spec.border_value, cs, src.depth(), src.channels());
     Vec4 bval;
-    for (int c = 0; c < 4; ++c) bval.v[c] = spec.border_value[c];
+    for (int c = 0; c < 4; ++c) bval.v[c] = working[c];
     std::vector<Level> levels = buildLevels(src, spec, bval);
     if (counts) counts->create(dst.size(), CV_32SC1);
     for (int y = 0; y < dst.rows; ++y) {
@@ -358,6 +420,12 @@ void gatherReference(const cv::Mat& src, cv::Mat& dst, const GatherSpec& spec, c
             bool hit = gatherPixel(levels, spec, x, y, bval, &result, &texels);
             if (counts) counts->at<int>(y, x) = texels;
             if (!hit && spec.border == cv::BORDER_TRANSPARENT) continue;
+            if (cs.active()) {  // ewa_encode_colour
+                cv::Scalar f =
+                    fromWorkingSpace(cv::Scalar(result.v[0], result.v[1], result.v[2], result.v[3]),
+                                     cs, src.depth(), src.channels());
+                for (int c = 0; c < 4; ++c) result.v[c] = f[c];
+            }
             ewa_store(dst, x, y, result.v);
         }
     }

@@ -29,12 +29,13 @@ cl::Buffer Source::Impl::deviceImage(Context::Impl& ctx, std::vector<cl::Event>*
 
 const Source::Impl::Pyramid& Source::Impl::pyramid(Context::Impl& ctx, int border,
                                                    const cv::Scalar& border_value,
+                                                   const detail::ColourSpace& cs,
                                                    std::vector<cl::Event>* events) {
     cl::Buffer src = deviceImage(ctx, events);
     std::lock_guard<std::mutex> lock(mutex_);
     // The border value shapes the levels only under CONSTANT.
     cv::Scalar bv = border == cv::BORDER_CONSTANT ? border_value : cv::Scalar();
-    auto key = std::make_tuple(border, bv[0], bv[1], bv[2], bv[3]);
+    auto key = std::make_tuple(border, bv[0], bv[1], bv[2], bv[3], cs.linear, cs.premultiplied);
     auto it = pyramids_.find(key);
     if (it != pyramids_.end()) return it->second;
     Pyramid p;
@@ -42,7 +43,7 @@ const Source::Impl::Pyramid& Source::Impl::pyramid(Context::Impl& ctx, int borde
     p.layout =
         detail::pyramidLayout(image.size(), cn, detail::fullPyramidDepth(image.size()), border);
     p.levels = detail::buildPyramid(ctx, src, image.type(), image.cols * cn, 0, p.layout, border,
-                                    bv, events);
+                                    bv, cs, events);
     ctx.queue.finish();  // later calls, from any thread, read it without waiting on events
     return pyramids_.emplace(key, std::move(p)).first->second;
 }

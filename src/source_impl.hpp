@@ -23,15 +23,16 @@ struct Source::Impl {
     // The image on the device, uploaded at first use (the upload's event appended then).
     cl::Buffer deviceImage(Context::Impl& ctx, std::vector<cl::Event>* events);
 
-    // The full pyramid for this border mode (and value, for CONSTANT), built at first use.
+    // The full pyramid for this border mode (and value, for CONSTANT) and colour space,
+    // built at first use.
     const Pyramid& pyramid(Context::Impl& ctx, int border, const cv::Scalar& border_value,
-                           std::vector<cl::Event>* events);
+                           const detail::ColourSpace& cs, std::vector<cl::Event>* events);
 
   private:
     std::mutex mutex_;
     cl::Buffer device_;
     bool uploaded_ = false;
-    std::map<std::tuple<int, double, double, double, double>, Pyramid> pyramids_;
+    std::map<std::tuple<int, double, double, double, double, bool, bool>, Pyramid> pyramids_;
 };
 
 }  // namespace ewa

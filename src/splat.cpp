@@ -124,6 +124,7 @@ void splatPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
     detail::checkParams(params);
+    detail::checkSplatParams(params);
     detail::checkBorder(borderMode, borderValue);
     detail::SplatSpec spec;
     spec.homography = true;
@@ -142,6 +143,7 @@ void splat(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map_x, cv::I
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
     detail::checkParams(params);
+    detail::checkSplatParams(params);
     detail::checkBorder(cv::BORDER_CONSTANT, borderValue);
     detail::SplatSpec spec;
     spec.homography = false;

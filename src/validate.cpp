@@ -80,6 +80,40 @@ void checkParams(const Params& p) {
     if (p.backend != Backend::OpenCL && p.backend != Backend::Reference) {
         CV_Error(cv::Error::StsBadArg, "ewa: Params::backend is not a known Backend");
     }
+    if (p.filter != Filter::Gaussian && p.filter != Filter::Robidoux &&
+        p.filter != Filter::Lanczos) {
+        CV_Error(cv::Error::StsBadArg, "ewa: Params::filter is not a known Filter");
+    }
+    if (p.alpha != Alpha::Independent && p.alpha != Alpha::Premultiplied) {
+        CV_Error(cv::Error::StsBadArg, "ewa: Params::alpha is not a known Alpha");
+    }
+}
+
+void checkColourParams(const Params& p, int type) {
+    if (p.alpha == Alpha::Premultiplied && CV_MAT_CN(type) != 4) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: Params::alpha = Premultiplied needs a 4-channel image (colour "
+                            "and alpha); src has %d channels",
+                            CV_MAT_CN(type)));
+    }
+    if (p.linear_light && CV_MAT_DEPTH(type) == CV_32F) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: Params::linear_light decodes sRGB 8- or 16-bit images; a CV_32F src is "
+                 "taken as linear already (leave linear_light off)");
+    }
+}
+
+void checkSplatParams(const Params& p) {
+    if (p.filter != Filter::Gaussian) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: the splat's footprint is the Gaussian (J R J^T + H); Params::filter "
+                 "Robidoux and Lanczos are for the gather (warpPerspective, remap)");
+    }
+    if (p.alpha != Alpha::Independent || p.linear_light) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: the splat filters channels independently in the image's own values; "
+                 "Params::alpha = Premultiplied and linear_light are for the gather");
+    }
 }
 
 void checkBorder(int borderMode, const cv::Scalar& borderValue) {

@@ -23,6 +23,8 @@ ewa_test(threads_test)
 ewa_test(splat_test)
 ewa_test(splat_properties_test)
 ewa_test(reliability_test)
+ewa_test(filters_test)
+ewa_test(colour_test)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "ewa/ewa.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -41,6 +42,30 @@ TEST(CliFormats, FloatTiff) { roundTrip(CV_32FC3, ".tiff"); }
 TEST(CliFormats, FloatExrWhenAvailable) {
     if (!cv::haveImageWriter("x.exr")) GTEST_SKIP() << "this OpenCV writes no EXR";
     roundTrip(CV_32FC3, ".exr");
+}
+
+TEST(CliFormats, AlphaImagesArePremultipliedByDefault) {
+    // An RGBA PNG goes through premultiplied alpha unless --alpha independent says otherwise:
+    // the tool's output equals the library's in that mode, pixel for pixel.
+    fs::path dir = fs::temp_directory_path() / ("ewa_alpha_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::string in = (dir / "in.png").string(), out = (dir / "out.png").string();
+    cv::Mat src(48, 48, CV_8UC4, cv::Scalar(0, 0, 0, 0));
+    src(cv::Rect(12, 12, 24, 24)).setTo(cv::Scalar(0, 0, 255, 255));
+    ASSERT_TRUE(cv::imwrite(in, src));
+    const cv::Matx33d M(0.8, 0.3, 2, -0.3, 0.8, 14, 0, 0, 1);
+    const std::string matrix = " --matrix 0.8,0.3,2,-0.3,0.8,14,0,0,1 --quiet";
+    for (ewa::Alpha mode : {ewa::Alpha::Premultiplied, ewa::Alpha::Independent}) {
+        std::string flag = mode == ewa::Alpha::Premultiplied ? "" : " --alpha independent";
+        ASSERT_EQ(runTool(in + " " + out + matrix + flag), 0);
+        cv::Mat got = cv::imread(out, cv::IMREAD_UNCHANGED), want;
+        ewa::Params params;
+        params.alpha = mode;
+        ewa::warpPerspective(src, want, M, src.size(), 0, cv::BORDER_CONSTANT, cv::Scalar(),
+                             params);
+        EXPECT_TRUE(ewa_test::bitIdentical(got, want)) << "mode " << static_cast<int>(mode);
+    }
+    fs::remove_all(dir);
 }
 
 }  // namespace

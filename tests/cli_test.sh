@@ -175,5 +175,20 @@ expect_error "fit unbounded" "unbounded" "$O" "$IN" "$O" --matrix "1,0,0,0,1,0,0
 expect_error "fit too large" "above the" "$O" "$IN" "$O" --matrix "100,0,0,0,100,0,0,0,1" --fit
 expect_error "compare ext" "no image encoder" "$O" "$IN" "$O" --points "$KEYS" --compare "$WORK/x.qqq"
 
+# Filters, alpha, linear light.
+for filter in gaussian robidoux lanczos; do
+    expect_ok "filter $filter" "$IN" "$WORK/f_$filter.png" --matrix "$PERSP" --filter "$filter"
+    is_png "$WORK/f_$filter.png" || bad "filter $filter: output not a PNG"
+done
+expect_ok "no anti-ringing" "$IN" "$WORK/f_ring.png" --matrix "$PERSP" --filter lanczos --no-anti-ringing
+expect_ok "linear" "$IN" "$WORK/f_lin.png" --matrix "$PERSP" --linear
+cmp -s "$WORK/f_lin.png" "$WORK/f_gaussian.png" && bad "linear: same output as without"
+expect_ok "alpha" "$IN" "$WORK/f_alpha.png" --matrix "$PERSP" --alpha independent
+expect_error "bad filter" "unknown filter" "$O" "$IN" "$O" --matrix "$ID" --filter box
+expect_error "bad alpha" "unknown alpha mode" "$O" "$IN" "$O" --matrix "$ID" --alpha straight
+expect_error "alpha on rgb" "4-channel" "$O" "$IN" "$O" --matrix "$ID" --alpha premultiplied
+expect_error "forward filter" "Gaussian" "$O" "$IN" "$O" --matrix "$ID" --mode forward --filter robidoux
+expect_error "forward linear" "for the gather" "$O" "$IN" "$O" --matrix "$ID" --mode forward --linear
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

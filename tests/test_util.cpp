@@ -104,4 +104,42 @@ void announceDevice() {
                 ewa::Context::instance().platformName().c_str());
 }
 
+// Pixels next to the horizon are the one place where float and double legitimately part:
+// p2 there is a difference of nearly equal terms, so the float source position (and the
+// pyramid level chosen from it) carries a relative error of ~1e-7 / p2. The comparison
+// skips destination rows within kHorizonGuardRows of the horizon row; the tests of the
+// horizon itself (finite output, border value beyond it) cover those rows.
+constexpr int kHorizonGuardRows = 2;
+
+// TRANSPARENT leaves a pixel alone when its source point lies outside the image's area; a
+// float and a double position on that boundary may decide differently. Pixels whose
+// (double) source point lies within kEdgeSlack texels of the boundary are not compared.
+constexpr double kEdgeSlack = 1e-3;
+
+// Zeroes, in both images, the pixels the comparison must skip (see above).
+void maskUndecidable(const ewa_test::Warp& warp, cv::Size src_size, int border, cv::Mat& a,
+                     cv::Mat& b) {
+    if (warp.has_horizon) {
+        int h = static_cast<int>(0.25 * a.rows);
+        cv::Range guard(std::max(0, h - kHorizonGuardRows),
+                        std::min(a.rows, h + kHorizonGuardRows + 1));
+        a.rowRange(guard).setTo(0);
+        b.rowRange(guard).setTo(0);
+    }
+    if (border != cv::BORDER_TRANSPARENT) return;
+    cv::Matx33d N = warp.flags & cv::WARP_INVERSE_MAP ? warp.M : warp.M.inv();
+    auto near = [](double u, double edge) { return std::abs(u - edge) < kEdgeSlack; };
+    for (int y = 0; y < a.rows; ++y) {
+        for (int x = 0; x < a.cols; ++x) {
+            cv::Vec3d p = N * cv::Vec3d(x, y, 1);
+            double u = p[0] / p[2], v = p[1] / p[2];
+            if (near(u, -0.5) || near(v, -0.5) || near(u, src_size.width - 0.5) ||
+                near(v, src_size.height - 0.5)) {
+                a(cv::Rect(x, y, 1, 1)).setTo(0);
+                b(cv::Rect(x, y, 1, 1)).setTo(0);
+            }
+        }
+    }
+}
+
 }  // namespace ewa_test

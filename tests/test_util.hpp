@@ -54,6 +54,11 @@ using TypeBorderCase = std::tuple<int, int, int>;  // depth, channels, border
 ::testing::internal::ParamGenerator<TypeBorderCase> allTypesAndBorders();
 std::string typeBorderName(const ::testing::TestParamInfo<TypeBorderCase>& info);
 
+// Zeroes, in both images, the pixels where float and double may legitimately decide
+// differently: rows next to the warp's horizon, and under TRANSPARENT pixels whose source
+// point lies on the image's boundary (test_util.cpp says why).
+void maskUndecidable(const Warp& warp, cv::Size src_size, int border, cv::Mat& a, cv::Mat& b);
+
 // Sets POCL_CACHE_DIR (if unset) and prints the device once.
 void announceDevice();
 

@@ -11,6 +11,25 @@ enum class Backend {
     Reference,  // the plain C++ double-precision reference: slow, for debugging and tests
 };
 
+// The gather's filter (Params::filter). The Gaussian is the EWA filter of Greene & Heckbert
+// with V = K H K^T + R; the others are ImageMagick's cylindrical filters on the same
+// elliptical footprint, whose ellipse is K with each singular value clamped up to 1 (one
+// destination pixel, at least one source texel), so they stay interpolating when magnifying.
+enum class Filter {
+    Gaussian,  // default: smooth, no ringing; the splat's only filter
+    Robidoux,  // Keys cubic B = 0.37821575509399867, C = 0.31089212245300067 (ImageMagick's
+               // default EWA filter): sharper, with a small negative lobe; support 2
+    Lanczos,   // Jinc-windowed Jinc, 3 lobes (ImageMagick's EWA Lanczos): sharpest, more
+               // ringing; support 3.2383
+};
+
+// How 4-channel images treat their alpha (Params::alpha).
+enum class Alpha {
+    Independent,    // every channel filtered alone, as OpenCV does (library default)
+    Premultiplied,  // colour weighted by alpha, so transparent pixels lend no colour (no dark
+                    // fringe at transparent edges); the tool's default for images with alpha
+};
+
 struct Params {
     // Reconstruction kernel R = sigma_r^2 I in source texels. Keeps magnified output smooth;
     // larger blurs, smaller shows the texel grid. In [1e-3, 1e3].
@@ -44,6 +63,20 @@ struct Params {
     // call whose whole inputs do not fit is refused (StsNoMem) before anything is allocated.
     // Not used on the UMat path, whose buffers OpenCV owns.
     size_t device_memory_budget = 0;
+    // Gather only: the filter (see Filter). The splat's footprint is always the Gaussian.
+    Filter filter = Filter::Gaussian;
+    // Robidoux and Lanczos: clamp each output channel to the range of the texels under the
+    // filter's positive core (weight > 0), so the negative lobes sharpen without overshoot
+    // (halos, ringing) at edges. No effect on the Gaussian, which has no negative lobe.
+    bool anti_ringing = true;
+    // Gather only: 4-channel images, independent channels or premultiplied alpha (Alpha).
+    Alpha alpha = Alpha::Independent;
+    // Gather only: 8- and 16-bit images hold sRGB-encoded values: decode them to linear light
+    // (a table) before filtering and encode the result after, so averages are of light, not of
+    // code values (a 1-pixel black/white checkerboard shrinks to sRGB 188, not 128). The 4th
+    // channel of a 4-channel image is alpha and stays as it is. Float images are refused with
+    // it (they are taken as linear already).
+    bool linear_light = false;
     // Implementation to run.
     Backend backend = Backend::OpenCL;
 };

@@ -152,6 +152,10 @@ int runWarp(ewa_cli::Options o) {
 
     t0 = Clock::now();
     cv::Mat dst, coverage;
+    // An image with alpha: premultiplied unless asked otherwise (the splat has no such mode).
+    if (!o.alpha_given && !o.forward && src.channels() == 4) {
+        o.params.alpha = ewa::Alpha::Premultiplied;
+    }
     if (o.forward) {
         if (o.coverage.empty()) {
             ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);

@@ -15,6 +15,8 @@ const char* const kUsage =
     "                              --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\")\n"
     "                [--size WxH | --fit] [--mode backward|forward] [--coverage FILE]\n"
     "                [--border MODE] [--border-value V[,V,V,V]]\n"
+    "                [--filter gaussian|robidoux|lanczos] [--no-anti-ringing]\n"
+    "                [--alpha independent|premultiplied] [--linear]\n"
     "                [--sigma-r S] [--sigma-h S] [--cutoff R] [--max-anisotropy A] [--no-pyramid]\n"
     "                [--min-coverage C] [--max-footprint PX]\n"
     "                [--estimator lsq|ransac|lmeds|rho|magsac] [--ransac-threshold PX]\n"
@@ -23,7 +25,8 @@ const char* const kUsage =
     "       ewa-warp --demo [DIR]\n"
     "       ewa-warp --help | --version\n"
     "\n"
-    "Warps INPUT with the EWA Gaussian filter and writes OUTPUT atomically (a temporary file,\n"
+    "Warps INPUT with an EWA filter (Gaussian by default) and writes OUTPUT atomically (a "
+    "temporary file,\n"
     "then rename). The warp is a homography source -> destination: from point pairs (each\n"
     "maps a source point u,v to a destination point x,y; exactly 4 pairs are solved exactly,\n"
     "more go to the estimator), or given as a matrix.\n"
@@ -43,6 +46,12 @@ const char* const kUsage =
     "  --border MODE         constant|replicate|reflect|reflect101|wrap|transparent\n"
     "                        (default constant)\n"
     "  --border-value V      border colour, 1 to 4 comma-separated values (default 0)\n"
+    "  --filter F            backward: gaussian (default), robidoux (ImageMagick's EWA\n"
+    "                        default, sharper) or lanczos (jinc-windowed jinc, sharpest)\n"
+    "  --no-anti-ringing     robidoux/lanczos: let the negative lobes overshoot edges\n"
+    "  --alpha MODE          4-channel input: premultiplied (default in backward mode:\n"
+    "                        no dark fringes at transparent edges) or independent\n"
+    "  --linear              backward, 8/16-bit: filter in linear light (sRGB decoded)\n"
     "  --sigma-r S           reconstruction sigma in source texels (default 0.55)\n"
     "  --sigma-h S           prefilter sigma in output pixels (default 0.4)\n"
     "  --cutoff R            Mahalanobis cut-off of the Gaussian (default 2)\n"
@@ -243,6 +252,20 @@ Options parseOptions(const std::vector<std::string>& args) {
             o.params.cutoff = parseNumber(value(), "--cutoff");
         } else if (a == "--max-anisotropy") {
             o.params.max_anisotropy = parseNumber(value(), "--max-anisotropy");
+        } else if (a == "--filter") {
+            o.params.filter = choose<ewa::Filter>({{"gaussian", ewa::Filter::Gaussian},
+                                                   {"robidoux", ewa::Filter::Robidoux},
+                                                   {"lanczos", ewa::Filter::Lanczos}},
+                                                  value(), "--filter", "filter");
+        } else if (a == "--no-anti-ringing") {
+            o.params.anti_ringing = false;
+        } else if (a == "--alpha") {
+            o.params.alpha = choose<ewa::Alpha>({{"independent", ewa::Alpha::Independent},
+                                                 {"premultiplied", ewa::Alpha::Premultiplied}},
+                                                value(), "--alpha", "alpha mode");
+            o.alpha_given = true;
+        } else if (a == "--linear") {
+            o.params.linear_light = true;
         } else if (a == "--no-pyramid") {
             o.params.pyramid = false;
         } else if (a == "--reference") {

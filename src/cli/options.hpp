@@ -36,6 +36,7 @@ struct Options {
     int border = cv::BORDER_CONSTANT;
     cv::Scalar border_value;
     ewa::Params params;
+    bool alpha_given = false;  // --alpha; otherwise premultiplied for 4-channel input (backward)
 };
 
 // Parses argv; throws UsageError naming the bad argument.

@@ -75,6 +75,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     p.min_coverage = in.byte() & 1 ? in.anyDouble() : p.min_coverage;
     p.max_footprint = in.byte() & 1 ? in.anyDouble() * 64 : p.max_footprint;
     p.backend = in.byte() % 8 == 0 ? ewa::Backend::Reference : ewa::Backend::OpenCL;
+    p.filter = static_cast<ewa::Filter>(in.range(0, 3));  // 3: not a Filter, refused
+    p.anti_ringing = in.byte() & 1;
+    p.alpha = static_cast<ewa::Alpha>(in.range(0, 2));  // 2: refused
+    p.linear_light = in.byte() % 4 == 0;
 
     cv::Mat src(src_size, type);
     // Content from the input itself, not OpenCV's global RNG: each input must replay alike
