@@ -16,11 +16,14 @@ constexpr double kRobidouxC = 0.31089212245300067;
 // Zeros of jinc(x) = 2 J1(pi x) / (pi x): the first, and the third (3 lobes: the support).
 constexpr double kJincZero1 = 1.2196698912665045;
 constexpr double kJincZero3 = 3.2383154841662362;
-// Level target of the table filters (minor-axis variance in level texels^2), chosen on the
-// quality benchmark: 4 and 9 lost up to 4.8 and 0.8 dB against the exact filter (the
-// binomial levels alias a little near their Nyquist, which the Gaussian filters away and
-// the sharp filters pass), 16 stays within 0.4 dB.
-constexpr double kTableLevelTarget = 16.0;
+// Level targets of the table filters (minor-axis variance in level texels^2), chosen on the
+// quality benchmark (README "Robidoux and Lanczos"): with 4 and 9 Robidoux lost up to 4.8
+// and 0.8 dB against its exact filter (the binomial levels alias a little near their
+// Nyquist, which the Gaussian filters away and the sharp filters pass); 16 kept Lanczos
+// within 0.3 dB on every scene but Robidoux lost 1.0 dB on checker_shrink0.1 (25: 0.5,
+// 36: 0.33, 64: 0.15).
+constexpr double kRobidouxLevelTarget = 36.0;
+constexpr double kLanczosLevelTarget = 16.0;
 
 double keysCubic(double x, double B, double C) {
     x = std::abs(x);
@@ -96,7 +99,14 @@ std::vector<float> filterTable(Filter f) {
 double filterPrefilterScale(Filter f) { return f == Filter::Gaussian ? 1.0 : 0.0; }
 
 double filterLevelTarget(Filter f) {
-    return f == Filter::Gaussian ? EWA_LEVEL_TARGET_VAR : kTableLevelTarget;
+    switch (f) {
+        case Filter::Robidoux:
+            return kRobidouxLevelTarget;
+        case Filter::Lanczos:
+            return kLanczosLevelTarget;
+        default:
+            return EWA_LEVEL_TARGET_VAR;
+    }
 }
 
 double filterLevelFloor(Filter f, const Params& p) {

@@ -29,8 +29,8 @@ std::vector<float> filterTable(Filter f);
 double filterPrefilterScale(Filter f);
 
 // Level selection target: the level is the one where the minor axis of V is about this many
-// level texels^2 (the Gaussian: EWA_LEVEL_TARGET_VAR; the sharper filters need more texels
-// under their core for the pyramid's blur to stay small beside it).
+// level texels^2 (the Gaussian: EWA_LEVEL_TARGET_VAR; Robidoux 36 and Lanczos 16, so that
+// their passband stays far below a level's Nyquist, where the binomial levels alias a little).
 double filterLevelTarget(Filter f);
 
 // Smallest eigenvalue V may keep on a level once the pyramid's blur is taken out: the
