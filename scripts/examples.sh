@@ -24,3 +24,9 @@ mkdir -p docs
 ./build/ewa-warp demo/demo_checkerboard.png docs/example_forward.png \
     --matrix "0.6,0.3,40,-0.05,0.5,60,-0.0004,0.0009,1" --size 640x400 \
     --mode forward --coverage docs/example_forward_coverage.png --time
+
+# 4. The page of example 1 with the sharper Robidoux filter (ImageMagick's EWA default),
+# anti-ringing on, in linear light.
+./build/ewa-warp demo/demo_page_photo.png docs/example_rectified_robidoux.png \
+    --points "430,60 0,0  850,90 449,0  1010,650 449,599  250,640 0,599" \
+    --size 450x600 --border replicate --filter robidoux --linear --time
