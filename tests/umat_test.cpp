@@ -44,6 +44,27 @@ TEST_F(UMatPath, ZeroCopyAndSameResultAsMat) {
     }
 }
 
+TEST_F(UMatPath, FiltersAndColourSpacesEqualTheMatPath) {
+    // Robidoux and Lanczos, premultiplied alpha and linear light on the UMat path: the same
+    // bits as the cv::Mat path (the colour conversion reads the UMat's buffer at its offset).
+    cv::Mat big = ewa_test::randomImage(cv::Size(140, 100), CV_8UC4, 4), want;
+    cv::Mat img = big(cv::Rect(9, 5, 120, 90));
+    cv::UMat src = big.getUMat(cv::ACCESS_READ).clone()(cv::Rect(9, 5, 120, 90)), dst;
+    for (ewa::Filter f : {ewa::Filter::Gaussian, ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
+        ewa::Params params;
+        params.filter = f;
+        params.alpha = ewa::Alpha::Premultiplied;
+        params.linear_light = f != ewa::Filter::Lanczos;
+        ewa::warpPerspective(img, want, kM, cv::Size(100, 80), 0, cv::BORDER_CONSTANT,
+                             cv::Scalar(9, 60, 200, 128), params);
+        ewa::warpPerspective(src, dst, kM, cv::Size(100, 80), 0, cv::BORDER_CONSTANT,
+                             cv::Scalar(9, 60, 200, 128), params);
+        EXPECT_EQ(ewa::detail::lastUMatBuffers().dst, dst.handle(cv::ACCESS_READ));
+        EXPECT_TRUE(imagesNear(dst.getMat(cv::ACCESS_READ), want, 0,
+                               cv::format("filter %d", static_cast<int>(f))));
+    }
+}
+
 TEST_F(UMatPath, ChainWithOpenCVEqualsMatChain) {
     // UMat -> ewa -> cv::GaussianBlur (OpenCV's OpenCL) -> ewa, against the same on cv::Mat.
     // 2 LSB: OpenCV's OpenCL and CPU GaussianBlur round differently by 1, and ewa can carry
