@@ -20,7 +20,8 @@ cmake --build build-fuzz -j2 --target "${TARGETS[@]}"
 # Kernel builds: the test build's cache when there is one (same sources, same options).
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl_cache}"
 mkdir -p "$POCL_CACHE_DIR"
-export ASAN_OPTIONS="detect_leaks=1"
+# intercept_tls_get_addr=0: see scripts/sanitize.sh (LeakSanitizer's tracer crash at exit).
+export ASAN_OPTIONS="detect_leaks=1:intercept_tls_get_addr=0"
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 status=0
 for t in "${TARGETS[@]}"; do

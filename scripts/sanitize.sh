@@ -16,7 +16,12 @@ if [ -d build/pocl_cache ]; then
     cp -rn build/pocl_cache/. build-asan/pocl_cache/
 fi
 cd build-asan
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes a malloc'd dynamic TLS block
+# whose address happens to end in a certain offset for glibc 2.19's layout and reads a bogus
+# range from it, and LeakSanitizer's tracer then dies at exit ("Tracer caught signal 11"):
+# google/sanitizers#1322. It hit 2 of 195 tests here, every run, once allocation patterns
+# shifted. The option only stops ASan from tracking dynamic TLS blocks.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0"
 export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --output-on-failure -j2 --timeout 1200 -E '^install_test$'
