@@ -214,26 +214,38 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
                                  v11, v00 * v11 - v01 * v01, border, table, out, texels);
 }
 
+// The larger eigenvalue of the symmetric (V00 V01; V01 V11); the smaller is its determinant
+// divided by this, which does not cancel.
+inline float ewa_max_eigenvalue(float V00, float V01, float V11) {
+    float d = 0.5f * (V00 - V11);
+    // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
+    float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
+    return 0.5f * (V00 + V11) + r;
+}
+
+// Replaces the eigenvalues l1 >= l2 of the symmetric V by c1, c2, keeping its eigenvectors:
+// V' = c2 I + s (V - l2 I) with s = (c1 - c2) / (l1 - l2) (0 when l1 = l2, where c1 = c2).
+inline void ewa_set_eigenvalues(float* V00, float* V01, float* V11, float l1, float l2, float c1,
+                                float c2) {
+    float s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0.f;
+    *V00 = c2 + s * (*V00 - l2);
+    *V01 = s * *V01;
+    *V11 = c2 + s * (*V11 - l2);
+}
+
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
 // anisotropy clamp, level choice, the two neighbouring levels blended. Writes *result and
 // returns true, or returns false when no texel had weight.
 inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_args* args, float2 u,
                                float V00, float V01, float V11, float detV, float4 border,
                                __global const float* table, float4* result, int* texels) {
-    // Eigenvalues of V; lmin from |V| / lmax, which does not cancel.
-    float d = 0.5f * (V00 - V11);
-    // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
-    float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
-    float lmax = 0.5f * (V00 + V11) + r;
+    float lmax = ewa_max_eigenvalue(V00, V01, V11);
     float lmin = detV / lmax;
-    // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias):
-    // V' = alpha (V - lmin I) + lmin' I keeps the major axis and its direction.
+    // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias), keeping the major
+    // axis and its direction.
     if (lmax > args->max_aniso2 * lmin) {
         float lmin_new = lmax / args->max_aniso2;
-        float alpha = (lmax - lmin_new) / (lmax - lmin);
-        V00 = alpha * (V00 - lmin) + lmin_new;
-        V11 = alpha * (V11 - lmin) + lmin_new;
-        V01 *= alpha;
+        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
         lmin = lmin_new;
         detV = lmax * lmin_new;  // the clamped V's eigenvalues are lmax and lmin'
     }
@@ -320,14 +332,11 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
 #if FILTER == EWA_FILTER_TABLE
     // ImageMagick's ellipse: V = K K^T with each eigenvalue (a singular value of K, squared)
     // raised to at least 1, so the filter never gets narrower than one source texel.
-    float m00 = K.x * K.x + K.y * K.y, m01 = K.x * K.z + K.y * K.w, m11 = K.z * K.z + K.w * K.w;
-    float md = 0.5f * (m00 - m11);
-    float l1 = 0.5f * (m00 + m11) +
-               (fmax(fabs(md), fabs(m01)) < 1e18f ? sqrt(md * md + m01 * m01) : hypot(md, m01));
+    float V00 = K.x * K.x + K.y * K.y, V01 = K.x * K.z + K.y * K.w, V11 = K.z * K.z + K.w * K.w;
+    float l1 = ewa_max_eigenvalue(V00, V01, V11);
     float l2 = l1 > 0.f ? detK * detK / l1 : 0.f;  // without cancellation
     float c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
-    float s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0.f;  // V = c2 I + s (KK^T - l2 I)
-    float V00 = c2 + s * (m00 - l2), V01 = s * m01, V11 = c2 + s * (m11 - l2);
+    ewa_set_eigenvalues(&V00, &V01, &V11, l1, l2, c1, c2);
     float detV = c1 * c2;
 #else
     // Source-space variance V = K H K^T + R (DESIGN.md 3.3).

@@ -86,7 +86,10 @@ void ewa_homography_jacobian(const cv::Matx33d& N, double x, double y, double p2
                              double K[4]);
 // As ewa_gather: false beyond the horizon or past EWA_COORD_LIMIT.
 bool ewa_inverse_map_homography(const cv::Matx33d& N, double x, double y, double u[2], double K[4]);
-// V = K H K^T + R and |V| (without cancellation); false when not finite.
+// The larger eigenvalue of the symmetric (V00 V01; V01 V11).
+double ewa_max_eigenvalue(double V00, double V01, double V11);
+// V = K H K^T + R (table filters: K K^T with its eigenvalues raised to at least 1) and |V|
+// (without cancellation); false when not finite.
 bool ewa_source_variance(const Params& p, const double K[4], double* V00, double* V01, double* V11,
                          double* detV);
 

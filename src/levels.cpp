@@ -30,7 +30,7 @@ double levelAt(const GatherSpec& spec, double x, double y) {
     ewa_homography_jacobian(N, x, y, p2, u, K);
     ewa_source_variance(spec.params, K, &V00, &V01, &V11, &detV);
     const Params& p = spec.params;
-    double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
+    double lmax = ewa_max_eigenvalue(V00, V01, V11);
     double lmin = std::max(detV / lmax, lmax / (p.max_anisotropy * p.max_anisotropy));
     if (!std::isfinite(lmin)) return HUGE_VAL;
     return 0.5 * std::log2(lmin / filterLevelTarget(p.filter));

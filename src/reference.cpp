@@ -38,19 +38,35 @@ bool ewa_inverse_map_homography(const cv::Matx33d& N, double x, double y, double
     return std::abs(u[0]) < EWA_COORD_LIMIT && std::abs(u[1]) < EWA_COORD_LIMIT;
 }
 
+double ewa_max_eigenvalue(double V00, double V01, double V11) {
+    return 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
+}
+
+namespace {
+
+// ewa_set_eigenvalues: the eigenvalues l1 >= l2 of V replaced by c1, c2.
+void ewa_set_eigenvalues(double* V00, double* V01, double* V11, double l1, double l2, double c1,
+                         double c2) {
+    double s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0;
+    *V00 = c2 + s * (*V00 - l2);
+    *V01 = s * *V01;
+    *V11 = c2 + s * (*V11 - l2);
+}
+
+}  // namespace
+
 bool ewa_source_variance(const Params& p, const double K[4], double* V00, double* V01, double* V11,
                          double* detV) {
     if (p.filter != Filter::Gaussian) {
         // K K^T with its eigenvalues raised to at least 1 (ImageMagick's clamp).
-        double m00 = K[0] * K[0] + K[1] * K[1], m01 = K[0] * K[2] + K[1] * K[3];
-        double m11 = K[2] * K[2] + K[3] * K[3], detK = K[0] * K[3] - K[1] * K[2];
-        double l1 = 0.5 * (m00 + m11) + std::hypot(0.5 * (m00 - m11), m01);
+        *V00 = K[0] * K[0] + K[1] * K[1];
+        *V01 = K[0] * K[2] + K[1] * K[3];
+        *V11 = K[2] * K[2] + K[3] * K[3];
+        double detK = K[0] * K[3] - K[1] * K[2];
+        double l1 = ewa_max_eigenvalue(*V00, *V01, *V11);
         double l2 = l1 > 0 ? detK * detK / l1 : 0;
         double c1 = std::max(l1, 1.0), c2 = std::max(l2, 1.0);
-        double s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0;
-        *V00 = c2 + s * (m00 - l2);
-        *V01 = s * m01;
-        *V11 = c2 + s * (m11 - l2);
+        ewa_set_eigenvalues(V00, V01, V11, l1, l2, c1, c2);
         *detV = c1 * c2;
         return std::isfinite(*V00 + *V11 + *detV);
     }
@@ -322,15 +338,12 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherSpec& spec
                         double V00, double V01, double V11, double detV, const Vec4& bval,
                         Vec4* result, int* texels) {
     const Params& p = spec.params;
-    double lmax = 0.5 * (V00 + V11) + std::hypot(0.5 * (V00 - V11), V01);
+    double lmax = ewa_max_eigenvalue(V00, V01, V11);
     double lmin = detV / lmax;
     double max_aniso2 = p.max_anisotropy * p.max_anisotropy;
     if (lmax > max_aniso2 * lmin) {
         double lmin_new = lmax / max_aniso2;
-        double alpha = (lmax - lmin_new) / (lmax - lmin);
-        V00 = alpha * (V00 - lmin) + lmin_new;
-        V11 = alpha * (V11 - lmin) + lmin_new;
-        V01 *= alpha;
+        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
         lmin = lmin_new;
         detV = lmax * lmin_new;
     }
