@@ -20,7 +20,8 @@ double filterWeight(Filter f, double r);
 // EWA_FILTER_TABLE_SIZE weights over the squared radius q in [0, support^2], entry k at
 // q = k support^2 / (EWA_FILTER_TABLE_SIZE - 1), then one 0 entry past the end (so linear
 // interpolation may read entry k + 1 at the last).
-std::vector<float> filterTable(Filter f);
+// Built once per filter (2048 Bessel evaluations for Lanczos), then shared.
+const std::vector<float>& filterTable(Filter f);
 
 // How much of the pyramid's own blur (variance (1 - 4^-L) / 3 level texels^2) the level's
 // ellipse gives up: all of it for the Gaussian (variances add), none for a table filter

@@ -130,9 +130,9 @@ GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size 
     if (spec.params.filter == Filter::Gaussian) {
         g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float));
     } else {
-        std::vector<float> table = filterTable(spec.params.filter);
+        const std::vector<float>& table = filterTable(spec.params.filter);  // copied, not written
         g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                             table.size() * sizeof(float), table.data());
+                             table.size() * sizeof(float), const_cast<float*>(table.data()));
     }
     cl::Program program = ctx.program(
         ewa_kernel_gather, gatherOptions(type, spec, spec.params.pyramid, float_levels, count));
