@@ -279,7 +279,8 @@ int main(int argc, char** argv) {
         } else if (a == "--scene" && i + 1 < argc) {
             only = argv[++i];
         } else {
-            std::fprintf(stderr, "usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME]\n");
+            std::fprintf(stderr,
+                         "usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME]\n");
             return 2;
         }
     }
