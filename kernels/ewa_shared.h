@@ -55,8 +55,7 @@ typedef struct {
     float sigma_h2;        /* prefilter variance H = sigma_h^2 (pixels^2) */
     float cutoff2;         /* r^2: Mahalanobis cut-off (table filters: the support^2) */
     float max_aniso2;      /* A^2: largest allowed lmax / lmin (pyramid path) */
-    float w_cut;           /* exp(-r^2 / 2): the shift that takes the Gaussian to 0 at r */
-    float table_scale;     /* table filters: (EWA_FILTER_TABLE_SIZE - 1) / support^2 */
+    float table_scale;     /* (EWA_FILTER_TABLE_SIZE - 1) / support^2: table entries per unit q */
     float prefilter_scale; /* share of the pyramid's blur taken out of V (1 or 0) */
     float level_target;    /* minor-axis variance (level texels^2) the level choice aims at */
     float level_floor;     /* smallest eigenvalue of V on a level, once its blur is removed */

@@ -26,23 +26,136 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 }
 #endif
 
-// Texels between exact re-evaluations of the Gaussian in ewa_filter_level's recurrence: the
-// step factor f can reach exp(r sqrt(a)) (so each texel is evaluated exactly when that could
-// overflow), and long runs are re-seeded.
-#define EWA_RESEED 16
+// The filter's weight at q from its table (filters.hpp: EWA_FILTER_TABLE_SIZE entries over
+// q in [0, support^2], linearly interpolated; the Gaussian's holds max(exp(-q/2) -
+// exp(-r^2/2), 0)). No exp per texel or per line, and nothing to drift.
+inline float ewa_table_weight(__global const float* table, float table_scale, float q) {
+    float t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
+    int k = (int)t;
+    return mix(table[k], table[k + 1], t - (float)k);
+}
+
+// The Gaussian over n consecutive texels of a line, stored from t on at the given stride, the
+// first at di = i - q from the ellipse's centre along the line (q(di) = (a di + bj) di + qj):
+// adds the weighted texels to *sum and the weights to *wsum. Weights come from the table, the
+// even and the odd texels are summed apart: nothing chains from texel to texel but two
+// additions, so consecutive texels overlap.
+inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, float a, float bj,
+                          float qj, __global const float* table, float table_scale, float4* sum,
+                          float* wsum) {
+    float4 s0 = (float4)(0.f), s1 = (float4)(0.f);
+    float ws0 = 0.f, ws1 = 0.f;
+    int c = 0;
+    for (; c + 1 < n; c += 2, di += 2.f) {
+        float w0 = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        float d1 = di + 1.f;
+        float w1 = ewa_table_weight(table, table_scale, (a * d1 + bj) * d1 + qj);
+        s0 += w0 * ewa_load(t, c * stride);
+        s1 += w1 * ewa_load(t, (c + 1) * stride);
+        ws0 += w0;
+        ws1 += w1;
+    }
+    if (c < n) {
+        float w0 = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        s0 += w0 * ewa_load(t, c * stride);
+        ws0 += w0;
+    }
+    *sum += s0 + s1;
+    *wsum += ws0 + ws1;
+}
+
+// A table filter's weight w on texel value f: the positive part into *sum, *wsum and the
+// range *low, *high (for the anti-ringing clamp), the negative lobes' part kept apart.
+inline void ewa_add_signed(float w, float4 f, float4* sum, float* wsum, float4* low, float4* high,
+                           float4* sum_neg, float* wneg) {
+    if (w > 0.f) {
+        *sum += w * f;
+        *wsum += w;
+        *low = fmin(*low, f);
+        *high = fmax(*high, f);
+    } else {
+        *sum_neg += w * f;
+        *wneg += w;
+    }
+}
+
+// ewa_gauss_run for a table filter: its weights, signed (ewa_add_signed).
+inline void ewa_table_run(__global const SRC_T* t, int stride, int n, float di, float a, float bj,
+                          float qj, __global const float* table, float table_scale, float4* sum,
+                          float* wsum, float4* low, float4* high, float4* sum_neg, float* wneg) {
+    for (int c = 0; c < n; ++c, di += 1.f) {
+        float w = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        ewa_add_signed(w, ewa_load(t, c * stride), sum, wsum, low, high, sum_neg, wneg);
+    }
+}
+
+// A line's texels as runs stored at consecutive addresses: a run starts at stored texel k and
+// steps by dir (1, -1, or 0 where REPLICATE repeats the edge texel); k = -1 for texels not
+// stored (CONSTANT's, TRANSPARENT's outside). ewa_run_start finds the run of texel i (the one
+// modulo of the line), ewa_run_next the one after a run that reached the image's edge; a run
+// never crosses an edge or a reflection, so the loop over it needs no border logic.
+inline void ewa_run_start(int i, int n, int* k, int* dir) {
+#if BORDER == EWA_BORDER_REPLICATE
+    *k = clamp(i, 0, n - 1);
+    *dir = i >= 0 && i < n ? 1 : 0;
+#elif BORDER == EWA_BORDER_WRAP
+    *k = ewa_mod(i, n);
+    *dir = 1;
+#elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
+#if BORDER == EWA_BORDER_REFLECT
+    int period = 2 * n, back = period - 1;  // phase s >= n is stored at back - s
+#else
+    int period = max(2 * n - 2, 1), back = period;
+#endif
+    int s = ewa_mod(i, period);
+    *k = s < n ? s : back - s;
+    *dir = n == 1 ? 0 : s < n ? 1 : -1;
+#else
+    bool inside = i >= 0 && i < n;
+    *k = inside ? i : -1;
+    *dir = inside ? 1 : 0;
+#endif
+}
+
+inline void ewa_run_next(int n, int* k, int* dir) {
+#if BORDER == EWA_BORDER_WRAP
+    *k = 0;
+#elif BORDER == EWA_BORDER_REFLECT
+    *k = *dir > 0 ? n - 1 : 0;  // the edge texel again, the other way
+    *dir = -*dir;
+#elif BORDER == EWA_BORDER_REFLECT_101
+    *k = *dir > 0 ? n - 2 : *dir < 0 ? 1 : 0;  // the edge texel once, the other way
+    *dir = -*dir;
+#else
+    // From the left of the image into it, or from it past its right edge (i >= n from then).
+#if BORDER == EWA_BORDER_REPLICATE
+    *k = *dir == 0 ? 0 : n - 1;
+#else
+    *k = *dir == 0 ? 0 : -1;
+#endif
+    *dir = *dir == 0 ? 1 : 0;
+#endif
+}
+
+// Texels of line position i on in the run at (k, dir) before it reaches the image's edge
+// (dir 0: before i = 0 if i < 0), capped at left.
+inline int ewa_run_length(int i, int n, int k, int dir, int left) {
+    return dir > 0 ? min(left, n - k) : dir < 0 ? min(left, k + 1) : i < 0 ? min(left, -i) : left;
+}
 
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
-// cancellation). The Gaussian's weight is shifted to reach zero at the cut-off
-// (exp(-q/2) - exp(-r^2/2)), so it is continuous there; a table filter's is table(q), its
-// negative part limited to EWA_MAX_NEGATIVE_SHARE of the positive. Adds
+// cancellation). Every filter's weight is table(q) (ewa_table_weight): the Gaussian's is
+// shifted to reach zero at the cut-off (exp(-q/2) - exp(-r^2/2)), so it is continuous
+// there; a table filter's negative part is limited to EWA_MAX_NEGATIVE_SHARE of the
+// positive. Adds
 // to *acc and returns the weight sum; *lo, *hi get the range of the texels of positive weight
 // (table filters; for the anti-ringing clamp). Level texel (i, j) sits at (u, v) = (i, j) in
 // the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
-                              float w_cut, float4 border, __global const float* table,
-                              float table_scale, float4* acc, float4* lo, float4* hi, int* texels) {
+                              float4 border, __global const float* table, float table_scale,
+                              float4* acc, float4* lo, float4* hi, int* texels) {
     // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
     // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
     bool by_columns = V11 > V00;
@@ -54,7 +167,6 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float inv_det = 1.f / det;
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
-    int reseed = a_r2 < 1600.f ? EWA_RESEED : 1;  // f stays far from overflow
     float half_p = sqrt(cutoff2 * Vpp);
     int j0 = (int)ceil(p - half_p), j1 = (int)floor(p + half_p);
 #if BORDER == EWA_BORDER_TRANSPARENT
@@ -66,95 +178,64 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float4 low = (float4)(INFINITY), high = (float4)(-INFINITY);
     float4 sum_neg = (float4)(0.f);  // table filters: the negative lobes' part, kept apart
     float wneg = 0.f;
-    for (int j = j0; j <= j1; ++j) {
+    for (int jb = j0; jb <= j1; jb += 8) {
         // The texels of line j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2, with
-        // di along the line and dj across.
-        float dj = (float)j - p;
+        // di along the line and dj across; eight lines at a time, as vectors (the set-up's
+        // latency chain, from the square root to the rounding, then overlaps).
+        float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
         // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.
-        float disc = a_r2 - dj * dj * inv_det;
-        if (disc < 0.f) continue;
-        float centre = q - b_over_a * dj, half_w = sqrt(disc) * inv_a;
-        int i0 = (int)ceil(centre - half_w), i1 = (int)floor(centre + half_w);
-        int line = ewa_border_index(j, n_lines);
+        float8 disc = a_r2 - djv * djv * inv_det;
+        float8 centre = q - b_over_a * djv, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
+        int8 i0v = convert_int8(ceil(centre - half_w)), i1v = convert_int8(floor(centre + half_w));
+        i1v = select(i1v, i0v - 1, disc < 0.f);  // no texel on that line
+        int i0s[8], i1s[8];
+        vstore8(i0v, 0, i0s);
+        vstore8(i1v, 0, i1s);
+        int n_block = min(8, j1 - jb + 1);
+        for (int l = 0; l < n_block; ++l) {
+            int j = jb + l;
+            float dj = (float)j - p;
+            int i0 = i0s[l], i1 = i1s[l];
+            if (i1 < i0) continue;
+            int line = ewa_border_index(j, n_lines);
 #if BORDER == EWA_BORDER_TRANSPARENT
-        i0 = max(i0, 0);
-        i1 = min(i1, n_along - 1);
+            i0 = max(i0, 0);
+            i1 = min(i1, n_along - 1);
 #endif
-        float qj = c * dj * dj, bj = 2.f * b * dj;
-        bool fast = line >= 0 && i0 >= 0 && i1 < n_along;  // inside: no border logic
-        __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
+            float qj = c * dj * dj, bj = 2.f * b * dj;
+            __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
+            // The line's texels as runs of consecutive stored texels: one run when the line lies
+            // inside the image (no modulo then).
+            bool inside = line >= 0 && i0 >= 0 && i1 < n_along;
+            int k = i0, dir = 1;
+            if (!inside) ewa_run_start(i0, n_along, &k, &dir);
+            for (int i = i0; i <= i1;) {
+                int m = inside ? i1 - i0 + 1 : ewa_run_length(i, n_along, k, dir, i1 - i + 1);
+                float di = (float)i - q;
+                if (line >= 0 && k >= 0) {
 #if FILTER == EWA_FILTER_TABLE
-        // q(i) directly (no recurrence to drift), its weight interpolated from the table.
-        for (int i = i0; i <= i1; ++i) {
-            float di = (float)i - q;
-            float t = clamp((a * di * di + bj * di + qj) * table_scale, 0.f,
-                            (float)(EWA_FILTER_TABLE_SIZE - 1));
-            int k0 = (int)t;
-            float w = mix(table[k0], table[k0 + 1], t - (float)k0);
-            int k = fast ? i : ewa_border_index(i, n_along);
-            float4 f;
-            if (line >= 0 && k >= 0) {
-                f = ewa_load(linep, k * along_stride);
-            } else if (BORDER == EWA_BORDER_CONSTANT) {
-                f = border;
-            } else {
-                continue;
-            }
-            if (w > 0.f) {
-                sum += w * f;
-                wsum += w;
-                low = fmin(low, f);
-                high = fmax(high, f);
-            } else {
-                sum_neg += w * f;
-                wneg += w;
-            }
-        }
+                    ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a, bj, qj,
+                                  table, table_scale, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
-        // The Gaussian along the line by recurrence, exact for exp of a quadratic:
-        // q(i+1) - q(i) = a (2 di + 1) + 2 b dj, which itself grows by 2a per step, so
-        // g(i+1) = g(i) f(i) and f(i+1) = f(i) exp(-a). Re-seeded every EWA_RESEED texels
-        // to keep float drift negligible on long lines.
-#if BORDER == EWA_BORDER_WRAP
-        int k = ewa_border_index(i0, n_along) - 1;  // then stepped: no division per texel
+                    ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj, qj,
+                                  table, table_scale, &sum, &wsum);
 #endif
-        for (int i = i0; i <= i1;) {
-            float di = (float)i - q;
-            // g, f and the step factor exp(-a) from one vector exp.
-            float3 gfs = exp(
-                -0.5f * (float3)(a * di * di + bj * di + qj, a * (2.f * di + 1.f) + bj, 2.f * a));
-            float g = gfs.x, f = gfs.y, step_f = gfs.z;
-            int end = min(i1, i + reseed - 1);
-            if (fast) {
-                for (; i <= end; ++i) {
-                    float w = fmax(g - w_cut, 0.f);
-                    sum += w * ewa_load(linep, i * along_stride);
-                    wsum += w;
-                    g *= f;
-                    f *= step_f;
-                }
-            } else {
-                for (; i <= end; ++i) {
-                    float w = fmax(g - w_cut, 0.f);
-#if BORDER == EWA_BORDER_WRAP
-                    if (++k == n_along) k = 0;
+                } else if (BORDER == EWA_BORDER_CONSTANT) {
+                    for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
+                        float w = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+#if FILTER == EWA_FILTER_TABLE
+                        ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
-                    int k = ewa_border_index(i, n_along);
-#endif
-                    if (line >= 0 && k >= 0) {
-                        sum += w * ewa_load(linep, k * along_stride);
-                        wsum += w;
-                    } else if (BORDER == EWA_BORDER_CONSTANT) {
                         sum += w * border;
                         wsum += w;
-                    }
-                    g *= f;
-                    f *= step_f;
-                }
-            }
-        }
 #endif
-        *texels += max(i1 - i0 + 1, 0);
+                    }
+                }
+                i += m;
+                ewa_run_next(n_along, &k, &dir);
+            }
+            *texels += max(i1 - i0 + 1, 0);
+        }
     }
 #if FILTER == EWA_FILTER_TABLE
     // The negative lobes weigh at most EWA_MAX_NEGATIVE_SHARE of the positive weight: where
@@ -181,8 +262,8 @@ inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather
     float4 acc, lo, hi;
     float wsum =
         ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
-                         args->level_step[L], u, v, V00, V01, V11, det, args->cutoff2, args->w_cut,
-                         border, table, args->table_scale, &acc, &lo, &hi, texels);
+                         args->level_step[L], u, v, V00, V01, V11, det, args->cutoff2, border,
+                         table, args->table_scale, &acc, &lo, &hi, texels);
     if (!(wsum > 0.f)) return false;
     *out = acc / wsum;
 #if FILTER == EWA_FILTER_TABLE && ANTI_RINGING

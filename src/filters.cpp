@@ -1,5 +1,6 @@
 #include "filters.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 
@@ -104,6 +105,16 @@ const std::vector<float>& filterTable(Filter f) {
     static const std::vector<float> robidoux = buildFilterTable(Filter::Robidoux);
     static const std::vector<float> lanczos = buildFilterTable(Filter::Lanczos);
     return f == Filter::Lanczos ? lanczos : robidoux;
+}
+
+std::vector<float> gaussianTable(double cutoff, int size) {
+    const double r2 = cutoff * cutoff, w_cut = std::exp(-0.5 * r2);
+    std::vector<float> table(size + 1, 0.f);
+    for (int k = 0; k < size; ++k) {
+        double q = k * r2 / (size - 1);
+        table[k] = static_cast<float>(std::max(std::exp(-0.5 * q) - w_cut, 0.0));
+    }
+    return table;
 }
 
 double filterPrefilterScale(Filter f) { return f == Filter::Gaussian ? 1.0 : 0.0; }

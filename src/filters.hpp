@@ -23,6 +23,13 @@ double filterWeight(Filter f, double r);
 // Built once per filter (2048 Bessel evaluations for Lanczos), then shared.
 const std::vector<float>& filterTable(Filter f);
 
+// The shifted Gaussian cut off at r = cutoff (in sigmas), max(exp(-q/2) - exp(-r^2/2), 0),
+// as `size` entries over q in [0, r^2] (entry k at q = k r^2 / (size - 1)) and a 0 past the
+// end: the gather's (EWA_FILTER_TABLE_SIZE) and the splat's (EWA_SPLAT_TABLE_SIZE) weights,
+// which the references compute exactly. Linear interpolation errs by at most
+// (r^2 / (size - 1))^2 / 32 relative (5e-7 at r = 2 with 1024 entries).
+std::vector<float> gaussianTable(double cutoff, int size);
+
 // How much of the pyramid's own blur (variance (1 - 4^-L) / 3 level texels^2) the level's
 // ellipse gives up: all of it for the Gaussian (variances add), none for a table filter
 // (the sharp filters have next to no second moment to trade; they rely on a level target

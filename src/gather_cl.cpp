@@ -44,10 +44,8 @@ ewa_gather_args gatherArgs(const GatherSpec& spec, cv::Size dsize, int type) {
     args.sigma_r2 = static_cast<float>(p.sigma_r * p.sigma_r);
     args.sigma_h2 = static_cast<float>(p.sigma_h * p.sigma_h);
     args.max_aniso2 = static_cast<float>(p.max_anisotropy * p.max_anisotropy);
-    const bool table = p.filter != Filter::Gaussian;
     const double support = filterSupport(p.filter, p);
     args.cutoff2 = static_cast<float>(support * support);
-    args.w_cut = table ? 0.f : static_cast<float>(std::exp(-0.5 * p.cutoff * p.cutoff));
     args.table_scale = static_cast<float>((EWA_FILTER_TABLE_SIZE - 1) / (support * support));
     args.prefilter_scale = static_cast<float>(filterPrefilterScale(p.filter));
     args.level_target = static_cast<float>(filterLevelTarget(p.filter));
@@ -93,7 +91,7 @@ void ensureLevels(Context::Impl& ctx, DeviceSource& in, cv::Size size, int type,
 struct GatherKernel {
     cl::Kernel kernel;
     cl::Buffer map;
-    cl::Buffer table;  // the filter's weight table (one unused float for the Gaussian)
+    cl::Buffer table;  // the filter's weight table (the Gaussian's for its cutoff)
 };
 
 GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size src_size, int type,
@@ -127,10 +125,13 @@ GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size 
         ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
                                      ctx.newEvent(uploads));
     }
-    if (spec.params.filter == Filter::Gaussian) {
-        g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float));
-    } else {
-        const std::vector<float>& table = filterTable(spec.params.filter);  // copied, not written
+    {
+        const std::vector<float> gaussian =
+            spec.params.filter == Filter::Gaussian
+                ? gaussianTable(spec.params.cutoff, EWA_FILTER_TABLE_SIZE)
+                : std::vector<float>();
+        const std::vector<float>& table =
+            gaussian.empty() ? filterTable(spec.params.filter) : gaussian;  // copied, not written
         g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                              table.size() * sizeof(float), const_cast<float*>(table.data()));
     }

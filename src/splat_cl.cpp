@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ewa/splat.hpp"
+#include "filters.hpp"
 #include "kernels.hpp"
 #include "pyramid.hpp"
 #include "splat_spec.hpp"
@@ -57,17 +58,6 @@ ewa_splat_args splatArgs(const SplatSpec& spec, const cv::Mat& src) {
     args.band_rows = spec.dsize.height;
     args.map_step = spec.map.empty() ? 0 : spec.map.cols;
     return args;
-}
-
-// exp(-q/2) - exp(-r^2/2) at q = n r^2 / (EWA_SPLAT_TABLE_SIZE - 1), and a 0 past the end.
-std::vector<cl_float> weightTable(double cutoff) {
-    const double r2 = cutoff * cutoff, w_cut = std::exp(-0.5 * r2);
-    std::vector<cl_float> table(EWA_SPLAT_TABLE_SIZE + 1, 0.f);
-    for (int n = 0; n < EWA_SPLAT_TABLE_SIZE; ++n) {
-        double q = n * r2 / (EWA_SPLAT_TABLE_SIZE - 1);
-        table[n] = static_cast<cl_float>(std::max(std::exp(-0.5 * q) - w_cut, 0.0));
-    }
-    return table;
 }
 
 // One enqueue of a 1D kernel over `items` work-items, its event kept for the timings.
@@ -256,7 +246,7 @@ void splatImpl(const cv::Mat& src_in, cv::Mat& dst, const SplatSpec& spec, cv::M
         queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
                                  ctx.newEvent(&run.uploads));
     }
-    std::vector<cl_float> table = weightTable(spec.params.cutoff);
+    std::vector<float> table = detail::gaussianTable(spec.params.cutoff, EWA_SPLAT_TABLE_SIZE);
     run.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, table.size() * sizeof(cl_float));
     queue.enqueueWriteBuffer(run.table, CL_FALSE, 0, table.size() * sizeof(cl_float), table.data(),
                              nullptr, ctx.newEvent(&run.uploads));
