@@ -5,8 +5,9 @@
 //   PYRAMID             0: exact filter on the source (SRC_T = source type);
 //                       1: levels of a float pyramid (SRC_T = float)
 //   COUNT_TEXELS        1: also write the number of texels visited per pixel
-//   FILTER              EWA_FILTER_GAUSSIAN or EWA_FILTER_TABLE (Robidoux, Lanczos: weights
-//                       from filter_table, ellipse from K with singular values >= 1)
+//   FILTER              EWA_FILTER_GAUSSIAN or EWA_FILTER_TABLE (Robidoux, Lanczos: signed
+//                       weights, ellipse from K with singular values >= 1); both read their
+//                       weights from the `table` argument
 //   ANTI_RINGING        table filters, 1: clamp to the range of the positively weighted texels
 //   LINEAR, PREMULTIPLY, ONE  the levels' colour space (pyramid.cl): undone at the store
 #include "common.cl"
@@ -148,10 +149,9 @@ inline int ewa_run_length(int i, int n, int k, int dir, int left) {
 // cancellation). Every filter's weight is table(q) (ewa_table_weight): the Gaussian's is
 // shifted to reach zero at the cut-off (exp(-q/2) - exp(-r^2/2)), so it is continuous
 // there; a table filter's negative part is limited to EWA_MAX_NEGATIVE_SHARE of the
-// positive. Adds
-// to *acc and returns the weight sum; *lo, *hi get the range of the texels of positive weight
-// (table filters; for the anti-ringing clamp). Level texel (i, j) sits at (u, v) = (i, j) in
-// the level's own units.
+// positive. Adds to *acc and returns the weight sum; *lo, *hi get the range of the texels of
+// positive weight (table filters; for the anti-ringing clamp). Level texel (i, j) sits at
+// (u, v) = (i, j) in the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,

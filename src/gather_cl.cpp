@@ -125,16 +125,11 @@ GatherKernel prepareGather(Context::Impl& ctx, const DeviceSource& in, cv::Size 
         ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, spec.map.data, nullptr,
                                      ctx.newEvent(uploads));
     }
-    {
-        const std::vector<float> gaussian =
-            spec.params.filter == Filter::Gaussian
-                ? gaussianTable(spec.params.cutoff, EWA_FILTER_TABLE_SIZE)
-                : std::vector<float>();
-        const std::vector<float>& table =
-            gaussian.empty() ? filterTable(spec.params.filter) : gaussian;  // copied, not written
-        g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                             table.size() * sizeof(float), const_cast<float*>(table.data()));
-    }
+    const std::vector<float> table = spec.params.filter == Filter::Gaussian
+                                         ? gaussianTable(spec.params.cutoff, EWA_FILTER_TABLE_SIZE)
+                                         : filterTable(spec.params.filter);
+    g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                         table.size() * sizeof(float), const_cast<float*>(table.data()));
     cl::Program program = ctx.program(
         ewa_kernel_gather, gatherOptions(type, spec, spec.params.pyramid, float_levels, count));
     g.kernel = cl::Kernel(program, "ewa_gather");
