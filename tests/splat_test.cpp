@@ -51,13 +51,7 @@ void maskUndecidable(const ewa_test::Warp& warp, const cv::Mat& gate, double min
             }
         }
     }
-    if (warp.has_horizon) {
-        int h = static_cast<int>(0.25 * got.rows);
-        cv::Range guard(std::max(0, h - kHorizonGuardRows),
-                        std::min(got.rows, h + kHorizonGuardRows + 1));
-        got.rowRange(guard).setTo(0);
-        want.rowRange(guard).setTo(0);
-    }
+    ewa_test::maskHorizonRows(warp, kHorizonGuardRows, got, want);
 }
 
 TEST_P(SplatVsReference, MatchesReference) {

@@ -116,16 +116,18 @@ constexpr int kHorizonGuardRows = 2;
 // (double) source point lies within kEdgeSlack texels of the boundary are not compared.
 constexpr double kEdgeSlack = 1e-3;
 
+void maskHorizonRows(const ewa_test::Warp& warp, int guard_rows, cv::Mat& a, cv::Mat& b) {
+    if (!warp.has_horizon) return;
+    int h = static_cast<int>(0.25 * a.rows);
+    cv::Range guard(std::max(0, h - guard_rows), std::min(a.rows, h + guard_rows + 1));
+    a.rowRange(guard).setTo(0);
+    b.rowRange(guard).setTo(0);
+}
+
 // Zeroes, in both images, the pixels the comparison must skip (see above).
 void maskUndecidable(const ewa_test::Warp& warp, cv::Size src_size, int border, cv::Mat& a,
                      cv::Mat& b) {
-    if (warp.has_horizon) {
-        int h = static_cast<int>(0.25 * a.rows);
-        cv::Range guard(std::max(0, h - kHorizonGuardRows),
-                        std::min(a.rows, h + kHorizonGuardRows + 1));
-        a.rowRange(guard).setTo(0);
-        b.rowRange(guard).setTo(0);
-    }
+    maskHorizonRows(warp, kHorizonGuardRows, a, b);
     if (border != cv::BORDER_TRANSPARENT) return;
     cv::Matx33d N = warp.flags & cv::WARP_INVERSE_MAP ? warp.M : warp.M.inv();
     auto near = [](double u, double edge) { return std::abs(u - edge) < kEdgeSlack; };

@@ -59,6 +59,10 @@ std::string typeBorderName(const ::testing::TestParamInfo<TypeBorderCase>& info)
 // point lies on the image's boundary (test_util.cpp says why).
 void maskUndecidable(const Warp& warp, cv::Size src_size, int border, cv::Mat& a, cv::Mat& b);
 
+// Zeroes, in both images, the rows within guard_rows of a horizon warp's horizon row (the
+// test warps put it at a quarter of the height); nothing for a warp without one.
+void maskHorizonRows(const Warp& warp, int guard_rows, cv::Mat& a, cv::Mat& b);
+
 // Sets POCL_CACHE_DIR (if unset) and prints the device once.
 void announceDevice();
 
