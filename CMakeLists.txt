@@ -45,26 +45,33 @@ foreach(k IN LISTS EWA_KERNELS)
     list(APPEND EWA_KERNEL_SOURCES "${out}")
 endforeach()
 
+# src/ by responsibility: runtime (OpenCL context, program cache, build options), geometry
+# (the ellipse maths, twin of kernels/common.cl), api (argument checks), gather and splat
+# (entry points, plans, launchers), reference (the CPU oracle), homography (fitting).
 add_library(ewa
-    src/cl_runtime.cpp
-    src/gather.cpp
-    src/gather_cl.cpp
-    src/homography.cpp
-    src/colour.cpp
-    src/filters.cpp
-    src/levels.cpp
-    src/pyramid.cpp
-    src/reference.cpp
-    src/source.cpp
-    src/splat.cpp
-    src/splat_cl.cpp
-    src/splat_reference.cpp
-    src/validate.cpp
+    src/api/validate.cpp
+    src/gather/colour.cpp
+    src/gather/filters.cpp
+    src/gather/gather.cpp
+    src/gather/gather_cl.cpp
+    src/gather/gather_plan.cpp
+    src/gather/pyramid.cpp
+    src/gather/source.cpp
+    src/geometry/geometry.cpp
+    src/homography/homography.cpp
+    src/reference/gather_reference.cpp
+    src/reference/splat_reference.cpp
+    src/runtime/build_options.cpp
+    src/runtime/cl_runtime.cpp
+    src/splat/splat.cpp
+    src/splat/splat_cl.cpp
+    src/splat/splat_plan.cpp
     ${EWA_KERNEL_SOURCES})
 add_library(ewa::ewa ALIAS ewa)
 target_include_directories(ewa PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
+target_include_directories(ewa PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ewa PUBLIC ${OpenCV_LIBS} PRIVATE OpenCL::OpenCL)
 target_compile_options(ewa PRIVATE -Wall -Wextra -Wpedantic)
 

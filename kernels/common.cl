@@ -4,7 +4,7 @@
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
 // and, for ewa_store, DST_T and CONVERT_DST (destination type, saturating conversion).
-// Each helper has a C++ twin of the same name in src/reference.cpp.
+// The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
 
 // i mod p in [0, p) for p > 0 and |i| < 2^26, by a float quotient (an integer division costs
@@ -16,27 +16,6 @@ inline int ewa_mod(int i, int p) {
     return k;
 }
 
-// Maps texel index i into [0, n) according to the border mode, or -1 when the texel
-// lies outside the image and the mode does not fetch it (CONSTANT, TRANSPARENT).
-inline int ewa_border_index(int i, int n) {
-#if BORDER == EWA_BORDER_REPLICATE
-    return clamp(i, 0, n - 1);
-#elif BORDER == EWA_BORDER_REFLECT
-    int period = 2 * n;
-    int k = ewa_mod(i, period);
-    return k < n ? k : period - 1 - k;
-#elif BORDER == EWA_BORDER_REFLECT_101
-    if (n == 1) return 0;
-    int period = 2 * n - 2;
-    int k = ewa_mod(i, period);
-    return k < n ? k : period - k;
-#elif BORDER == EWA_BORDER_WRAP
-    return ewa_mod(i, n);
-#else
-    return (i >= 0 && i < n) ? i : -1;
-#endif
-}
-
 // Loads the CN channels of the pixel whose first element is base[idx].
 inline float4 ewa_load(__global const SRC_T* base, int idx) {
 #if CN == 1
@@ -46,6 +25,29 @@ inline float4 ewa_load(__global const SRC_T* base, int idx) {
 #else
     return convert_float4(vload4(0, base + idx));
 #endif
+}
+
+// ---- Geometry: the twins of src/geometry/geometry.hpp (same names, argument order and order
+// in the file; tests/geometry/twins_test.sh checks). ----
+
+// Maps texel index i into [0, n) according to the border mode, or -1 when the texel
+// lies outside the image and the mode does not fetch it (CONSTANT, TRANSPARENT). Called with
+// BORDER: the branches fold away.
+inline int ewa_border_index(int i, int n, int border) {
+    if (border == EWA_BORDER_REPLICATE) return clamp(i, 0, n - 1);
+    if (border == EWA_BORDER_REFLECT) {
+        int period = 2 * n;
+        int k = ewa_mod(i, period);
+        return k < n ? k : period - 1 - k;
+    }
+    if (border == EWA_BORDER_REFLECT_101) {
+        if (n == 1) return 0;
+        int period = 2 * n - 2;
+        int k = ewa_mod(i, period);
+        return k < n ? k : period - k;
+    }
+    if (border == EWA_BORDER_WRAP) return ewa_mod(i, n);
+    return (i >= 0 && i < n) ? i : -1;
 }
 
 // The projective map H (row-major 3x3, sign-normalised) at (x, y): the mapped point and its
@@ -69,8 +71,8 @@ inline bool ewa_map_valid(float2 m) {
     return fabs(m.x) < EWA_COORD_LIMIT && fabs(m.y) < EWA_COORD_LIMIT;  // false for NaN
 }
 
-// One column of K by central differences along one axis, one-sided where a neighbour is
-// missing or invalid, zero where both are.
+// One column of the map's Jacobian by central differences along one axis, one-sided where a
+// neighbour is missing or invalid, zero where both are.
 inline float2 ewa_map_derivative(__global const float2* map, int idx, int pos, int n, int stride,
                                  float2 centre) {
     bool has_prev = pos > 0 && ewa_map_valid(map[idx - stride]);
@@ -94,6 +96,96 @@ inline bool ewa_map_at(__global const float2* map, int x, int y, int cols, int r
     *J = (float4)(d_dx.x, d_dy.x, d_dx.y, d_dy.y);
     return true;
 }
+
+// The larger eigenvalue of the symmetric (V00 V01; V01 V11); the smaller is its determinant
+// divided by this, which does not cancel.
+inline float ewa_max_eigenvalue(float V00, float V01, float V11) {
+    float d = 0.5f * (V00 - V11);
+    // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
+    float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
+    return 0.5f * (V00 + V11) + r;
+}
+
+// The smaller eigenvalue, directly: for a V known to be bounded and well conditioned (a
+// level's V, after the anisotropy clamp), where the squares cannot overflow.
+inline float ewa_min_eigenvalue(float V00, float V01, float V11) {
+    float mean = 0.5f * (V00 + V11);
+    float d = 0.5f * (V00 - V11);
+    return mean - sqrt(d * d + V01 * V01);
+}
+
+// Replaces the eigenvalues l1 >= l2 of the symmetric V by c1, c2, keeping its eigenvectors:
+// V' = c2 I + s (V - l2 I) with s = (c1 - c2) / (l1 - l2) (0 when l1 = l2, where c1 = c2).
+inline void ewa_set_eigenvalues(float* V00, float* V01, float* V11, float l1, float l2, float c1,
+                                float c2) {
+    float s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0.f;
+    *V00 = c2 + s * (*V00 - l2);
+    *V01 = s * *V01;
+    *V11 = c2 + s * (*V11 - l2);
+}
+
+// V = s2 J J^T + t2 I, a Gaussian of variance s2 I carried through J and widened by t2 I, and
+// |V| without cancellation: s2^2 |J|^2 + t2 (s2 |J|_F^2 + t2). The gather's K H K^T + R
+// (DESIGN.md 3.3) and the splat's J R J^T + H (DESIGN.md 4.3).
+inline void ewa_gaussian_variance(float4 J, float s2, float t2, float* V00, float* V01,
+                                  float* V11, float* detV) {
+    *V00 = s2 * (J.x * J.x + J.y * J.y) + t2;
+    *V01 = s2 * (J.x * J.z + J.y * J.w);
+    *V11 = s2 * (J.z * J.z + J.w * J.w) + t2;
+    float detJ = J.x * J.w - J.y * J.z;
+    *detV = s2 * s2 * detJ * detJ + t2 * (*V00 + *V11 - t2);
+}
+
+// The gather's source-space variance for its filter (called with FILTER: the branch folds
+// away): the Gaussian's K H K^T + R, or a table filter's ImageMagick ellipse K K^T with each
+// eigenvalue (a singular value of K, squared) raised to at least 1, so the filter never gets
+// narrower than one source texel. False when V or |V| is not finite.
+inline bool ewa_source_variance(int filter, float4 K, float sigma_h2, float sigma_r2, float* V00,
+                                float* V01, float* V11, float* detV) {
+    if (filter == EWA_FILTER_TABLE) {
+        *V00 = K.x * K.x + K.y * K.y;
+        *V01 = K.x * K.z + K.y * K.w;
+        *V11 = K.z * K.z + K.w * K.w;
+        float detK = K.x * K.w - K.y * K.z;
+        float l1 = ewa_max_eigenvalue(*V00, *V01, *V11);
+        float l2 = l1 > 0.f ? detK * detK / l1 : 0.f;  // without cancellation
+        float c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
+        ewa_set_eigenvalues(V00, V01, V11, l1, l2, c1, c2);
+        *detV = c1 * c2;
+    } else {
+        ewa_gaussian_variance(K, sigma_h2, sigma_r2, V00, V01, V11, detV);
+    }
+    return isfinite(*V00 + *V11 + *detV);
+}
+
+// Half the side of the bounding box of the ellipse d^T V^-1 d <= cutoff2 along an axis whose
+// variance is Vaa.
+inline float ewa_half_extent(float cutoff2, float Vaa) { return sqrt(cutoff2 * Vaa); }
+
+// The texels [i0, i1] of one line of the ellipse a di^2 + 2 b dj di + c dj^2 <= r^2 (di along
+// the line from its position q, dj across it; ac - b^2 = 1 / |V|), from b / a, a r^2,
+// 1 / |V| and 1 / a; i1 < i0 when the line misses the ellipse. (The gather sets up eight
+// lines at once with ewa_line_intervals8, the same arithmetic as vectors.)
+inline void ewa_line_interval(float dj, float q, float b_over_a, float a_r2, float inv_det,
+                              float inv_a, int* i0, int* i1) {
+    // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a.
+    float disc = a_r2 - dj * dj * inv_det;
+    float centre = q - b_over_a * dj, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
+    *i0 = (int)ceil(centre - half_w);
+    *i1 = disc < 0.f ? *i0 - 1 : (int)floor(centre + half_w);
+}
+
+// A weight table's value at q (entries over q in [0, support^2], table_scale entries per unit
+// q, linearly interpolated; `last` the index of the entry at the support): 0 from the support
+// on and for NaN. No exp per texel, and nothing to drift.
+inline float ewa_table_weight(__global const float* table, float table_scale, int last, float q) {
+    float t = fmax(q * table_scale, 0.f);
+    if (!(t < (float)last)) return 0.f;
+    int k = (int)t;
+    return mix(table[k], table[k + 1], t - (float)k);
+}
+
+// ---- End of the geometry. ----
 
 #ifdef DST_T
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {

@@ -27,15 +27,6 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 }
 #endif
 
-// The filter's weight at q from its table (filters.hpp: EWA_FILTER_TABLE_SIZE entries over
-// q in [0, support^2], linearly interpolated; the Gaussian's holds max(exp(-q/2) -
-// exp(-r^2/2), 0)). No exp per texel or per line, and nothing to drift.
-inline float ewa_table_weight(__global const float* table, float table_scale, float q) {
-    float t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
-    int k = (int)t;
-    return mix(table[k], table[k + 1], t - (float)k);
-}
-
 // The Gaussian over n consecutive texels of a line, stored from t on at the given stride, the
 // first at di = i - q from the ellipse's centre along the line (q(di) = (a di + bj) di + qj):
 // adds the weighted texels to *sum and the weights to *wsum. Weights come from the table, the
@@ -48,16 +39,16 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     float ws0 = 0.f, ws1 = 0.f;
     int c = 0;
     for (; c + 1 < n; c += 2, di += 2.f) {
-        float w0 = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
         float d1 = di + 1.f;
-        float w1 = ewa_table_weight(table, table_scale, (a * d1 + bj) * d1 + qj);
+        float w1 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * d1 + bj) * d1 + qj);
         s0 += w0 * ewa_load(t, c * stride);
         s1 += w1 * ewa_load(t, (c + 1) * stride);
         ws0 += w0;
         ws1 += w1;
     }
     if (c < n) {
-        float w0 = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
         s0 += w0 * ewa_load(t, c * stride);
         ws0 += w0;
     }
@@ -85,7 +76,7 @@ inline void ewa_table_run(__global const SRC_T* t, int stride, int n, float di, 
                           float qj, __global const float* table, float table_scale, float4* sum,
                           float* wsum, float4* low, float4* high, float4* sum_neg, float* wneg) {
     for (int c = 0; c < n; ++c, di += 1.f) {
-        float w = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
         ewa_add_signed(w, ewa_load(t, c * stride), sum, wsum, low, high, sum_neg, wneg);
     }
 }
@@ -144,6 +135,18 @@ inline int ewa_run_length(int i, int n, int k, int dir, int left) {
     return dir > 0 ? min(left, n - k) : dir < 0 ? min(left, k + 1) : i < 0 ? min(left, -i) : left;
 }
 
+// ewa_line_interval (common.cl) for the eight lines dj[0..7] at once, as vectors: each line's
+// set-up is a dependent chain (square root, roundings) that then overlaps with the others'.
+inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, float inv_det,
+                                float inv_a, int* i0s, int* i1s) {
+    float8 disc = a_r2 - dj * dj * inv_det;
+    float8 centre = q - b_over_a * dj, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
+    int8 i0v = convert_int8(ceil(centre - half_w)), i1v = convert_int8(floor(centre + half_w));
+    i1v = select(i1v, i0v - 1, disc < 0.f);  // no texel on that line
+    vstore8(i0v, 0, i0s);
+    vstore8(i1v, 0, i1s);
+}
+
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). Every filter's weight is table(q) (ewa_table_weight): the Gaussian's is
@@ -167,7 +170,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float inv_det = 1.f / det;
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
-    float half_p = sqrt(cutoff2 * Vpp);
+    float half_p = ewa_half_extent(cutoff2, Vpp);
     int j0 = (int)ceil(p - half_p), j1 = (int)floor(p + half_p);
 #if BORDER == EWA_BORDER_TRANSPARENT
     j0 = max(j0, 0);
@@ -183,21 +186,15 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         // di along the line and dj across; eight lines at a time, as vectors (the set-up's
         // latency chain, from the square root to the rounding, then overlaps).
         float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
-        // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.
-        float8 disc = a_r2 - djv * djv * inv_det;
-        float8 centre = q - b_over_a * djv, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
-        int8 i0v = convert_int8(ceil(centre - half_w)), i1v = convert_int8(floor(centre + half_w));
-        i1v = select(i1v, i0v - 1, disc < 0.f);  // no texel on that line
         int i0s[8], i1s[8];
-        vstore8(i0v, 0, i0s);
-        vstore8(i1v, 0, i1s);
+        ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
         int n_block = min(8, j1 - jb + 1);
         for (int l = 0; l < n_block; ++l) {
             int j = jb + l;
             float dj = (float)j - p;
             int i0 = i0s[l], i1 = i1s[l];
             if (i1 < i0) continue;
-            int line = ewa_border_index(j, n_lines);
+            int line = ewa_border_index(j, n_lines, BORDER);
 #if BORDER == EWA_BORDER_TRANSPARENT
             i0 = max(i0, 0);
             i1 = min(i1, n_along - 1);
@@ -222,7 +219,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #endif
                 } else if (BORDER == EWA_BORDER_CONSTANT) {
                     for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
-                        float w = ewa_table_weight(table, table_scale, (a * di + bj) * di + qj);
+                        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
 #if FILTER == EWA_FILTER_TABLE
                         ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
@@ -283,9 +280,7 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     float prefiltered = (1.f - scale) / 3.f * args->prefilter_scale;
     float v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
     // Smallest eigenvalue of the level's V, floored.
-    float mean = 0.5f * (v00 + v11);
-    float d = 0.5f * (v00 - v11);
-    float lmin = mean - sqrt(d * d + v01 * v01);  // bounded here: no overflow
+    float lmin = ewa_min_eigenvalue(v00, v01, v11);
     float lift = fmax(args->level_floor - lmin, 0.f);
     v00 += lift;
     v11 += lift;
@@ -293,25 +288,6 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     float origin = (float)args->level_origin[L];  // level texel i is stored at i + origin
     return ewa_filter_normalised(levels, args, L, u.x * inv + origin, u.y * inv + origin, v00, v01,
                                  v11, v00 * v11 - v01 * v01, border, table, out, texels);
-}
-
-// The larger eigenvalue of the symmetric (V00 V01; V01 V11); the smaller is its determinant
-// divided by this, which does not cancel.
-inline float ewa_max_eigenvalue(float V00, float V01, float V11) {
-    float d = 0.5f * (V00 - V11);
-    // sqrt(d^2 + V01^2), as hypot but cheaper; hypot only where the squares could overflow.
-    float r = fmax(fabs(d), fabs(V01)) < 1e18f ? sqrt(d * d + V01 * V01) : hypot(d, V01);
-    return 0.5f * (V00 + V11) + r;
-}
-
-// Replaces the eigenvalues l1 >= l2 of the symmetric V by c1, c2, keeping its eigenvectors:
-// V' = c2 I + s (V - l2 I) with s = (c1 - c2) / (l1 - l2) (0 when l1 = l2, where c1 = c2).
-inline void ewa_set_eigenvalues(float* V00, float* V01, float* V11, float l1, float l2, float c1,
-                                float c2) {
-    float s = l1 > l2 ? (c1 - c2) / (l1 - l2) : 0.f;
-    *V00 = c2 + s * (*V00 - l2);
-    *V01 = s * *V01;
-    *V11 = c2 + s * (*V11 - l2);
 }
 
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
@@ -409,26 +385,10 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
            u.y < (float)args.level_rows[0] - 0.5f;
 #endif
 
-    float detK = K.x * K.w - K.y * K.z;
-#if FILTER == EWA_FILTER_TABLE
-    // ImageMagick's ellipse: V = K K^T with each eigenvalue (a singular value of K, squared)
-    // raised to at least 1, so the filter never gets narrower than one source texel.
-    float V00 = K.x * K.x + K.y * K.y, V01 = K.x * K.z + K.y * K.w, V11 = K.z * K.z + K.w * K.w;
-    float l1 = ewa_max_eigenvalue(V00, V01, V11);
-    float l2 = l1 > 0.f ? detK * detK / l1 : 0.f;  // without cancellation
-    float c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
-    ewa_set_eigenvalues(&V00, &V01, &V11, l1, l2, c1, c2);
-    float detV = c1 * c2;
-#else
-    // Source-space variance V = K H K^T + R (DESIGN.md 3.3).
-    float V00 = args.sigma_h2 * (K.x * K.x + K.y * K.y) + args.sigma_r2;
-    float V01 = args.sigma_h2 * (K.x * K.z + K.y * K.w);
-    float V11 = args.sigma_h2 * (K.z * K.z + K.w * K.w) + args.sigma_r2;
-    // |V| without cancellation: sigma_h^4 |K|^2 + sigma_h^2 sigma_r^2 |K|_F^2 + sigma_r^4.
-    float detV =
-        args.sigma_h2 * args.sigma_h2 * detK * detK + args.sigma_r2 * (V00 + V11 - args.sigma_r2);
-#endif
-    have = have && isfinite(V00 + V11 + detV);
+    // Source-space variance V (DESIGN.md 3.3; the table filters' ellipse).
+    float V00, V01, V11, detV;
+    have = have && ewa_source_variance(FILTER, K, args.sigma_h2, args.sigma_r2, &V00, &V01, &V11,
+                                       &detV);
 
     float4 result = border;
     bool hit = false;
@@ -436,8 +396,8 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     hit = have && ewa_sample_pyramid(levels, &args, u, V00, V01, V11, detV, border, table, &result,
                                      &texels);
 #else
-    hit = have && sqrt(args.cutoff2 * V00) < EWA_COORD_LIMIT &&
-          sqrt(args.cutoff2 * V11) < EWA_COORD_LIMIT &&
+    hit = have && ewa_half_extent(args.cutoff2, V00) < EWA_COORD_LIMIT &&
+          ewa_half_extent(args.cutoff2, V11) < EWA_COORD_LIMIT &&
           ewa_filter_normalised(levels, &args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
                                 &result, &texels);
 #endif

@@ -68,10 +68,10 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
         wsum = 1.f;
     } else {
         for (int b = 0; b < 5; ++b) {
-            int j = ewa_border_index(cy + b - 2, args.src_rows);
+            int j = ewa_border_index(cy + b - 2, args.src_rows, BORDER);
             for (int a = 0; a < 5; ++a) {
                 float w = taps[a] * taps[b];
-                int i = ewa_border_index(cx + a - 2, args.src_cols);
+                int i = ewa_border_index(cx + a - 2, args.src_cols, BORDER);
                 if (i >= 0 && j >= 0) {
                     __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
                     acc += w * ewa_load_float(p);

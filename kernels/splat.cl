@@ -63,7 +63,8 @@ inline int ewa_splat_value_index(const ewa_splat_args* args, int i, int j) {
 #if BORDER == EWA_BORDER_CONSTANT
     return EWA_SPLAT_BORDER_VALUE;
 #else
-    int row = ewa_border_index(v, args->src_rows), col = ewa_border_index(u, args->src_cols);
+    int row = ewa_border_index(v, args->src_rows, BORDER);
+    int col = ewa_border_index(u, args->src_cols, BORDER);
     return EWA_SPLAT_RING_INDEX(row * args->src_step + col * CN);
 #endif
 }
@@ -79,15 +80,11 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float8* footp
     float2 x;
     float4 J;
     if (ewa_forward_map(&args, map, i, j, &x, &J)) {
-        // Destination-space variance V = J R J^T + H (DESIGN.md 4.3) and |V| without
-        // cancellation: sigma_r^4 |J|^2 + sigma_h^2 (sigma_r^2 |J|_F^2 + sigma_h^2).
-        float V00 = args.sigma_r2 * (J.x * J.x + J.y * J.y) + args.sigma_h2;
-        float V01 = args.sigma_r2 * (J.x * J.z + J.y * J.w);
-        float V11 = args.sigma_r2 * (J.z * J.z + J.w * J.w) + args.sigma_h2;
+        // Destination-space variance V = J R J^T + H (DESIGN.md 4.3).
+        float V00, V01, V11, detV;
+        ewa_gaussian_variance(J, args.sigma_r2, args.sigma_h2, &V00, &V01, &V11, &detV);
         float detJ = J.x * J.w - J.y * J.z;
-        float detV = args.sigma_r2 * args.sigma_r2 * detJ * detJ +
-                     args.sigma_h2 * (V00 + V11 - args.sigma_h2);
-        float hx = sqrt(args.cutoff2 * V00), hy = sqrt(args.cutoff2 * V11);
+        float hx = ewa_half_extent(args.cutoff2, V00), hy = ewa_half_extent(args.cutoff2, V11);
         // A footprint wider than max_footprint is skipped (false for NaN too): its sample is
         // magnified so much that it would stall the tile, and cover little.
         if (isfinite(detV) && 2.f * hx <= args.max_footprint && 2.f * hy <= args.max_footprint) {
@@ -137,20 +134,13 @@ __kernel void ewa_splat_tile_ranges(__global const uint* keys, uint num_pairs,
     if (n + 1 == num_pairs || keys[n + 1] != key) ranges[key].y = n + 1;
 }
 
-// exp(-q/2) - exp(-r^2/2) at t = q * table_scale, from the table (0 past the cut-off).
-inline float ewa_splat_weight(__constant float* table, float t) {
-    if (!(t < (float)(EWA_SPLAT_TABLE_SIZE - 1))) return 0.f;
-    int n = (int)t;
-    return mix(table[n], table[n + 1], t - (float)n);
-}
-
 // One work-group per tile, of one work-item: it walks the tile's samples once, in order, and
 // sums the tile's pixels in private memory (no atomics, no races). On a CPU device the
 // tile's sums then stay in one core's cache and each footprint is read once, not once per
 // row (PoCL 3.1 measured 3x faster this way than with a work-item per tile row).
 __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulate(
     __global const SRC_T* src, __global const float8* footprints, __global const int* value_index,
-    __global const uint* vals, __global const uint2* ranges, __constant float* weight_table,
+    __global const uint* vals, __global const uint2* ranges, __global const float* weight_table,
     __global DST_T* dst, __global float* coverage, const ewa_splat_args args) {
     int tx = get_group_id(0), ty = get_group_id(1);
     int px0 = tx * EWA_SPLAT_TILE, py0 = args.band_y0 + ty * EWA_SPLAT_TILE;
@@ -175,22 +165,23 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
                        ? border
                        : ewa_load(src, real ? e : EWA_SPLAT_RING_INDEX(e));  // its own inverse
         float inv_a = 1.f / fp.FP_A, b_over_a = fp.FP_B * inv_a;
+        float a_r2 = fp.FP_A * args.cutoff2, inv_det = fp.FP_A * fp.FP_C - fp.FP_B * fp.FP_B;
         int row0 = max((int)ceil(fp.FP_Y - fp.FP_HY), py0);
         int row1 = min((int)floor(fp.FP_Y + fp.FP_HY), py_end - 1);
         for (int py = row0; py <= row1; ++py) {
             // The pixels of this row inside the ellipse a dx^2 + 2 b dx dy + c dy^2 <= r^2.
             float dy = (float)py - fp.FP_Y;
-            float disc = fp.FP_B * fp.FP_B * dy * dy - fp.FP_A * (fp.FP_C * dy * dy - args.cutoff2);
-            if (disc < 0.f) continue;
-            float centre = fp.FP_X - b_over_a * dy, half_w = sqrt(disc) * inv_a;
-            int i0 = max((int)ceil(centre - half_w), px0);
-            int i1 = min((int)floor(centre + half_w), px_end - 1);
+            int i0, i1;
+            ewa_line_interval(dy, fp.FP_X, b_over_a, a_r2, inv_det, inv_a, &i0, &i1);
+            i0 = max(i0, px0);
+            i1 = min(i1, px_end - 1);
             float cdy2 = fp.FP_C * dy * dy, bdy2 = 2.f * fp.FP_B * dy;
             int base = (py - py0) * EWA_SPLAT_TILE - px0;
             for (int px = i0; px <= i1; ++px) {
                 float dx = (float)px - fp.FP_X;
                 float q = fp.FP_A * dx * dx + bdy2 * dx + cdy2;
-                float w = fp.FP_W * ewa_splat_weight(weight_table, q * args.table_scale);
+                float w = fp.FP_W * ewa_table_weight(weight_table, args.table_scale,
+                                                     EWA_SPLAT_TABLE_SIZE - 1, q);
                 sum[base + px] += w * f;
                 wsum[base + px] += w;
                 cov[base + px] += real ? w : 0.f;

@@ -1,42 +1,52 @@
+# tests/ mirrors src/: one folder per responsibility, one shared support library (fixture,
+# tolerances, image comparison, the standard warps).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # PoCL compiles kernels at first use; a build-local cache makes later runs fast.
 set(EWA_TEST_ENV "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl_cache")
 
-add_library(ewa_test_util STATIC test_util.cpp)
-target_link_libraries(ewa_test_util PUBLIC ewa ewa_scenes GTest::gtest)
+add_library(ewa_test_support STATIC support/test_util.cpp)
+target_link_libraries(ewa_test_support PUBLIC ewa ewa_scenes GTest::gtest)
+target_include_directories(ewa_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support
+                                                   ${CMAKE_SOURCE_DIR}/src)
 
-function(ewa_test name)
-    add_executable(${name} ${name}.cpp)
-    target_link_libraries(${name} PRIVATE ewa_test_util GTest::gtest_main)
-    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+# ewa_test(folder/name): tests/folder/name.cpp, linked with the support library.
+function(ewa_test path)
+    get_filename_component(name ${path} NAME)
+    add_executable(${name} ${path}.cpp)
+    target_link_libraries(${name} PRIVATE ewa_test_support GTest::gtest_main)
     # Listing tests (at build time) touches no OpenCL: contexts are created inside tests.
     gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
-ewa_test(gather_test)
-ewa_test(properties_test)
-ewa_test(errors_test)
-ewa_test(homography_test)
-ewa_test(threads_test)
-ewa_test(splat_test)
-ewa_test(splat_properties_test)
-ewa_test(reliability_test)
-ewa_test(filters_test)
-ewa_test(colour_test)
+ewa_test(api/errors_test)
+ewa_test(geometry/geometry_test)
+ewa_test(gather/gather_test)
+ewa_test(gather/properties_test)
+ewa_test(gather/filters_test)
+ewa_test(gather/colour_test)
+ewa_test(gather/umat_test)
+ewa_test(splat/splat_test)
+ewa_test(splat/splat_properties_test)
+ewa_test(runtime/threads_test)
+ewa_test(runtime/reliability_test)
+ewa_test(homography/homography_test)
 
-add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:ewa-warp>)
-set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
-
-ewa_test(cli_formats_test)
+ewa_test(cli/cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
 add_dependencies(cli_formats_test ewa-warp)
 
-add_test(NAME install_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
+add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:ewa-warp>)
+set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
-ewa_test(umat_test)
+# Every kernel helper has its C++ twin (src/geometry, src/reference) or is named kernel-only.
+add_test(NAME geometry_twins
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/geometry/twins_test.sh ${CMAKE_SOURCE_DIR})
+
+add_test(NAME install_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
 add_subdirectory(fuzz)

@@ -6,6 +6,10 @@
 
 namespace ewa {
 
+namespace detail {
+struct ContextAccess;
+}
+
 // Device time of the stages of the calling thread's last OpenCL call, from OpenCL profiling
 // events, in milliseconds (the benchmarks' kernel-only numbers).
 struct Timings {
@@ -33,9 +37,9 @@ class Context {
     Context& operator=(const Context&) = delete;
 
     struct Impl;
-    Impl& impl() { return *impl_; }
 
   private:
+    friend struct detail::ContextAccess;
     explicit Context(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> impl_;
 };

@@ -8,9 +8,10 @@
 
 namespace ewa {
 
-// Largest destination accepted: each side at most kMaxSide pixels and at most kMaxPixels in
-// all. Larger requests are refused with cv::Error::StsBadSize instead of being allocated.
-constexpr int kMaxSide = 1 << 15;
+// Largest destination accepted: each side at most kMaxSide (32767) pixels and at most
+// kMaxPixels in all. Larger requests are refused with cv::Error::StsBadSize instead of being
+// allocated.
+constexpr int kMaxSide = 32767;
 constexpr long long kMaxPixels = 1LL << 28;
 
 // Warps src by the homography M (3x3, CV_32F or CV_64F) into dst of size dsize (empty: src's
@@ -23,17 +24,16 @@ void warpPerspective(cv::InputArray src, cv::OutputArray dst, cv::InputArray M,
                      int borderMode = cv::BORDER_CONSTANT,
                      const cv::Scalar& borderValue = cv::Scalar(), const Params& params = {});
 
-// Gathers dst(x, y) around the source position (map1(x, y), map2(x, y)), as cv::remap does:
-// map1 CV_32FC2 with an empty map2, or map1 and map2 both CV_32FC1. The ellipse comes from
-// central differences of the map. NaN or far-out map entries get borderValue.
+// Gathers dst(x, y) around the source position (map1(x, y), map2(x, y)), as cv::remap does,
+// with cv::remap's arguments in cv::remap's order: map1 CV_32FC2 with an empty map2, or map1
+// and map2 both CV_32FC1. The ellipse comes from central differences of the map. NaN or
+// far-out map entries get borderValue.
+// interpolation: cv::INTER_LINEAR, cv::INTER_CUBIC or cv::INTER_AREA, all meaning "filter
+// with Params::filter" (EWA reconstructs and antialiases in one filter: there is no separate
+// interpolation step to choose); INTER_NEAREST, INTER_LANCZOS4 and the rest are refused
+// (StsBadFlag) rather than silently filtered otherwise.
 void remap(cv::InputArray src, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,
-           int borderMode = cv::BORDER_CONSTANT, const cv::Scalar& borderValue = cv::Scalar(),
-           const Params& params = {});
-
-// Debug: the number of texels each output pixel of warpPerspective visits (CV_32SC1,
-// dsize), counted by the kernel (or the reference). Proves the pyramid's bound.
-void gatherTexelCounts(cv::InputArray src, cv::OutputArray counts, cv::InputArray M,
-                       cv::Size dsize = cv::Size(), int flags = 0,
-                       int borderMode = cv::BORDER_CONSTANT, const Params& params = {});
+           int interpolation, int borderMode = cv::BORDER_CONSTANT,
+           const cv::Scalar& borderValue = cv::Scalar(), const Params& params = {});
 
 }  // namespace ewa

@@ -8,6 +8,10 @@
 
 namespace ewa {
 
+namespace detail {
+struct SourceAccess;
+}
+
 // Holds a copy of an image, uploaded to the device at first use, and its Gaussian pyramid,
 // built once per border mode (and border value, for BORDER_CONSTANT) and kept. Warping the
 // same image many times (video overlays, several views of one texture) then costs the
@@ -22,9 +26,9 @@ class Source {
     const cv::Mat& image() const;
 
     struct Impl;
-    Impl& impl() const { return *impl_; }
 
   private:
+    friend struct detail::SourceAccess;
     std::shared_ptr<Impl> impl_;
 };
 

@@ -94,7 +94,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                 break;
             case 1: {
                 cv::Mat map = fuzzedMap(in, cv::Size(in.range(0, 32), in.range(0, 32)), CV_32FC2);
-                ewa::remap(src, dst, map, cv::noArray(), border, border_value, p);
+                ewa::remap(src, dst, map, cv::noArray(), cv::INTER_LINEAR, border, border_value, p);
                 checkOutput(dst, map.size(), type);
                 break;
             }

@@ -1,0 +1,43 @@
+// The gather's filters (Params::filter): their radial weights, the weight table the kernels
+// read, and the constants the pyramid path needs to use them on coarse levels.
+#pragma once
+
+#include <vector>
+
+#include "ewa/params.hpp"
+
+namespace ewa {
+namespace detail {
+
+// Radius beyond which the filter is 0, in units of the (clamped) ellipse: one destination
+// pixel, at least one source texel. The Gaussian's is Params::cutoff (in sigmas).
+double filterSupport(Filter f, const Params& p);
+
+// The radial weight of a table filter (Robidoux, Lanczos) at radius r >= 0, to 1e-9 (the
+// reference's; the kernels interpolate filterTable, 1e-5).
+double filterWeight(Filter f, double r);
+
+// EWA_FILTER_TABLE_SIZE weights over the squared radius q in [0, support^2], entry k at
+// q = k support^2 / (EWA_FILTER_TABLE_SIZE - 1) (the last, at the support, exactly 0), then
+// one 0 entry past the end (ewa_table_weight's layout; the Gaussian's is gaussianTable).
+// Built once per filter (2048 Bessel evaluations for Lanczos), then shared.
+const std::vector<float>& filterTable(Filter f);
+
+// How much of the pyramid's own blur (variance (1 - 4^-L) / 3 level texels^2) the level's
+// ellipse gives up: all of it for the Gaussian (variances add), none for a table filter
+// (the sharp filters have next to no second moment to trade; they rely on a level target
+// high enough that the blur stays small beside them).
+double filterPrefilterScale(Filter f);
+
+// Level selection target: the level is the one where the minor axis of V is about this many
+// level texels^2 (the Gaussian: EWA_LEVEL_TARGET_VAR; Robidoux 36 and Lanczos 16, so that
+// their passband stays far below a level's Nyquist, where the binomial levels alias a little).
+double filterLevelTarget(Filter f);
+
+// Smallest eigenvalue V may keep on a level once the pyramid's blur is taken out: the
+// Gaussian's reconstruction variance sigma_r^2, or 1 for a table filter (interpolating on
+// that level's texels).
+double filterLevelFloor(Filter f, const Params& p);
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,195 @@
+// OpenCL launcher of the gather: upload, optional pyramid, ewa_gather, download.
+#include <algorithm>
+#include <vector>
+
+#include "gather/gather_cl.hpp"
+#include "gather/source_impl.hpp"
+#include "runtime/kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+namespace {
+
+thread_local BufferHandles t_last_buffers;
+
+// Where the kernel reads: the source (its buffer, for UMats at an offset and step) or, when
+// the plan has float levels, those levels (the prepared Source's, or built here).
+struct DeviceSource {
+    cl::Buffer buffer;
+    size_t offset_elems = 0, step_elems = 0;
+    cl::Buffer levels;
+};
+
+// Builds the plan's float levels from the source into in.levels, unless they are there.
+void ensureLevels(Context::Impl& ctx, const GatherPlan& plan, DeviceSource& in,
+                  std::vector<cl::Event>* events) {
+    if (plan.float_levels == 0 || in.levels()) return;
+    in.levels = buildPyramid(ctx, plan, in.buffer, in.step_elems, in.offset_elems, plan.layout,
+                             events);
+}
+
+// ewa_gather ready to launch on `in`: the map uploaded (remap), the weight table too, the
+// program built. Launch it per band with enqueueBand.
+struct GatherKernel {
+    cl::Kernel kernel;
+    cl::Buffer map;
+    cl::Buffer table;
+};
+
+// ewa_gather's arguments, by name (kernels/gather.cl).
+enum GatherArg { kArgLevels, kArgDst, kArgMap, kArgCounts, kArgArgs, kArgTable };
+
+GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const DeviceSource& in,
+                           std::vector<cl::Event>* uploads) {
+    GatherKernel g;
+    if (plan.homography) {
+        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2));
+    } else {
+        size_t map_bytes = plan.map.total() * plan.map.elemSize();
+        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
+        ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
+                                     ctx.newEvent(uploads));
+    }
+    const std::vector<float>& table = plan.filter.table;
+    g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                         table.size() * sizeof(float), const_cast<float*>(table.data()));
+    g.kernel = cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options), "ewa_gather");
+    g.kernel.setArg(kArgLevels, plan.float_levels > 0 ? in.levels : in.buffer);
+    g.kernel.setArg(kArgMap, g.map);
+    g.kernel.setArg(kArgTable, g.table);
+    return g;
+}
+
+// Enqueues rows [args.dst_y0, + args.band_rows) into dst_buf (and count_buf), which hold that
+// band at args.dst_offset / dst_step; its event goes to events.
+void enqueueBand(Context::Impl& ctx, GatherKernel& g, const ewa_gather_args& args,
+                 const cl::Buffer& dst_buf, const cl::Buffer& count_buf,
+                 std::vector<cl::Event>* events) {
+    g.kernel.setArg(kArgDst, dst_buf);
+    g.kernel.setArg(kArgCounts, count_buf);
+    g.kernel.setArg(kArgArgs, sizeof(args), &args);
+    ctx.queue.enqueueNDRangeKernel(g.kernel, cl::NullRange,
+                                   cl::NDRange(args.dst_cols, args.band_rows), cl::NullRange,
+                                   nullptr, ctx.newEvent(events));
+}
+
+void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploads,
+                   const std::vector<cl::Event>& pyramid, const std::vector<cl::Event>& kernels,
+                   const std::vector<cl::Event>& downloads, int bands) {
+    Timings t;
+    t.bands = bands;
+    if (ctx.profiling) {  // e.g. OpenCV's queue: no profiling information
+        t.upload_ms = eventsMs(uploads);
+        t.pyramid_ms = eventsMs(pyramid);
+        t.kernel_ms = eventsMs(kernels);
+        t.download_ms = eventsMs(downloads);
+    }
+    setLastCallTimings(t);
+}
+
+void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::Mat* counts,
+                Source::Impl* prepared) {
+    Context::Impl& ctx = defaultContext();
+    cl::CommandQueue& queue = ctx.queue;
+    const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
+    const size_t src_bytes = src.total() * src.elemSize();
+
+    std::vector<cl::Event> uploads, pyramid_events;
+    DeviceSource in;
+    in.step_elems = src.cols * src.channels();
+    if (prepared) {
+        in.buffer = prepared->deviceImage(ctx, &uploads);
+        if (plan.float_levels > 0) in.levels = prepared->pyramid(ctx, plan, &pyramid_events).levels;
+    } else {
+        in.buffer = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
+        queue.enqueueWriteBuffer(in.buffer, CL_FALSE, 0, src_bytes, src.data, nullptr,
+                                 ctx.newEvent(&uploads));
+    }
+    ensureLevels(ctx, plan, in, &pyramid_events);
+
+    // dst: continuous staging when dst is a ROI; TRANSPARENT needs its current pixels.
+    const bool count = counts != nullptr;
+    const int band_rows = plan.band_rows;
+    const size_t row_bytes = dst.cols * dst.elemSize();
+    cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
+    if (plan.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
+    if (count) counts->create(dst.size(), CV_32SC1);
+    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
+    cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
+                         count ? band_rows * dst.cols * sizeof(cl_int) : sizeof(cl_int));
+    ewa_gather_args args = plan.args;
+    args.dst_step = dst.cols * dst.channels();
+    args.dst_offset = 0;
+    GatherKernel gather = prepareGather(ctx, plan, in, &uploads);
+    std::vector<cl::Event> kernels, downloads;
+    int bands = 0;
+    for (int y0 = 0; y0 < dst.rows; y0 += band_rows, ++bands) {
+        args.dst_y0 = y0;
+        args.band_rows = std::min(band_rows, dst.rows - y0);
+        const size_t band_bytes = args.band_rows * row_bytes;
+        if (plan.border == cv::BORDER_TRANSPARENT) {
+            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
+                                     ctx.newEvent(&uploads));
+        }
+        enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);
+        // Blocking: the next band reuses the buffers.
+        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
+                                ctx.newEvent(&downloads));
+        if (count) {
+            queue.enqueueReadBuffer(count_buf, CL_TRUE, 0,
+                                    args.band_rows * dst.cols * sizeof(cl_int), counts->ptr(y0));
+        }
+    }
+    recordTimings(ctx, uploads, pyramid_events, kernels, downloads, bands);
+    if (out.data != dst.data) out.copyTo(dst);
+}
+
+// UMat in, UMat out, on OpenCV's own context and in-order queue: the kernels read and write
+// the UMats' buffers at their offsets and steps, with no host copy and no finish (OpenCV's
+// next command on that queue runs after them).
+void gatherUMatImpl(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) {
+    Context::Impl& ctx = openCVContext();
+    const size_t esz = src.elemSize1();
+    if (src.offset % esz || src.step % esz || dst.offset % esz || dst.step % esz) {
+        CV_Error(cv::Error::StsBadArg, "ewa: UMat offset or step is not a whole element");
+    }
+    std::vector<cl::Event> uploads, pyramid_events;
+    DeviceSource in;
+    in.buffer = cl::Buffer(static_cast<cl_mem>(src.handle(cv::ACCESS_READ)), true);
+    in.offset_elems = src.offset / esz;
+    in.step_elems = src.step / esz;
+    ensureLevels(ctx, plan, in, &pyramid_events);
+    t_last_buffers.src = in.buffer();
+    cl::Buffer dst_buf(
+        static_cast<cl_mem>(
+            dst.handle(plan.border == cv::BORDER_TRANSPARENT ? cv::ACCESS_RW : cv::ACCESS_WRITE)),
+        true);
+    t_last_buffers.dst = dst_buf();
+    cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_int));
+    ewa_gather_args args = plan.args;
+    if (plan.float_levels == 0) bindSource(args, in.step_elems, in.offset_elems);
+    args.dst_step = static_cast<int>(dst.step / esz);
+    args.dst_offset = static_cast<int>(dst.offset / esz);
+    GatherKernel gather = prepareGather(ctx, plan, in, &uploads);
+    std::vector<cl::Event> kernels;
+    enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);  // one band: all of dst
+    recordTimings(ctx, uploads, pyramid_events, kernels, {}, 1);
+}
+
+}  // namespace
+
+void gatherOpenCL(const GatherPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Mat* counts,
+                  Source::Impl* prepared) {
+    withClErrors([&] { gatherImpl(plan, src, dst, counts, prepared); });
+}
+
+void gatherUMat(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) {
+    withClErrors([&] { gatherUMatImpl(plan, src, dst); });
+}
+
+BufferHandles lastUMatBuffers() { return t_last_buffers; }
+
+}  // namespace detail
+
+}  // namespace ewa

@@ -1,0 +1,76 @@
+#include "gather/pyramid.hpp"
+
+#include <algorithm>
+
+#include "gather/gather_plan.hpp"
+#include "runtime/kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border) {
+    PyramidLayout layout;
+    for (;;) {
+        int margin = layout.sizes.empty() || border != cv::BORDER_CONSTANT ? 0 : kPyramidMargin;
+        cv::Size stored(size.width + 2 * margin, size.height + 2 * margin);
+        layout.sizes.push_back(stored);
+        layout.origins.push_back(margin);
+        layout.offsets.push_back(layout.total_floats);
+        layout.total_floats += static_cast<size_t>(stored.area()) * channels;
+        if ((size.width == 1 && size.height == 1) ||
+            static_cast<int>(layout.sizes.size()) >= std::min(max_levels, EWA_MAX_LEVELS)) {
+            break;
+        }
+        size = cv::Size((size.width + 1) / 2, (size.height + 1) / 2);
+    }
+    return layout;
+}
+
+cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Buffer& src_buf,
+                        size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
+                        std::vector<cl::Event>* events) {
+    const int cn = CV_MAT_CN(plan.src_type), depth = CV_MAT_DEPTH(plan.src_type);
+    cl::Program program = ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
+    cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, layout.total_floats * sizeof(float));
+
+    cv::Size s0 = layout.sizes[0];
+    cl::Kernel convert(program, "ewa_pyr_convert");
+    convert.setArg(0, src_buf);
+    convert.setArg(1, static_cast<cl_int>(src_step_elems));
+    convert.setArg(2, static_cast<cl_int>(src_offset_elems));
+    convert.setArg(3, static_cast<cl_int>(s0.height));
+    convert.setArg(4, static_cast<cl_int>(s0.width));
+    convert.setArg(5, levels);
+    std::vector<float> decode = plan.colour.linear ? srgbDecodeTable(depth) : std::vector<float>(1, 0.f);
+    cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                          decode.size() * sizeof(float), decode.data());
+    convert.setArg(6, decode_buf);
+    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
+                                   cl::NullRange, nullptr, ctx.newEvent(events));
+
+    ewa_pyr_args args{};
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
+    for (size_t L = 1; L < layout.sizes.size(); ++L) {
+        cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
+        args.src_rows = s.height;
+        args.src_cols = s.width;
+        args.src_step = s.width * cn;
+        args.src_offset = static_cast<int>(layout.offsets[L - 1]);
+        args.dst_rows = d.height;
+        args.dst_cols = d.width;
+        args.dst_step = d.width * cn;
+        args.dst_offset = static_cast<int>(layout.offsets[L]);
+        args.src_origin = layout.origins[L - 1];
+        args.dst_origin = layout.origins[L];
+        cl::Kernel down(program, "ewa_pyr_down");
+        down.setArg(0, levels);
+        down.setArg(1, levels);
+        down.setArg(2, sizeof(args), &args);
+        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
+                                       cl::NullRange, nullptr, ctx.newEvent(events));
+    }
+    return levels;
+}
+
+}  // namespace detail
+}  // namespace ewa

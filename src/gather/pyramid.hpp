@@ -1,0 +1,41 @@
+// Device-side source pyramid (DESIGN.md 5): float levels, CN channels, in one buffer.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "runtime/cl_runtime.hpp"
+
+namespace ewa {
+namespace detail {
+
+// Texels a CONSTANT pyramid keeps beyond each side of a level (L >= 1): the level's texels
+// whose binomial support still reaches the image, so that none of the image's mass near its
+// edge is replaced by the border value (with 2, every texel not equal to the border value is
+// kept, from any level to the next).
+constexpr int kPyramidMargin = 2;
+
+struct PyramidLayout {
+    std::vector<cv::Size> sizes;  // level L's stored size, margins included; level 0: the source
+    std::vector<int> origins;     // stored index of level L's texel 0 (its margin)
+    std::vector<size_t> offsets;  // first float of level L in the buffer
+    size_t total_floats = 0;
+};
+
+// Levels halve (rounding up) until both sides are 1: level L+1 texel i sits on level-L texel
+// 2i, so level-L texel i is at source position i * 2^L, stored at index i + origins[L]. Under
+// CONSTANT, levels L >= 1 carry kPyramidMargin texels beyond each side. At most max_levels.
+PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border);
+
+struct GatherPlan;
+
+// Builds the levels of `layout` (the plan's, or a deeper one of the same source) from src_buf
+// (the plan's source, at step and offset in elements) into a new float buffer, in the plan's
+// colour space and border mode; appends one profiling event per kernel to events.
+cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Buffer& src_buf,
+                        size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
+                        std::vector<cl::Event>* events);
+
+}  // namespace detail
+}  // namespace ewa

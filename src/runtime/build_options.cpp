@@ -1,0 +1,37 @@
+#include "runtime/build_options.hpp"
+
+#include <opencv2/core.hpp>
+
+namespace ewa {
+namespace detail {
+
+std::string elementTypeName(int depth) {
+    switch (depth) {
+        case CV_8U:
+            return "uchar";
+        case CV_16U:
+            return "ushort";
+        default:
+            return "float";
+    }
+}
+
+std::string convertName(int depth) {
+    switch (depth) {
+        case CV_8U:
+            return "convert_uchar_sat_rte";
+        case CV_16U:
+            return "convert_ushort_sat_rte";
+        default:
+            return "";  // float: identity
+    }
+}
+
+std::string pixelOptions(const std::string& src_t, int depth, int cn, int border) {
+    return "-cl-std=CL1.2 -DSRC_T=" + src_t + " -DDST_T=" + elementTypeName(depth) +
+           " -DCONVERT_DST=" + convertName(depth) + " -DCN=" + std::to_string(cn) +
+           " -DBORDER=" + std::to_string(border);
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,109 @@
+// OpenCL plumbing behind ewa::Context: error translation and the program cache.
+#pragma once
+
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#define CL_HPP_ENABLE_EXCEPTIONS
+#include <CL/opencl.hpp>
+#include <map>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ewa/context.hpp"
+
+namespace ewa {
+
+struct Context::Impl {
+    cl::Platform platform;
+    cl::Device device;
+    cl::Context context;
+    cl::CommandQueue queue;
+    bool profiling = true;  // whether the queue records profiling information
+
+    // Where an enqueue should put its event: a new slot in events when the queue profiles
+    // (for ewa::lastCallTimings), nullptr otherwise.
+    cl::Event* newEvent(std::vector<cl::Event>* events) {
+        if (!profiling || events == nullptr) return nullptr;
+        events->emplace_back();
+        return &events->back();
+    }
+
+    // The program for (source, build options), built at first use and kept. Thread-safe.
+    cl::Program program(const char* source, const std::string& options);
+
+  private:
+    std::mutex mutex_;
+    std::map<std::pair<const char*, std::string>, cl::Program> programs_;
+};
+
+namespace detail {
+
+// The library's way to the state behind the public handle.
+struct ContextAccess {
+    static Context::Impl& impl(Context& c) { return *c.impl_; }
+};
+
+// The process-wide context's state (Context::instance()).
+inline Context::Impl& defaultContext() { return ContextAccess::impl(Context::instance()); }
+
+// ewa's view of OpenCV's current default OpenCL context, device and queue (cv::ocl), for
+// UMat calls: kernels then run on OpenCV's in-order queue, reading and writing the UMats'
+// own buffers. Requires cv::ocl::useOpenCL().
+Context::Impl& openCVContext();
+
+// Device time of a profiled command, and of several, in milliseconds.
+double eventMs(const cl::Event& e);
+double eventsMs(const std::vector<cl::Event>& events);
+
+// Device memory one call may use: all of it (Params::device_memory_budget, or else the
+// device's CL_DEVICE_GLOBAL_MEM_SIZE), and the largest single buffer
+// (CL_DEVICE_MAX_MEM_ALLOC_SIZE, or the budget when smaller).
+struct DeviceMemoryLimits {
+    size_t total_bytes = 0;
+    size_t buffer_bytes = 0;
+    bool from_budget = false;  // total_bytes is the caller's budget, not the device's size
+};
+DeviceMemoryLimits deviceMemoryLimits(const Context::Impl& ctx, size_t budget_bytes);
+
+// A buffer a call needs whole, by name (for the error message).
+struct NamedBytes {
+    const char* what;
+    size_t bytes;
+};
+
+// Rows of output per launch so that the whole buffers plus one band of band_row_bytes per row
+// (its largest buffer buffer_row_bytes per row) fit the limits: rows when everything fits.
+// Throws cv::Exception (StsNoMem) naming the buffer and the limit when not even one row fits,
+// before anything is allocated.
+int bandRows(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole,
+             size_t band_row_bytes, size_t buffer_row_bytes, int rows);
+
+// Throws as bandRows does when the buffers in `whole` together do not fit the limits.
+void checkDeviceMemory(const DeviceMemoryLimits& limits, const std::vector<NamedBytes>& whole);
+
+// Sets what ewa::lastCallTimings returns on the calling thread.
+void setLastCallTimings(const Timings& t);
+
+// "CL_INVALID_VALUE" for -30, and so on; "unknown OpenCL error" otherwise.
+const char* clErrorName(cl_int code);
+
+// Runs fn, turning cl::Error into cv::Exception(OpenCLApiCallError) that names the call and
+// the error code.
+template <typename Fn>
+auto withClErrors(Fn&& fn) -> decltype(fn());
+
+[[noreturn]] void rethrowClError(const cl::Error& e);
+
+template <typename Fn>
+auto withClErrors(Fn&& fn) -> decltype(fn()) {
+    try {
+        return fn();
+    } catch (const cl::Error& e) {
+        rethrowClError(e);
+    }
+}
+
+}  // namespace detail
+}  // namespace ewa

@@ -1,0 +1,74 @@
+// What one splat call will do, decided once after validation (DESIGN.md 8): the OpenCL
+// launcher (splat_cl.cpp) and the CPU reference (src/reference/) both execute a SplatPlan
+// and read nothing else of the call's arguments.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "ewa/params.hpp"
+#include "runtime/cl_runtime.hpp"
+#include "runtime/kernels.hpp"
+
+namespace ewa {
+namespace detail {
+
+// Widest ring: past it, a footprint at the edge of a strongly minified source reaches
+// further than the ring, and the edge pixels' normalisation sees part of the border.
+constexpr int kMaxRing = 64;
+
+// The footprint every sample of a call shares (DESIGN.md 4), in double (the kernel arguments
+// are their float copies).
+struct SplatFootprint {
+    double sigma_r2 = 0, sigma_h2 = 0;
+    double cutoff2 = 0;       // r^2
+    double weight_scale = 0;  // 1 / (2 pi m(r)), m(r) the shifted, cut Gaussian's mass
+    double max_footprint = 0;
+    double min_coverage = 0;
+    std::vector<float> table;  // EWA_SPLAT_TABLE_SIZE weights over q (geometry.hpp)
+};
+
+struct SplatPlan {
+    // The warp.
+    bool homography = true;  // false: forward map `map`
+    cv::Matx33d M;           // source -> destination, scaled and signed so visible <=> w > 0
+    cv::Mat map;             // forward map: CV_32FC2, the source's size, continuous
+    cv::Size src_size;
+    int src_type = 0;
+    cv::Size dsize;
+    int border = cv::BORDER_CONSTANT;
+    cv::Scalar border_value;
+    bool reference = false;  // Backend::Reference
+
+    // Samples added beyond each side of the source by the border mode (0 for TRANSPARENT
+    // and forward maps): as far as a footprint over the image's edge reaches back into the
+    // source, at most kMaxRing.
+    int ring = 0;
+    SplatFootprint footprint;
+    std::string options;    // build options of kernels/splat.cl
+    ewa_splat_args args{};  // the whole destination as one band
+
+    // Device memory (OpenCL only): the limits, what stays whole (source, map, footprints,
+    // pair offsets) and what a band needs per row; the first band's rows.
+    DeviceMemoryLimits limits;
+    std::vector<NamedBytes> whole;
+    size_t whole_bytes = 0;
+    size_t row_bytes = 0;
+    int band_rows = 0;
+};
+
+// The plans of splatPerspective (a homography, normalised) and splat (a CV_32FC2 forward map
+// of the source's size), from validated arguments; throw cv::Exception when the call is
+// beyond the limits (samples, device memory).
+SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d& M,
+                              cv::Size dsize, int border, const cv::Scalar& border_value,
+                              const Params& params);
+SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::Size dsize,
+                       const cv::Scalar& border_value, const Params& params);
+
+// Sets the band of rows [y0, y0 + rows) of the destination in args.
+void setSplatBand(ewa_splat_args& args, int y0, int rows);
+
+}  // namespace detail
+}  // namespace ewa

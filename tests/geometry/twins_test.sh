@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Every kernel helper has a C++ twin of the same name, so kernel and reference can be read
+# side by side (STYLE.md):
+#  1. the "Geometry" section of kernels/common.cl and src/geometry/geometry.hpp declare the
+#     same ewa_* functions in the same order;
+#  2. every other inline ewa_* helper of kernels/*.cl is defined in src/geometry/ or
+#     src/reference/, or is named below as kernel-only, with the reason.
+# usage: twins_test.sh SOURCE_DIR
+set -euo pipefail
+cd "$1"
+
+# Kernel-only helpers: how the kernels lay out work that the reference does directly.
+declare -A KERNEL_ONLY=(
+    [ewa_mod]="integer modulo by a float quotient; the reference uses %"
+    [ewa_load]="CN channels of a stored texel; the reference reads cv::Mat"
+    [ewa_load_float]="CN channels of a float level texel; as ewa_load"
+    [ewa_line_intervals8]="eight lines of ewa_line_interval at once, as vectors"
+    [ewa_run_start]="a line split into runs of stored texels; the reference maps each texel"
+    [ewa_run_next]="as ewa_run_start"
+    [ewa_run_length]="as ewa_run_start"
+    [ewa_gauss_run]="the Gaussian's loop over one run, inside the reference's ewa_filter_level"
+    [ewa_table_run]="a table filter's loop over one run, as ewa_gauss_run"
+    [ewa_add_signed]="a table filter's texel, signed; inside the reference's ewa_filter_level"
+    [ewa_splat_tiles]="binning into tiles; the reference scatters directly"
+    [ewa_splat_tile_count]="as ewa_splat_tiles"
+    [ewa_splat_value_index]="where a sample's value lies; the reference's ewa_splat_value reads it"
+    [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
+)
+
+names() { grep -oE '^(inline )?[a-zA-Z][a-zA-Z0-9_:<> ]*[ *](ewa_[a-z0-9_]+)\(' | sed -E 's/.*(ewa_[a-z0-9_]+)\($/\1/'; }
+
+fail=0
+kernel_geometry=$(sed -n '/^\/\/ ---- Geometry/,/^\/\/ ---- End of the geometry/p' kernels/common.cl | names)
+host_geometry=$(names < src/geometry/geometry.hpp)
+if [ -z "$kernel_geometry" ]; then
+    echo "FAIL: no Geometry section in kernels/common.cl"
+    fail=1
+elif [ "$kernel_geometry" != "$host_geometry" ]; then
+    echo "FAIL: kernels/common.cl's geometry and src/geometry/geometry.hpp differ (name or order):"
+    diff <(echo "$kernel_geometry") <(echo "$host_geometry") | sed 's/^/  /' || true
+    fail=1
+fi
+
+host_defined=$(cat src/geometry/*.cpp src/reference/*.cpp | names | sort -u)
+checked=0
+for name in $(cat kernels/*.cl | grep -E '^inline ' | names | sort -u); do
+    checked=$((checked + 1))
+    if [ -n "${KERNEL_ONLY[$name]+x}" ]; then continue; fi
+    if ! grep -qx "$name" <<<"$host_defined"; then
+        echo "FAIL: kernel helper $name has no C++ twin in src/geometry or src/reference"
+        fail=1
+    fi
+done
+for name in "${!KERNEL_ONLY[@]}"; do
+    if ! grep -qE "^inline .*[ *]$name\(" kernels/*.cl; then
+        echo "FAIL: $name is listed as kernel-only but no kernel defines it"
+        fail=1
+    fi
+done
+echo "$checked kernel helpers, $(wc -l <<<"$kernel_geometry") geometry twins in order"
+[ "$fail" -eq 0 ] && echo "twins: all present" || exit 1
