@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the splat benchmark and prints, per case, the splat end to end and its kernels, the
 # gather and cv::warpPerspective INTER_LINEAR on the same output, Msplat/s, and the splat's
-# time as a ratio to the gather's measured in the same run (issue 4's bar: <= 3x for the
+# time as a ratio to the gather's measured in the same run (the target: <= 2x for the
 # 1024x1024 4-channel 8-bit perspective). When Debian's python3-pyresample is installed,
 # also times its EWA fornav on the same swath-to-grid problem as ewa::splat's swath case.
 # usage: bench/run_splat.sh [BUILD_DIR] [--benchmark_filter=REGEX ...]

@@ -127,8 +127,8 @@ inline void ewa_set_eigenvalues(float* V00, float* V01, float* V11, float l1, fl
 // V = s2 J J^T + t2 I, a Gaussian of variance s2 I carried through J and widened by t2 I, and
 // |V| without cancellation: s2^2 |J|^2 + t2 (s2 |J|_F^2 + t2). The gather's K H K^T + R
 // (DESIGN.md 3.3) and the splat's J R J^T + H (DESIGN.md 4.3).
-inline void ewa_gaussian_variance(float4 J, float s2, float t2, float* V00, float* V01,
-                                  float* V11, float* detV) {
+inline void ewa_gaussian_variance(float4 J, float s2, float t2, float* V00, float* V01, float* V11,
+                                  float* detV) {
     *V00 = s2 * (J.x * J.x + J.y * J.y) + t2;
     *V01 = s2 * (J.x * J.z + J.y * J.w);
     *V11 = s2 * (J.z * J.z + J.w * J.w) + t2;

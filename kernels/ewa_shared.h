@@ -75,7 +75,7 @@ typedef struct {
 } ewa_gather_args;
 
 /* Arguments of ewa_pyr_down: one level from the one below. Sizes are the stored ones; a
- * level's texel i is stored at index i + origin (its margin, src/pyramid.hpp). */
+ * level's texel i is stored at index i + origin (its margin, src/gather/pyramid.hpp). */
 typedef struct {
     float border[4];
     int src_rows, src_cols, src_step, src_offset; /* steps/offsets in floats */

@@ -39,16 +39,19 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     float ws0 = 0.f, ws1 = 0.f;
     int c = 0;
     for (; c + 1 < n; c += 2, di += 2.f) {
-        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
+        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                    (a * di + bj) * di + qj);
         float d1 = di + 1.f;
-        float w1 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * d1 + bj) * d1 + qj);
+        float w1 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                    (a * d1 + bj) * d1 + qj);
         s0 += w0 * ewa_load(t, c * stride);
         s1 += w1 * ewa_load(t, (c + 1) * stride);
         ws0 += w0;
         ws1 += w1;
     }
     if (c < n) {
-        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
+        float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                    (a * di + bj) * di + qj);
         s0 += w0 * ewa_load(t, c * stride);
         ws0 += w0;
     }
@@ -76,7 +79,8 @@ inline void ewa_table_run(__global const SRC_T* t, int stride, int n, float di, 
                           float qj, __global const float* table, float table_scale, float4* sum,
                           float* wsum, float4* low, float4* high, float4* sum_neg, float* wneg) {
     for (int c = 0; c < n; ++c, di += 1.f) {
-        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
+        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                   (a * di + bj) * di + qj);
         ewa_add_signed(w, ewa_load(t, c * stride), sum, wsum, low, high, sum_neg, wneg);
     }
 }
@@ -219,7 +223,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #endif
                 } else if (BORDER == EWA_BORDER_CONSTANT) {
                     for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
-                        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, (a * di + bj) * di + qj);
+                        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                                   (a * di + bj) * di + qj);
 #if FILTER == EWA_FILTER_TABLE
                         ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
@@ -387,8 +392,8 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
 
     // Source-space variance V (DESIGN.md 3.3; the table filters' ellipse).
     float V00, V01, V11, detV;
-    have = have && ewa_source_variance(FILTER, K, args.sigma_h2, args.sigma_r2, &V00, &V01, &V11,
-                                       &detV);
+    have = have &&
+           ewa_source_variance(FILTER, K, args.sigma_h2, args.sigma_r2, &V00, &V01, &V11, &detV);
 
     float4 result = border;
     bool hit = false;

@@ -1,6 +1,6 @@
 // Device-side prefix sums and a stable radix sort, for the splat's binning (DESIGN.md 4).
 // No atomics: every work-item owns a block of elements and walks it in order, so the results
-// are the same from run to run. Host driver: src/splat_cl.cpp.
+// are the same from run to run. Host driver: src/splat/splat_cl.cpp.
 #include "ewa_shared.h"
 
 // Exclusive prefix sum of each EWA_SCAN_BLOCK block of data[0, n), in place; block b's

@@ -1,4 +1,4 @@
-// Forward EWA splatting (DESIGN.md section 4), without atomics. src/splat_cl.cpp runs:
+// Forward EWA splatting (DESIGN.md section 4), without atomics. src/splat/splat_cl.cpp runs:
 //   ewa_splat_setup        one work-item per source sample: its footprint, tiles it touches
 //   (ewa_scan_* of sort.cl: each sample's first pair)
 //   ewa_splat_emit         the sample's (tile, sample) pairs

@@ -8,7 +8,9 @@
 // A Gaussian source pyramid bounds the cost per pixel at any minification.
 // Forward warps (splatPerspective, splat) throw one Gaussian footprint per source sample
 // (Zwicker et al.'s EWA splatting), binned into tiles on the device, with a coverage output.
-// What it does not do: colour management or linear light; 2-channel or 64-bit images.
+// Filters: the Gaussian (default), ImageMagick's Robidoux and Lanczos; premultiplied alpha and
+// linear light (sRGB decoded) as working colour spaces.
+// What it does not do: colour management beyond sRGB; 2-channel or 64-bit images.
 //
 // Example:
 //     #include <ewa/ewa.hpp>
@@ -19,6 +21,8 @@
 //                          cv::Scalar(), params);
 //     cv::imwrite("out.png", dst);
 //
+// cv::remap's replacement: ewa::remap(src, dst, map1, map2, cv::INTER_LINEAR, borderMode, ...),
+// cv::remap's arguments in cv::remap's order.
 // Warping one image many times: ewa::Source keeps its device copy and pyramid between calls.
 // Homographies from point pairs: ewa::fitHomography (validated; OpenCV's estimators).
 //

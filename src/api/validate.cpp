@@ -1,9 +1,9 @@
 // Argument checks for the public entry points: each failure names the argument and the
 // problem, as a cv::Exception with OpenCV's error code for it.
+#include "api/validate.hpp"
+
 #include <cfloat>
 #include <cmath>
-
-#include "api/validate.hpp"
 
 #include "ewa/gather.hpp"
 
@@ -20,7 +20,7 @@ constexpr double kMaxSourceBytes = 2147483647.0;
 // than the kernels' float needs).
 constexpr double kMaxCondition = 1e12;
 
-// Parameter ranges (README: "Limits").
+// Parameter ranges (docs/reliability.md, "Limits").
 constexpr double kMinSigma = 1e-3, kMaxSigma = 1e3;  // texels / pixels
 constexpr double kMinCutoff = 0.5, kMaxCutoff = 8;   // Mahalanobis radius; seed: 2 to 4
 constexpr double kMaxAnisotropy = 64;

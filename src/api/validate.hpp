@@ -22,7 +22,8 @@ void checkSplatParams(const Params& p);
 void checkBorder(int borderMode, const cv::Scalar& borderValue);
 void checkDstSize(cv::Size dsize);
 // cv::remap's interpolation argument: INTER_LINEAR, INTER_AREA or INTER_CUBIC (ewa filters
-// with Params::filter whatever the value; README "C++"); throws StsBadFlag for any other.
+// with Params::filter whatever the value; the public header says why); throws StsBadFlag for any
+// other.
 void checkRemapInterpolation(int interpolation);
 
 // dsize, or src's size when empty; checked.

@@ -19,8 +19,8 @@ detail::Target targetOf(const Params& params) {
 }
 
 // Runs a cv::Mat plan: dst created as the plan says, then the reference or the launcher.
-void run(const detail::GatherPlan& plan, const cv::Mat& src, cv::OutputArray dst_,
-         cv::Mat* counts, Source::Impl* prepared = nullptr) {
+void run(const detail::GatherPlan& plan, const cv::Mat& src, cv::OutputArray dst_, cv::Mat* counts,
+         Source::Impl* prepared = nullptr) {
     detail::createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
     cv::Mat dst = dst_.getMat();
     if (plan.target == detail::Target::Reference) {
@@ -30,7 +30,7 @@ void run(const detail::GatherPlan& plan, const cv::Mat& src, cv::OutputArray dst
     }
 }
 
-// UMat in and out with OpenCV's OpenCL on: the zero-copy path (README: "UMat").
+// UMat in and out with OpenCV's OpenCL on: the zero-copy path (docs/design.md, "cv::UMat").
 bool useUMatPath(cv::InputArray src, cv::OutputArray dst, const Params& params) {
     return src.isUMat() && dst.isUMat() && params.backend == Backend::OpenCL &&
            cv::ocl::useOpenCL();
@@ -46,10 +46,10 @@ void runUMat(const detail::GatherPlan& plan, cv::InputArray src_, cv::OutputArra
 }
 
 // The checks of a homography gather, then its plan.
-detail::GatherPlan homographyPlan(cv::Size src_size, int src_type, cv::InputArray M,
-                                  cv::Size dsize, int flags, int borderMode,
-                                  const cv::Scalar& borderValue, const Params& params,
-                                  detail::Target target, bool count_texels = false) {
+detail::GatherPlan homographyPlan(cv::Size src_size, int src_type, cv::InputArray M, cv::Size dsize,
+                                  int flags, int borderMode, const cv::Scalar& borderValue,
+                                  const Params& params, detail::Target target,
+                                  bool count_texels = false) {
     detail::checkParams(params);
     detail::checkColourParams(params, src_type);
     detail::checkBorder(borderMode, borderValue);
@@ -105,8 +105,7 @@ void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, c
 }
 
 void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,
-           int interpolation, int borderMode, const cv::Scalar& borderValue,
-           const Params& params) {
+           int interpolation, int borderMode, const cv::Scalar& borderValue, const Params& params) {
     const bool umat = useUMatPath(src_, dst, params);
     cv::Size src_size = src_.size();
     detail::checkSourceShape(src_.empty() ? cv::Size() : src_size, src_.type(), src_.dims());

@@ -1,8 +1,9 @@
 // OpenCL launcher of the gather: upload, optional pyramid, ewa_gather, download.
+#include "gather/gather_cl.hpp"
+
 #include <algorithm>
 #include <vector>
 
-#include "gather/gather_cl.hpp"
 #include "gather/source_impl.hpp"
 #include "runtime/kernels.hpp"
 
@@ -25,8 +26,8 @@ struct DeviceSource {
 void ensureLevels(Context::Impl& ctx, const GatherPlan& plan, DeviceSource& in,
                   std::vector<cl::Event>* events) {
     if (plan.float_levels == 0 || in.levels()) return;
-    in.levels = buildPyramid(ctx, plan, in.buffer, in.step_elems, in.offset_elems, plan.layout,
-                             events);
+    in.levels =
+        buildPyramid(ctx, plan, in.buffer, in.step_elems, in.offset_elems, plan.layout, events);
 }
 
 // ewa_gather ready to launch on `in`: the map uploaded (remap), the weight table too, the

@@ -163,7 +163,7 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
 }
 
 // Rows per launch on ewa's context: the source, its levels and the map stay whole, the
-// destination (and the texel counts) go in bands of rows that fit (README: "Limits").
+// destination (and the texel counts) go in bands of rows that fit (docs/reliability.md, "Limits").
 int bandRows(const GatherPlan& plan, size_t budget_bytes) {
     Context::Impl& ctx = defaultContext();
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
@@ -191,15 +191,14 @@ void decide(GatherPlan& plan, const Params& params) {
                         : plan.colour.active()              ? 1
                                                             : 0;
     if (plan.float_levels > 0) {
-        plan.layout = pyramidLayout(plan.src_size, CV_MAT_CN(plan.src_type), plan.float_levels,
-                                    plan.border);
+        plan.layout =
+            pyramidLayout(plan.src_size, CV_MAT_CN(plan.src_type), plan.float_levels, plan.border);
     }
     plan.gather_options = gatherOptions(plan);
     plan.pyramid_options = pyramidOptions(plan);
     plan.args = gatherArgs(plan);
-    plan.band_rows = plan.target == Target::Device
-                         ? bandRows(plan, params.device_memory_budget)
-                         : plan.dsize.height;
+    plan.band_rows = plan.target == Target::Device ? bandRows(plan, params.device_memory_budget)
+                                                   : plan.dsize.height;
 }
 
 GatherPlan basePlan(cv::Size src_size, int src_type, cv::Size dsize, int border,

@@ -64,8 +64,8 @@ struct GatherPlan {
     int float_levels = 0;
     PyramidLayout layout;  // of the float levels (empty when float_levels == 0)
 
-    bool count_texels = false;   // debug: texels visited per pixel (gatherTexelCounts)
-    std::string gather_options;  // build options of kernels/gather.cl
+    bool count_texels = false;    // debug: texels visited per pixel (gatherTexelCounts)
+    std::string gather_options;   // build options of kernels/gather.cl
     std::string pyramid_options;  // of kernels/pyramid.cl (when float_levels > 0)
     // ewa_gather's arguments: everything but the launch's destination band and, when the
     // kernel reads the source itself, where the source lies (bindSource).

@@ -41,7 +41,8 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
     convert.setArg(3, static_cast<cl_int>(s0.height));
     convert.setArg(4, static_cast<cl_int>(s0.width));
     convert.setArg(5, levels);
-    std::vector<float> decode = plan.colour.linear ? srgbDecodeTable(depth) : std::vector<float>(1, 0.f);
+    std::vector<float> decode =
+        plan.colour.linear ? srgbDecodeTable(depth) : std::vector<float>(1, 0.f);
     cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                           decode.size() * sizeof(float), decode.data());
     convert.setArg(6, decode_buf);

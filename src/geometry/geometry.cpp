@@ -56,7 +56,8 @@ cv::Vec2d ewa_map_derivative(const cv::Vec2f* map, int idx, int pos, int n, int 
                              const cv::Vec2d& centre) {
     bool has_prev = pos > 0 && ewa_map_valid(map[idx - stride]);
     bool has_next = pos + 1 < n && ewa_map_valid(map[idx + stride]);
-    if (has_prev && has_next) return 0.5 * (cv::Vec2d(map[idx + stride]) - cv::Vec2d(map[idx - stride]));
+    if (has_prev && has_next)
+        return 0.5 * (cv::Vec2d(map[idx + stride]) - cv::Vec2d(map[idx - stride]));
     if (has_next) return cv::Vec2d(map[idx + stride]) - centre;
     if (has_prev) return centre - cv::Vec2d(map[idx - stride]);
     return cv::Vec2d(0, 0);

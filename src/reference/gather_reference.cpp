@@ -44,8 +44,8 @@ struct Level {
 // The inverse map at output pixel (x, y): source position u and Jacobian K = du/dx.
 bool ewa_inverse_map(const GatherPlan& plan, int x, int y, double u[2], double K[4]) {
     if (plan.homography) return ewa_projective_map(plan.N, x, y, u, K);
-    return ewa_map_at(plan.map.ptr<cv::Vec2f>(), x, y, plan.map.cols, plan.map.rows,
-                      plan.map.cols, u, K);
+    return ewa_map_at(plan.map.ptr<cv::Vec2f>(), x, y, plan.map.cols, plan.map.rows, plan.map.cols,
+                      u, K);
 }
 
 // The filter's exact weight at squared radius q (the kernels read it from the plan's table):
@@ -58,9 +58,9 @@ double ewa_filter_weight(const GatherFilter& f, double q) {
 
 // Sums w * f over the level's texels inside the ellipse q = d^T V^-1 d <= r^2, line by line
 // (rows); *lo, *hi get the range of the positively weighted texels. Returns the weight sum.
-double ewa_filter_level(const Level& level, const GatherPlan& plan, double u, double v,
-                        double V00, double V01, double V11, double det, const Vec4& bval,
-                        Vec4* acc, Vec4* lo, Vec4* hi, int* texels) {
+double ewa_filter_level(const Level& level, const GatherPlan& plan, double u, double v, double V00,
+                        double V01, double V11, double det, const Vec4& bval, Vec4* acc, Vec4* lo,
+                        Vec4* hi, int* texels) {
     const GatherFilter& f = plan.filter;
     const int border = plan.border;
     const double inv_det = 1 / det;
@@ -223,9 +223,9 @@ std::vector<Level> buildLevels(const GatherPlan& plan, const cv::Mat& src, const
 }
 
 // Anisotropy clamp, level choice, two levels blended.
-bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan,
-                        const double u[2], double V00, double V01, double V11, double detV,
-                        const Vec4& bval, Vec4* result, int* texels) {
+bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan, const double u[2],
+                        double V00, double V01, double V11, double detV, const Vec4& bval,
+                        Vec4* result, int* texels) {
     const GatherFilter& f = plan.filter;
     double lmax = ewa_max_eigenvalue(V00, V01, V11);
     double lmin = detV / lmax;
@@ -246,8 +246,8 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan
         V11 *= shrink;
     }
     if (level == 0) {  // level 0 as it is
-        return ewa_filter_normalised(levels, plan, 0, u[0], u[1], V00, V01, V11, detV, bval,
-                                     result, texels);
+        return ewa_filter_normalised(levels, plan, 0, u[0], u[1], V00, V01, V11, detV, bval, result,
+                                     texels);
     }
     Vec4 fine, coarse;
     bool has_fine = ewa_sample_level(levels, plan, L0, u, V00, V01, V11, bval, &fine, texels);
@@ -273,15 +273,14 @@ bool ewa_gather_pixel(const std::vector<Level>& levels, const GatherPlan& plan, 
     }
     const GatherFilter& f = plan.filter;
     double V00, V01, V11, detV;
-    if (!have ||
-        !ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV)) {
+    if (!have || !ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV)) {
         return false;
     }
     if (!plan.pyramid) {
         return ewa_half_extent(f.cutoff2, V00) < EWA_COORD_LIMIT &&
                ewa_half_extent(f.cutoff2, V11) < EWA_COORD_LIMIT &&
-               ewa_filter_normalised(levels, plan, 0, u[0], u[1], V00, V01, V11, detV, bval,
-                                     result, texels);
+               ewa_filter_normalised(levels, plan, 0, u[0], u[1], V00, V01, V11, detV, bval, result,
+                                     texels);
     }
     return ewa_sample_pyramid(levels, plan, u, V00, V01, V11, detV, bval, result, texels);
 }

@@ -16,8 +16,8 @@ namespace {
 // Destination position x and Jacobian J = dx/du of sample (u, v).
 bool ewa_forward_map(const SplatPlan& plan, int u, int v, double x[2], double J[4]) {
     if (plan.homography) return ewa_projective_map(plan.M, u, v, x, J);
-    return ewa_map_at(plan.map.ptr<cv::Vec2f>(), u, v, plan.map.cols, plan.map.rows,
-                      plan.map.cols, x, J);
+    return ewa_map_at(plan.map.ptr<cv::Vec2f>(), u, v, plan.map.cols, plan.map.rows, plan.map.cols,
+                      x, J);
 }
 
 // Per-pixel sums: sum rho f (4 channels), sum rho, and the source's own sum rho.

@@ -1,6 +1,8 @@
 // OpenCL launcher of the splat (kernels/splat.cl, kernels/sort.cl): footprints, binning into
 // tiles by a prefix sum and a stable radix sort, accumulation per tile. All on the device;
 // the host reads back one number (the pair count, to size the pair arrays).
+#include "splat/splat_cl.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -9,7 +11,6 @@
 
 #include "ewa/splat.hpp"
 #include "runtime/kernels.hpp"
-#include "splat/splat_cl.hpp"
 
 namespace ewa {
 namespace detail {
@@ -226,7 +227,8 @@ void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::M
     // they fit; one band, with the counts above, when everything fits.
     const size_t pair_bytes = 4 * sizeof(cl_uint);
     auto fits = [&](int rows, cl_ulong band_pairs) {
-        return plan.whole_bytes + rows * row_bytes + band_pairs * pair_bytes <= limits.total_bytes &&
+        return plan.whole_bytes + rows * row_bytes + band_pairs * pair_bytes <=
+                   limits.total_bytes &&
                band_pairs * sizeof(cl_uint) <= limits.buffer_bytes;
     };
     if (!fits(dst.rows, pairs) && band_rows >= dst.rows) band_rows = dst.rows / 2;

@@ -127,10 +127,9 @@ void decide(SplatPlan& plan, const Params& params) {
                             kMaxSplatSamples));
     }
     const int depth = CV_MAT_DEPTH(plan.src_type);
-    plan.options = pixelOptions(elementTypeName(depth), depth, CV_MAT_CN(plan.src_type),
-                                plan.border) +
-                   " -DMAP_KIND=" +
-                   std::to_string(plan.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP);
+    plan.options =
+        pixelOptions(elementTypeName(depth), depth, CV_MAT_CN(plan.src_type), plan.border) +
+        " -DMAP_KIND=" + std::to_string(plan.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP);
     plan.args = splatArgs(plan);
     if (!plan.reference) planMemory(plan, params.device_memory_budget);
 }
@@ -148,9 +147,8 @@ SplatPlan basePlan(cv::Size src_size, int src_type, cv::Size dsize, int border,
 
 }  // namespace
 
-SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d& M,
-                              cv::Size dsize, int border, const cv::Scalar& border_value,
-                              const Params& params) {
+SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d& M, cv::Size dsize,
+                              int border, const cv::Scalar& border_value, const Params& params) {
     SplatPlan plan = basePlan(src_size, src_type, dsize, border, border_value);
     plan.homography = true;
     plan.M = M;

@@ -61,9 +61,8 @@ struct SplatPlan {
 // The plans of splatPerspective (a homography, normalised) and splat (a CV_32FC2 forward map
 // of the source's size), from validated arguments; throw cv::Exception when the call is
 // beyond the limits (samples, device memory).
-SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d& M,
-                              cv::Size dsize, int border, const cv::Scalar& border_value,
-                              const Params& params);
+SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d& M, cv::Size dsize,
+                              int border, const cv::Scalar& border_value, const Params& params);
 SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::Size dsize,
                        const cv::Scalar& border_value, const Params& params);
 

@@ -65,6 +65,11 @@ TEST(GatherErrors, DestinationSize) {
                   cv::Error::StsBadSize, "above the limit");
     expectRefused([] { warp(smallImage(), kIdentity, cv::Size(30000, 30000)); },
                   cv::Error::StsBadSize, "above the limit");
+    // The limit is one number everywhere: 32767 per side is accepted, 32768 refused.
+    EXPECT_EQ(ewa::kMaxSide, 32767);
+    EXPECT_NO_THROW(warp(smallImage(), kIdentity, cv::Size(ewa::kMaxSide, 1)));
+    expectRefused([] { warp(smallImage(), kIdentity, cv::Size(1, 32768)); }, cv::Error::StsBadSize,
+                  "32767 per side");
 }
 
 TEST(GatherErrors, DepthAndChannels) {
@@ -147,7 +152,7 @@ TEST(GatherErrors, BorderModeAndValue) {
     expectRefused(
         [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(kNaN)); },
         cv::Error::StsBadArg, "borderValue");
-    // Found by fuzz_api: a finite double beyond float's range became -inf in a float dst.
+    // A finite double beyond float's range would become -inf in a float dst.
     expectRefused(
         [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(1, -6e104)); },
         cv::Error::StsBadArg, "outside float's range");
@@ -156,18 +161,37 @@ TEST(GatherErrors, BorderModeAndValue) {
 TEST(GatherErrors, RemapMaps) {
     cv::Mat src = smallImage(), dst;
     cv::Mat fx(4, 4, CV_32FC1, cv::Scalar(1)), fy(4, 4, CV_32FC1, cv::Scalar(1));
-    expectRefused([&] { ewa::remap(src, dst, cv::Mat(), cv::Mat(), cv::INTER_LINEAR); }, cv::Error::StsBadArg,
-                  "map1 is empty");
-    expectRefused([&] { ewa::remap(src, dst, fx, cv::noArray(), cv::INTER_LINEAR); }, cv::Error::StsUnsupportedFormat,
-                  "CV_32FC2");
+    expectRefused([&] { ewa::remap(src, dst, cv::Mat(), cv::Mat(), cv::INTER_LINEAR); },
+                  cv::Error::StsBadArg, "map1 is empty");
+    expectRefused([&] { ewa::remap(src, dst, fx, cv::noArray(), cv::INTER_LINEAR); },
+                  cv::Error::StsUnsupportedFormat, "CV_32FC2");
     expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(4, 4, CV_16SC1), cv::INTER_LINEAR); },
                   cv::Error::StsUnsupportedFormat, "two CV_32FC1");
     expectRefused([&] { ewa::remap(src, dst, fx, cv::Mat(5, 4, CV_32FC1), cv::INTER_LINEAR); },
                   cv::Error::StsUnmatchedSizes, "map2 is");
-    expectRefused([&] { ewa::remap(src, dst, cv::Mat(4, 4, CV_16SC2), cv::noArray(), cv::INTER_LINEAR); },
-                  cv::Error::StsUnsupportedFormat, "CV_32FC2");
-    expectRefused([&] { ewa::remap(cv::Mat(), dst, fx, fy, cv::INTER_LINEAR); }, cv::Error::StsBadArg,
-                  "src is empty");
+    expectRefused(
+        [&] { ewa::remap(src, dst, cv::Mat(4, 4, CV_16SC2), cv::noArray(), cv::INTER_LINEAR); },
+        cv::Error::StsUnsupportedFormat, "CV_32FC2");
+    expectRefused([&] { ewa::remap(cv::Mat(), dst, fx, fy, cv::INTER_LINEAR); },
+                  cv::Error::StsBadArg, "src is empty");
+}
+
+TEST(GatherErrors, RemapInterpolation) {
+    // cv::remap's interpolation argument: LINEAR, CUBIC and AREA all mean the EWA filter (the
+    // same bits); the others are refused, and a border mode in its place (the argument
+    // order of cv::remap) is not read as one.
+    cv::Mat src = smallImage(), linear, other;
+    cv::Mat fx(4, 4, CV_32FC1, cv::Scalar(1.3)), fy(4, 4, CV_32FC1, cv::Scalar(2.2));
+    ewa::remap(src, linear, fx, fy, cv::INTER_LINEAR);
+    for (int interpolation : {cv::INTER_CUBIC, cv::INTER_AREA}) {
+        ewa::remap(src, other, fx, fy, interpolation);
+        EXPECT_TRUE(ewa_test::bitIdentical(linear, other)) << interpolation;
+    }
+    for (int bad : {static_cast<int>(cv::INTER_NEAREST), static_cast<int>(cv::INTER_LANCZOS4),
+                    static_cast<int>(cv::INTER_NEAREST_EXACT), 42, -1}) {
+        expectRefused([&] { ewa::remap(src, other, fx, fy, bad); }, cv::Error::StsBadFlag,
+                      "interpolation");
+    }
 }
 
 // The splat refuses everything the gather refuses, with the same messages.
@@ -206,7 +230,7 @@ TEST(SplatErrors, WhatTheGatherRefuses) {
 }
 
 TEST(SplatErrors, SplatParams) {
-    // 1e-170 found by fuzz_api: it rounded to 0 in float and let empty pixels through (NaN).
+    // 1e-170 rounds to 0 in float and would let pixels with no weight through (0 / 0).
     for (double bad : {0.0, -0.1, 1.5, kNaN, 1e-170}) {
         ewa::Params p;
         p.min_coverage = bad;

@@ -1,5 +1,6 @@
 // ewa-warp keeps depth and alpha: 16-bit and float images with alpha in, the same out, for
-// PNG, TIFF (and EXR when this OpenCV writes it). Runs the real binary (EWA_WARP_BINARY).
+// PNG, TIFF (and EXR when this OpenCV writes it), pixel for pixel the library's result. Runs
+// the real binary (EWA_WARP_BINARY).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -27,11 +28,21 @@ void roundTrip(int type, const std::string& ext) {
     cv::Mat src = ewa_test::randomImage(cv::Size(40, 30), type, 9);
     if (CV_MAT_DEPTH(type) == CV_32F) src /= 255.0;
     ASSERT_TRUE(cv::imwrite(in, src)) << in;
-    ASSERT_EQ(runTool(in + " " + out + " --matrix 0.8,0.1,2,-0.1,0.9,3,0,0,1 --quiet"), 0) << ext;
-    cv::Mat got = cv::imread(out, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(runTool(in + " " + out +
+                      " --matrix 0.8,0.1,2,-0.1,0.9,3,0,0,1 --alpha independent --quiet"),
+              0)
+        << ext;
+    cv::Mat got = cv::imread(out, cv::IMREAD_UNCHANGED), want;
     ASSERT_FALSE(got.empty()) << out;
     EXPECT_EQ(got.type(), type) << ext << ": " << cv::typeToString(got.type());
     EXPECT_EQ(got.size(), src.size());
+    // The pixels: the library's warp of what the tool read, through the same encoder (OpenCV
+    // writes 3-channel float TIFF as SGILOG, which is lossy).
+    cv::Mat read = cv::imread(in, cv::IMREAD_UNCHANGED);
+    ewa::warpPerspective(read, want, cv::Matx33d(0.8, 0.1, 2, -0.1, 0.9, 3, 0, 0, 1), read.size());
+    std::string lib = (dir / ("lib" + ext)).string();
+    ASSERT_TRUE(cv::imwrite(lib, want)) << lib;
+    EXPECT_TRUE(ewa_test::bitIdentical(got, cv::imread(lib, cv::IMREAD_UNCHANGED))) << ext;
     fs::remove_all(dir);
 }
 

@@ -1,4 +1,4 @@
-# Fuzz targets (README: "Reliability"). Every build replays the committed corpus and the
+# Fuzz targets (docs/reliability.md). Every build replays the committed corpus and the
 # regression inputs through each target (ctest *_regressions, any compiler); with
 # -DEWA_FUZZ=ON (clang) the libFuzzer executables are built too (scripts/fuzz.sh runs them).
 set(EWA_FUZZ_TARGETS fuzz_points fuzz_matrix fuzz_api)

@@ -11,10 +11,7 @@ namespace {
 
 using ewa_test::imagesNear;
 
-class Colour : public ::testing::Test {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using Colour = ewa_test::DeviceTest;
 
 // Rotation by 30 degrees and scale s about the centre of a size image.
 cv::Matx33d rotation(cv::Size size, double s) {

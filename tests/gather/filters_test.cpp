@@ -16,10 +16,7 @@ namespace {
 
 using ewa_test::imagesNear;
 
-class Filters : public ::testing::Test {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using Filters = ewa_test::DeviceTest;
 
 const char* filterName(ewa::Filter f) {
     return f == ewa::Filter::Robidoux ? "robidoux" : "lanczos";
@@ -36,10 +33,7 @@ int countDifferent(const cv::Mat& a, const cv::Mat& b, double tol) {
 
 using FilterCase = std::tuple<ewa::Filter, int>;  // filter, border
 
-class FilterVsReference : public ::testing::TestWithParam<FilterCase> {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using FilterVsReference = ewa_test::DeviceTestWithParam<FilterCase>;
 
 TEST_P(FilterVsReference, MatchesReference) {
     // As GatherVsReference, on smoothed noise (the weights' table interpolation and float
@@ -187,7 +181,8 @@ TEST_F(Filters, PyramidBoundsTexelsPerPixel) {
     for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
         ewa::Params params;
         params.filter = f;
-        ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP, params);
+        ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
+                                       params);
         double lo, hi;
         cv::minMaxLoc(counts, &lo, &hi);
         const double S = ewa::detail::filterSupport(f, params), A = params.max_anisotropy;

@@ -12,22 +12,11 @@ namespace {
 
 using ewa_test::imagesNear;
 
-// Tolerances, per depth, for OpenCL (float) vs the reference (double). The inputs are
-// uniform noise, the worst case for position errors: the kernel's float N carries a relative
-// error of ~6e-8, so a source position |u| ~ 1000 texels is off by up to ~1e-4 texel, and
-// noise filtered at sigma ~0.7 has gradients up to ~150 per texel (of a 255 range):
-// 0.015 of 255. Float accumulation adds ~1e-5 relative.
-// 8U: 1 LSB (that error, plus float sums landing on the other side of a .5 boundary).
-// 16U: 6 LSB (the same 0.015/255 of range, 4 LSB, plus rounding).
-// 32F: 0.02 on [0, 255] data.
-double tolerance(int depth) { return depth == CV_32F ? 0.02 : depth == CV_16U ? 6.0 : 1.0; }
+using ewa_test::referenceTolerance;
 
 using Case = ewa_test::TypeBorderCase;
 
-class GatherVsReference : public ::testing::TestWithParam<Case> {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using GatherVsReference = ewa_test::DeviceTestWithParam<Case>;
 
 TEST_P(GatherVsReference, MatchesReference) {
     auto [depth, cn, border] = GetParam();
@@ -49,7 +38,7 @@ TEST_P(GatherVsReference, MatchesReference) {
                 ewa::warpPerspective(src, want, warp.M, size, warp.flags, border, border_value,
                                      params);
                 ewa_test::maskUndecidable(warp, size, border, got, want);
-                EXPECT_TRUE(imagesNear(got, want, tolerance(depth),
+                EXPECT_TRUE(imagesNear(got, want, referenceTolerance(depth),
                                        cv::format("%s %dx%d pyramid=%d", warp.name.c_str(),
                                                   size.width, size.height, pyramid)));
             }

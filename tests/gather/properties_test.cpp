@@ -6,12 +6,12 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "runtime/kernels.hpp"
-#include "ewa/ewa.hpp"
-#include "gather/texel_counts.hpp"
 #include "api/validate.hpp"
+#include "ewa/ewa.hpp"
 #include "gather/gather_plan.hpp"
+#include "gather/texel_counts.hpp"
 #include "reference/reference.hpp"
+#include "runtime/kernels.hpp"
 #include "scenes.hpp"
 #include "test_util.hpp"
 
@@ -19,10 +19,7 @@ namespace {
 
 using ewa_test::imagesNear;
 
-class GatherProperties : public ::testing::Test {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using GatherProperties = ewa_test::DeviceTest;
 
 // The maps of homography N (destination -> source) over dsize.
 void homographyMaps(const cv::Matx33d& N, cv::Size dsize, cv::Mat& map_x, cv::Mat& map_y) {
@@ -120,9 +117,11 @@ TEST_F(GatherProperties, RemapMatchesReferenceWithHoles) {
             ewa::Params params;
             params.pyramid = pyramid;
             cv::Mat got(size, src.type(), cv::Scalar(1, 2, 3)), want = got.clone();
-            ewa::remap(src, got, map, cv::noArray(), cv::INTER_LINEAR, border, cv::Scalar(9, 8, 7), params);
+            ewa::remap(src, got, map, cv::noArray(), cv::INTER_LINEAR, border, cv::Scalar(9, 8, 7),
+                       params);
             params.backend = ewa::Backend::Reference;
-            ewa::remap(src, want, map, cv::noArray(), cv::INTER_LINEAR, border, cv::Scalar(9, 8, 7), params);
+            ewa::remap(src, want, map, cv::noArray(), cv::INTER_LINEAR, border, cv::Scalar(9, 8, 7),
+                       params);
             EXPECT_TRUE(
                 imagesNear(got, want, 1.0, cv::format("border %d pyramid %d", border, pyramid)));
             cv::Vec3b hole = got.at<cv::Vec3b>(0, 0);  // (0, 0) is a hole
@@ -159,9 +158,17 @@ TEST_F(GatherProperties, HorizonOnAPixelRowGetsBorderAndNoNaN) {
         EXPECT_TRUE(ewa_test::allFinite(dst));
         EXPECT_TRUE(imagesNear(dst.rowRange(0, 21), cv::Mat(21, 64, CV_32FC1, cv::Scalar(-7)), 0,
                                "beyond the horizon"));
-        // Below the horizon, CONSTANT fades to the border as the plane recedes: row 21 is
-        // close to it, the bottom row is source content (values in [0, 255]).
-        EXPECT_GE(dst.at<float>(47, 32), 0.f);
+        // Below the horizon, CONSTANT fades to the border as the plane recedes: every row is
+        // the filter's value, as the double-precision reference computes it (not a fill), and
+        // the bottom row is source content, far from the border value.
+        ewa::Params reference = params;
+        reference.backend = ewa::Backend::Reference;
+        cv::Mat want;
+        ewa::warpPerspective(src, want, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                             cv::Scalar(-7), reference);
+        EXPECT_TRUE(imagesNear(dst.rowRange(21, 48), want.rowRange(21, 48),
+                               ewa_test::referenceTolerance(CV_32F), "below the horizon"));
+        EXPECT_GT(dst.at<float>(47, 32), 50.f);
     }
     // The same with WRAP (the infinite plane) and 8-bit, where the far rows see many texels.
     cv::Mat src8 = ewa_scenes::checkerboard(64, 8), dst8;
@@ -237,7 +244,8 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
     cv::Mat src = ewa_scenes::checkerboard(256, 16), counts;
     cv::Matx33d N = ewa_scenes::groundPlane(size, 40.0, 200.0, 32.0);
     ewa::Params params;
-    ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP, params);
+    ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
+                                   params);
     double lo, hi;
     cv::minMaxLoc(counts, &lo, &hi);
     const double r2 = params.cutoff * params.cutoff, A = params.max_anisotropy;
@@ -247,7 +255,7 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
     params.backend = ewa::Backend::Reference;
     cv::Mat ref_counts;
     ewa::detail::gatherTexelCounts(src, ref_counts, N, cv::Size(320, 60), cv::WARP_INVERSE_MAP,
-                           cv::BORDER_WRAP, params);
+                                   cv::BORDER_WRAP, params);
     cv::minMaxLoc(ref_counts, &lo, &hi);
     EXPECT_LE(hi, bound) << "reference";
     // Without the pyramid the rows next to the horizon visit far more.
@@ -255,7 +263,7 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
     params.pyramid = false;
     cv::Mat exact_counts;
     ewa::detail::gatherTexelCounts(src, exact_counts, N, cv::Size(320, 48), cv::WARP_INVERSE_MAP,
-                           cv::BORDER_WRAP, params);
+                                   cv::BORDER_WRAP, params);
     cv::minMaxLoc(exact_counts, &lo, &hi);
     EXPECT_GT(hi, 20 * bound) << "exact filter near the horizon";
 }
@@ -263,9 +271,9 @@ TEST_F(GatherProperties, PyramidBoundsTexelsPerPixel) {
 TEST_F(GatherProperties, PyramidKeepsTheImageEdge) {
     // CONSTANT: a flat image on a black border shrunk 0.07x, so the edge is filtered on coarse
     // levels. The coarse levels must keep all the image's mass near its edge (their margins),
-    // so the pyramid's silhouette matches the exact filter's; without the margins the
-    // right and bottom edges lost up to 3.5 texels of image at level 3 (28 levels off on this
-    // 200-on-0 edge; now at most 5, in a corner). Even and odd sizes, 8-bit.
+    // so the pyramid's silhouette matches the exact filter's (without margins the right and
+    // bottom edges would lose up to 3.5 texels of image at level 3, 28 levels off on this
+    // 200-on-0 edge). Even and odd sizes, 8-bit.
     for (cv::Size size : {cv::Size(400, 300), cv::Size(401, 299)}) {
         cv::Mat src(size, CV_8UC1, cv::Scalar(200)), pyr, exact;
         cv::Matx33d M(0.07, 0, 3.3, 0, 0.07, 2.6, 0, 0, 1);
@@ -372,7 +380,7 @@ TEST_F(GatherProperties, HorizonRowsConvergeToTheMean) {
 }
 
 TEST_F(GatherProperties, TransparentFillsADestinationItAllocates) {
-    // Found by fuzz_api: a dst the call allocates has no pixels to keep. It starts as the
+    // A dst the call allocates has no pixels to keep. It starts as the
     // border value (here: pixels whose source point is outside the image), never as
     // uninitialised memory, for the gather and the splat.
     cv::Mat src = ewa_test::randomImage(cv::Size(17, 17), CV_32FC4, 31);

@@ -17,8 +17,8 @@ namespace {
 using namespace ewa::detail;
 
 TEST(Geometry, BorderIndexFollowsOpenCV) {
-    for (int border : {cv::BORDER_REPLICATE, cv::BORDER_REFLECT, cv::BORDER_REFLECT_101,
-                       cv::BORDER_WRAP}) {
+    for (int border :
+         {cv::BORDER_REPLICATE, cv::BORDER_REFLECT, cv::BORDER_REFLECT_101, cv::BORDER_WRAP}) {
         for (int n : {1, 2, 5}) {
             for (int i = -13; i < 13 + n; ++i) {
                 if (border == cv::BORDER_REFLECT_101 && n == 1) continue;  // OpenCV asserts
@@ -99,8 +99,8 @@ TEST(Geometry, VarianceDeterminantAndEigenvalues) {
     EXPECT_NEAR(V11, 9.0, 1e-12);
     EXPECT_NEAR(detV, 9.0, 1e-12);
     const double inf_K[4] = {HUGE_VAL, 0, 0, 1};
-    EXPECT_FALSE(ewa_source_variance(EWA_FILTER_GAUSSIAN, inf_K, 0.16, 0.3, &V00, &V01, &V11,
-                                     &detV));
+    EXPECT_FALSE(
+        ewa_source_variance(EWA_FILTER_GAUSSIAN, inf_K, 0.16, 0.3, &V00, &V01, &V11, &detV));
 }
 
 TEST(Geometry, LineIntervalHoldsExactlyTheEllipsesTexels) {

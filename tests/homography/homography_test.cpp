@@ -78,32 +78,28 @@ TEST(HomographyExact, FourPairsInterpolate) {
     EXPECT_LT(fit.max_error, 1e-8);
 }
 
-void expectRefused(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst,
-                   const std::string& needle, ewa::HomographyOptions opt = {}) {
-    try {
-        ewa::fitHomography(src, dst, opt);
-        ADD_FAILURE() << "accepted; expected '" << needle << "'";
-    } catch (const cv::Exception& e) {
-        EXPECT_EQ(e.code, cv::Error::StsBadArg) << e.err;
-        EXPECT_NE(e.err.find(needle), std::string::npos) << e.err;
-    }
+// fitHomography(src, dst, opt) refused with StsBadArg and a message naming `needle`.
+void expectFitRefused(const std::vector<cv::Point2d>& src, const std::vector<cv::Point2d>& dst,
+                      const std::string& needle, ewa::HomographyOptions opt = {}) {
+    ewa_test::expectRefused([&] { ewa::fitHomography(src, dst, opt); }, cv::Error::StsBadArg,
+                            needle);
 }
 
 TEST(HomographyErrors, RefusesDegenerateInput) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     std::vector<cv::Point2d> sq = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
-    expectRefused({{0, 0}, {1, 0}, {0, 1}}, {{0, 0}, {1, 0}, {0, 1}}, "at least 4");
-    expectRefused(sq, {{0, 0}, {1, 0}, {0, 1}}, "destination points");
-    expectRefused({{0, 0}, {10, 0}, {10, nan}, {0, 10}}, sq, "NaN");
-    expectRefused(sq, {{0, 0}, {10, 0}, {10, 10}, {0, 0}}, "same point");
-    expectRefused({{0, 0}, {5, 5}, {10, 10}, {0, 10}}, sq, "on one line");
-    expectRefused(sq, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}, "on one line");
+    expectFitRefused({{0, 0}, {1, 0}, {0, 1}}, {{0, 0}, {1, 0}, {0, 1}}, "at least 4");
+    expectFitRefused(sq, {{0, 0}, {1, 0}, {0, 1}}, "destination points");
+    expectFitRefused({{0, 0}, {10, 0}, {10, nan}, {0, 10}}, sq, "NaN");
+    expectFitRefused(sq, {{0, 0}, {10, 0}, {10, 10}, {0, 0}}, "same point");
+    expectFitRefused({{0, 0}, {5, 5}, {10, 10}, {0, 10}}, sq, "on one line");
+    expectFitRefused(sq, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}, "on one line");
     std::vector<cv::Point2d> line, other;
     for (int i = 0; i < 10; ++i) {
         line.push_back({i * 3.0, i * 2.0});
         other.push_back({i * 1.0, i * i * 0.5});
     }
-    expectRefused(line, other, "all source points lie on one line");
+    expectFitRefused(line, other, "all source points lie on one line");
 }
 
 TEST(HomographyErrors, RefusesTooFewInliers) {
@@ -117,7 +113,7 @@ TEST(HomographyErrors, RefusesTooFewInliers) {
     ewa::HomographyOptions opt;
     opt.ransac_threshold = 0.5;
     opt.min_inlier_fraction = 0.75;
-    expectRefused(src, dst, "inliers", opt);
+    expectFitRefused(src, dst, "inliers", opt);
 }
 
 }  // namespace

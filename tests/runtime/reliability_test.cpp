@@ -9,12 +9,12 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "runtime/cl_runtime.hpp"
-#include "ewa/ewa.hpp"
-#include "gather/texel_counts.hpp"
 #include "api/validate.hpp"
+#include "ewa/ewa.hpp"
 #include "gather/gather_plan.hpp"
 #include "gather/pyramid.hpp"
+#include "gather/texel_counts.hpp"
+#include "runtime/cl_runtime.hpp"
 #include "scenes.hpp"
 #include "splat/splat_plan.hpp"
 #include "test_util.hpp"
@@ -25,10 +25,7 @@ using ewa_test::expectRefused;
 
 using ewa_test::bitIdentical;
 
-class Reliability : public ::testing::Test {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using Reliability = ewa_test::DeviceTest;
 
 TEST_F(Reliability, BandedGatherEqualsOneLaunch) {
     // Budgets that leave room for the source (and its full pyramid) plus a few output rows:
@@ -105,10 +102,11 @@ TEST_F(Reliability, BandedSplatEqualsOneLaunch) {
             // bands of dst and coverage and their pairs, from 50 KB up in steps of 1.25 until
             // the call fits: the first budget that fits is too small for one launch (the
             // densest band fits, not all of them together), so every warp runs in bands.
-            int ring = ewa::detail::planHomographySplat(
-                           size, src.type(), ewa::detail::forwardHomography(warp.M, warp.flags, size),
-                           size, border, cv::Scalar(), {})
-                           .ring;
+            int ring =
+                ewa::detail::planHomographySplat(
+                    size, src.type(), ewa::detail::forwardHomography(warp.M, warp.flags, size),
+                    size, border, cv::Scalar(), {})
+                    .ring;
             size_t samples = size_t(size.width + 2 * ring) * (size.height + 2 * ring);
             bool fitted = false;
             for (double room = 5e4; room < 1e8 && !fitted; room *= 1.25) {

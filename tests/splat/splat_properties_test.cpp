@@ -22,10 +22,7 @@ using ewa_test::imagesNear;
 // 0.92..1.08 under magnification (0.97..1.04 at unit scale); measured, and computed directly.
 constexpr double kCoverageRipple = 0.085;
 
-class SplatProperties : public ::testing::Test {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using SplatProperties = ewa_test::DeviceTest;
 
 // The forward maps of homography M (source -> destination) over the source's size.
 void forwardMaps(const cv::Matx33d& M, cv::Size src_size, cv::Mat& map_x, cv::Mat& map_y) {
@@ -253,22 +250,36 @@ TEST_F(SplatProperties, NaNPositionsAreNoSample) {
 }
 
 TEST_F(SplatProperties, ReferenceBackendAndRoisAndInPlace) {
+    // A source ROI, a destination ROI and an in-place call give the same bits as a plain call,
+    // on the OpenCL path and on the reference backend; the two backends agree within 1 LSB.
     cv::Size size(50, 40);
     cv::Mat big = ewa_test::randomImage(cv::Size(80, 70), CV_8UC3, 12);
     cv::Mat src = big(cv::Rect(7, 9, size.width, size.height));
     cv::Matx33d M(0.9, 0.2, 3, -0.1, 1.1, 2, 0.001, -0.0005, 1);
-    cv::Mat want;
-    ewa::splatPerspective(src.clone(), want, M, size, 0, cv::BORDER_REFLECT);
-    cv::Mat got;
-    ewa::splatPerspective(src, got, M, size, 0, cv::BORDER_REFLECT);  // src a ROI
-    EXPECT_TRUE(bitIdentical(got, want));
-    cv::Mat canvas(90, 90, CV_8UC3, cv::Scalar::all(0));
-    cv::Mat roi = canvas(cv::Rect(20, 30, size.width, size.height));
-    ewa::splatPerspective(src, roi, M, size, 0, cv::BORDER_REFLECT);  // dst a ROI
-    EXPECT_TRUE(bitIdentical(roi, want));
-    cv::Mat in_place = src.clone();
-    ewa::splatPerspective(in_place, in_place, M, size, 0, cv::BORDER_REFLECT);
-    EXPECT_TRUE(bitIdentical(in_place, want));
+    ewa::Params reference;
+    reference.backend = ewa::Backend::Reference;
+    cv::Mat opencl_want;
+    for (const ewa::Params& params : {ewa::Params(), reference}) {
+        const std::string backend =
+            params.backend == ewa::Backend::Reference ? "reference" : "OpenCL";
+        cv::Mat want;
+        ewa::splatPerspective(src.clone(), want, M, size, 0, cv::BORDER_REFLECT, {}, params);
+        cv::Mat got;
+        ewa::splatPerspective(src, got, M, size, 0, cv::BORDER_REFLECT, {}, params);  // src a ROI
+        EXPECT_TRUE(bitIdentical(got, want)) << backend;
+        cv::Mat canvas(90, 90, CV_8UC3, cv::Scalar::all(0));
+        cv::Mat roi = canvas(cv::Rect(20, 30, size.width, size.height));
+        ewa::splatPerspective(src, roi, M, size, 0, cv::BORDER_REFLECT, {}, params);  // dst a ROI
+        EXPECT_TRUE(bitIdentical(roi, want)) << backend;
+        cv::Mat in_place = src.clone();
+        ewa::splatPerspective(in_place, in_place, M, size, 0, cv::BORDER_REFLECT, {}, params);
+        EXPECT_TRUE(bitIdentical(in_place, want)) << backend;
+        if (opencl_want.empty()) {
+            opencl_want = want;
+        } else {
+            EXPECT_TRUE(imagesNear(opencl_want, want, 1.0, "OpenCL vs reference"));
+        }
+    }
 }
 
 }  // namespace

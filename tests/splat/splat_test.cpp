@@ -12,13 +12,7 @@ namespace {
 
 using ewa_test::imagesNear;
 
-// Tolerances, per depth, for OpenCL (float) vs the reference (double), on uniform noise.
-// Every footprint's centre carries the float homography's relative error (~1e-7 of |x|, a
-// few 1e-5 pixel here), and filtered noise changes by up to ~150 per pixel of a 255 range:
-// 0.01 of 255; float sums over up to ~100 footprints add ~1e-5 relative.
-// 8U: 1 LSB (that error, plus float sums landing on the other side of a .5 boundary).
-// 16U: 6 LSB (the same fraction of 65535, plus rounding). 32F: 0.02 on [0, 255] data.
-double tolerance(int depth) { return depth == CV_32F ? 0.02 : depth == CV_16U ? 6.0 : 1.0; }
+using ewa_test::referenceTolerance;
 
 // Coverage: float sums of ~100 weights of ~1e-2 each: 1e-4 absolute is ample.
 constexpr double kCoverageTolerance = 1e-4;
@@ -34,10 +28,7 @@ constexpr int kHorizonGuardRows = 3;
 
 using Case = ewa_test::TypeBorderCase;
 
-class SplatVsReference : public ::testing::TestWithParam<Case> {
-  protected:
-    void SetUp() override { ewa_test::announceDevice(); }
-};
+using SplatVsReference = ewa_test::DeviceTestWithParam<Case>;
 
 // Zeroes, in got and want, pixels whose gate lies within kGateSlack of min_coverage, and the
 // rows next to the horizon of a horizon warp.
@@ -73,7 +64,7 @@ TEST_P(SplatVsReference, MatchesReference) {
             std::string what = cv::format("%s %dx%d", warp.name.c_str(), size.width, size.height);
             EXPECT_TRUE(imagesNear(got_cov, want_cov, kCoverageTolerance, what + " coverage"));
             maskUndecidable(warp, want_cov, params.min_coverage, got, want);
-            EXPECT_TRUE(imagesNear(got, want, tolerance(depth), what));
+            EXPECT_TRUE(imagesNear(got, want, referenceTolerance(depth), what));
         }
     }
 }

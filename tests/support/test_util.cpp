@@ -10,6 +10,10 @@
 
 namespace ewa_test {
 
+double referenceTolerance(int depth) {
+    return depth == CV_32F ? 0.02 : depth == CV_16U ? 6.0 : 1.0;
+}
+
 cv::Mat randomImage(cv::Size size, int type, uint64_t seed) {
     cv::Mat img(size, type);
     cv::RNG rng(seed);

@@ -11,6 +11,29 @@
 
 namespace ewa_test {
 
+// Sets POCL_CACHE_DIR (if unset) and prints the device once.
+void announceDevice();
+
+// The fixture of every test that runs kernels: the device announced once per process.
+class DeviceTest : public ::testing::Test {
+  protected:
+    void SetUp() override { announceDevice(); }
+};
+template <typename P>
+class DeviceTestWithParam : public ::testing::TestWithParam<P> {
+  protected:
+    void SetUp() override { announceDevice(); }
+};
+
+// Tolerance of OpenCL (float) against the reference (double), per depth, on uniform noise,
+// the worst case for position errors: the kernels' float matrix carries a relative error of
+// ~6e-8, so a position |u| ~ 1000 texels (or pixels) is off by up to ~1e-4, and noise
+// filtered at sigma ~0.7 has gradients up to ~150 per texel of a 255 range: 0.015 of 255;
+// float sums add ~1e-5 relative.
+// 8U: 1 LSB (that error, plus float sums landing on the other side of a .5 boundary).
+// 16U: 6 LSB (the same 0.015/255 of range, 4 LSB, plus rounding). 32F: 0.02 on [0, 255].
+double referenceTolerance(int depth);
+
 // Uniform noise over the depth's range (CV_32F: [0, 255]): the hardest content for a filter
 // comparison, since every position error shows.
 cv::Mat randomImage(cv::Size size, int type, uint64_t seed);
@@ -62,8 +85,5 @@ void maskUndecidable(const Warp& warp, cv::Size src_size, int border, cv::Mat& a
 // Zeroes, in both images, the rows within guard_rows of a horizon warp's horizon row (the
 // test warps put it at a quarter of the height); nothing for a warp without one.
 void maskHorizonRows(const Warp& warp, int guard_rows, cv::Mat& a, cv::Mat& b);
-
-// Sets POCL_CACHE_DIR (if unset) and prints the device once.
-void announceDevice();
 
 }  // namespace ewa_test

@@ -1,4 +1,4 @@
-# A tiny project that uses an installed ewa through find_package (tests/install_test.sh).
+# A tiny project that uses an installed ewa through find_package (tests/install/install_test.sh).
 cmake_minimum_required(VERSION 3.18)
 project(ewa_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
