@@ -2,6 +2,7 @@
 // problem, as a cv::Exception with OpenCV's error code for it.
 #include "api/validate.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 
@@ -225,6 +226,13 @@ HomographyPair validatedHomography(cv::InputArray M_, int flags, cv::Size src_si
     for (int i = 0; i < 9; ++i) {
         if (!finite(given.val[i])) CV_Error(cv::Error::StsBadArg, "ewa: M has a NaN or Inf entry");
     }
+    // A homography and any nonzero multiple of it are the same warp: scale the largest entry
+    // to 1 before anything else, so that neither the condition number nor the inverse under-
+    // or overflows (M scaled by 1e-200 warps as M does).
+    double largest = 0;
+    for (int i = 0; i < 9; ++i) largest = std::max(largest, std::abs(given.val[i]));
+    if (largest == 0) CV_Error(cv::Error::StsBadArg, "ewa: M is all zeros (singular)");
+    for (int i = 0; i < 9; ++i) given.val[i] /= largest;
     // Singular or nearly so: the condition number says how many of double's 16 digits the
     // inverse loses; past kMaxCondition, N would be noise.
     cv::Vec3d sv;

@@ -1,8 +1,12 @@
 #include "options.hpp"
 
+#include <sys/stat.h>
+
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -68,12 +72,37 @@ const char* const kUsage =
     "Exit status: 0 on success, 2 on any error (nothing is written then).\n";
 
 double parseNumber(const std::string& text, const std::string& what) {
-    const char* begin = text.c_str();
-    char* end = nullptr;
+    // Decimal only, the whole string: [+-] digits [. digits] [e [+-] digits]. strtod alone
+    // would also take leading spaces, hexadecimal (0x10, 0x1p-1), inf and nan.
+    size_t k = 0;
+    auto digits = [&] {
+        size_t start = k;
+        while (k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]))) ++k;
+        return k - start;
+    };
+    if (k < text.size() && (text[k] == '+' || text[k] == '-')) ++k;
+    size_t mantissa = digits();
+    if (k < text.size() && text[k] == '.') {
+        ++k;
+        mantissa += digits();
+    }
+    bool syntax = mantissa > 0;
+    if (syntax && k < text.size() && (text[k] == 'e' || text[k] == 'E')) {
+        ++k;
+        if (k < text.size() && (text[k] == '+' || text[k] == '-')) ++k;
+        syntax = digits() > 0;
+    }
+    if (!syntax || k != text.size()) {
+        throw UsageError(what + ": '" + text + "' is not a decimal number");
+    }
     errno = 0;
-    double v = std::strtod(begin, &end);
-    if (text.empty() || end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
-        throw UsageError(what + ": '" + text + "' is not a finite number");
+    double v = std::strtod(text.c_str(), nullptr);
+    if (errno == ERANGE && std::abs(v) < 1) {
+        throw UsageError(what + ": '" + text + "' is too close to zero for a double (below " +
+                         "2.2e-308)");
+    }
+    if (errno == ERANGE || !std::isfinite(v)) {
+        throw UsageError(what + ": '" + text + "' is beyond a double's range (1.8e308)");
     }
     return v;
 }
@@ -149,12 +178,34 @@ ewa::Estimator parseEstimator(const std::string& name) {
                                   name, "--estimator", "estimator");
 }
 
-std::string readFile(const std::string& path) {
-    std::ifstream in(path);
+// A point file's text: a regular file of at most kMaxPointsFileBytes, its UTF-8 byte-order
+// mark dropped.
+std::string readPointsFile(const std::string& path) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) {
+        throw UsageError("--points-file: cannot read '" + path + "': " + std::strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) {
+        throw UsageError("--points-file: '" + path + "' is a directory, not a file");
+    }
+    if (!S_ISREG(st.st_mode)) {
+        throw UsageError("--points-file: '" + path +
+                         "' is not a regular file (a device, pipe or socket may never end)");
+    }
+    if (st.st_size > kMaxPointsFileBytes) {
+        throw UsageError(
+            cv::format("--points-file: '%s' is %lld bytes, above the limit of %lld "
+                       "(about a million pairs)",
+                       path.c_str(), static_cast<long long>(st.st_size),
+                       static_cast<long long>(kMaxPointsFileBytes)));
+    }
+    std::ifstream in(path, std::ios::binary);
     if (!in) throw UsageError("--points-file: cannot read '" + path + "'");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    std::string text(static_cast<size_t>(st.st_size), '\0');
+    in.read(&text[0], st.st_size);
+    text.resize(static_cast<size_t>(in.gcount()));  // a file that shrank meanwhile
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+    return text;
 }
 
 int parseBorder(const std::string& name) {
@@ -197,6 +248,7 @@ Options parseOptions(const std::vector<std::string>& args) {
             o.demo = true;
             if (i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0) o.demo_dir = args[++i];
         } else if (a == "--matrix") {
+            if (o.have_matrix) throw UsageError("--matrix given twice");
             std::vector<double> h = parseList(value(), "--matrix");
             if (h.size() != 9) {
                 throw UsageError("--matrix: expected 9 comma-separated numbers, got " +
@@ -204,11 +256,16 @@ Options parseOptions(const std::vector<std::string>& args) {
             }
             o.matrix = cv::Matx33d(h.data());
             o.have_matrix = true;
-        } else if (a == "--points") {
-            parsePairs(value(), "--points", false, o.points_src, o.points_dst);
-            o.have_points = true;
-        } else if (a == "--points-file") {
-            parsePairs(readFile(value()), "--points-file", true, o.points_src, o.points_dst);
+        } else if (a == "--points" || a == "--points-file") {
+            if (o.have_points) {
+                throw UsageError(a + ": point pairs given twice (one --points or --points-file)");
+            }
+            if (a == "--points") {
+                parsePairs(value(), "--points", false, o.points_src, o.points_dst);
+            } else {
+                parsePairs(readPointsFile(value()), "--points-file", true, o.points_src,
+                           o.points_dst);
+            }
             o.have_points = true;
         } else if (a == "--coords") {
             o.imagemagick_coords = choose<bool>({{"opencv", false}, {"imagemagick", true}}, value(),
@@ -229,8 +286,10 @@ Options parseOptions(const std::vector<std::string>& args) {
             o.coverage = value();
         } else if (a == "--min-coverage") {
             o.params.min_coverage = parseNumber(value(), "--min-coverage");
+            o.splat_option = a;
         } else if (a == "--max-footprint") {
             o.params.max_footprint = parseNumber(value(), "--max-footprint");
+            o.splat_option = a;
         } else if (a == "--device") {
             o.device = value();
         } else if (a == "--compare") {
@@ -299,6 +358,9 @@ Options parseOptions(const std::vector<std::string>& args) {
     if (o.fit && !o.size.empty()) throw UsageError("give --size or --fit, not both");
     if (!o.coverage.empty() && !o.forward) {
         throw UsageError("--coverage: only --mode forward has a coverage to write");
+    }
+    if (!o.splat_option.empty() && !o.forward) {
+        throw UsageError(o.splat_option + ": a setting of the forward splat; add --mode forward");
     }
     if (o.imagemagick_coords) {
         // ImageMagick puts pixel centres at +0.5; OpenCV (and ewa) at integers.

@@ -36,13 +36,19 @@ struct Options {
     int border = cv::BORDER_CONSTANT;
     cv::Scalar border_value;
     ewa::Params params;
-    bool alpha_given = false;  // --alpha; otherwise premultiplied for 4-channel input (backward)
+    bool alpha_given = false;
+    std::string splat_option;  // --min-coverage or --max-footprint, given (forward mode only)  //
+                               // --alpha; otherwise premultiplied for 4-channel input (backward)
 };
+
+// Largest --points-file accepted, in bytes.
+constexpr long long kMaxPointsFileBytes = 64LL << 20;
 
 // Parses argv; throws UsageError naming the bad argument.
 Options parseOptions(const std::vector<std::string>& args);
 
-// Strict number parsing: the whole string, finite.
+// Strict number parsing: the whole string, a decimal number ([+-]d[.d][e[+-]d]) within a
+// double's range.
 double parseNumber(const std::string& text, const std::string& what);
 
 // Pairs "u,v x,y u,v x,y ..." (whitespace between points) or, from a file, one pair per

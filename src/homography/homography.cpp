@@ -1,6 +1,9 @@
 #include "ewa/homography.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace ewa {
 
@@ -25,15 +28,43 @@ void checkFinite(const std::vector<cv::Point2d>& pts, const char* which) {
     }
 }
 
+// O(n log n): points sorted into square cells of side kDuplicateDistance; two points within
+// that distance lie in the same or neighbouring cells.
 void checkDuplicates(const std::vector<cv::Point2d>& pts, const char* which) {
+    auto cell = [](double c) { return std::floor(c / kDuplicateDistance); };
+    std::vector<std::pair<cv::Vec2d, size_t>> cells(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) cells[i] = {{cell(pts[i].x), cell(pts[i].y)}, i};
+    auto less = [](const std::pair<cv::Vec2d, size_t>& a, const std::pair<cv::Vec2d, size_t>& b) {
+        return a.first[0] != b.first[0] ? a.first[0] < b.first[0] : a.first[1] < b.first[1];
+    };
+    std::sort(cells.begin(), cells.end(), less);
+    // The cells beside c: c -+ 1, or the neighbouring doubles where c is too large for +-1.
+    auto around = [](double c) {
+        return std::vector<double>{c - 1, c, c + 1, std::nextafter(c, -HUGE_VAL),
+                                   std::nextafter(c, HUGE_VAL)};
+    };
+    size_t first = pts.size(), second = pts.size();
     for (size_t i = 0; i < pts.size(); ++i) {
-        for (size_t j = i + 1; j < pts.size(); ++j) {
-            if (cv::norm(pts[i] - pts[j]) <= kDuplicateDistance) {
-                CV_Error(cv::Error::StsBadArg,
-                         cv::format("ewa: %s points %zu and %zu are the same point (%g, %g)", which,
-                                    i + 1, j + 1, pts[i].x, pts[i].y));
+        for (double cx : around(cell(pts[i].x))) {
+            for (double cy : around(cell(pts[i].y))) {
+                auto range = std::equal_range(cells.begin(), cells.end(),
+                                              std::make_pair(cv::Vec2d(cx, cy), size_t(0)), less);
+                for (auto it = range.first; it != range.second; ++it) {
+                    size_t j = it->second;
+                    if (j > i && cv::norm(pts[i] - pts[j]) <= kDuplicateDistance &&
+                        (i < first || (i == first && j < second))) {
+                        first = i;
+                        second = j;
+                    }
+                }
             }
         }
+        if (first < pts.size()) break;  // the lowest i with a twin, and its lowest twin
+    }
+    if (first < pts.size()) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: %s points %zu and %zu are the same point (%g, %g)", which,
+                            first + 1, second + 1, pts[first].x, pts[first].y));
     }
 }
 

@@ -73,9 +73,9 @@ expect_error "unknown option" "unknown option" "$O" "$IN" "$O" --matrix "$ID" --
 expect_error "no warp" "no warp given" "$O" "$IN" "$O"
 expect_error "missing value" "needs a value" "$O" "$IN" "$O" --matrix
 expect_error "8 numbers" "9 comma-separated" "$O" "$IN" "$O" --matrix "1,0,0,0,1,0,0,0"
-expect_error "not a number" "not a finite number" "$O" "$IN" "$O" --matrix "1,0,0,0,x,0,0,0,1"
-expect_error "nan" "not a finite number" "$O" "$IN" "$O" --matrix "1,0,0,0,nan,0,0,0,1"
-expect_error "inf" "not a finite number" "$O" "$IN" "$O" --matrix "1,0,0,0,inf,0,0,0,1"
+expect_error "not a number" "not a decimal number" "$O" "$IN" "$O" --matrix "1,0,0,0,x,0,0,0,1"
+expect_error "nan" "not a decimal number" "$O" "$IN" "$O" --matrix "1,0,0,0,nan,0,0,0,1"
+expect_error "inf" "not a decimal number" "$O" "$IN" "$O" --matrix "1,0,0,0,inf,0,0,0,1"
 expect_error "singular" "singular" "$O" "$IN" "$O" --matrix "1,2,3,2,4,6,0,0,1"
 expect_error "bad size" "WxH" "$O" "$IN" "$O" --matrix "$ID" --size 100
 expect_error "zero size" "positive" "$O" "$IN" "$O" --matrix "$ID" --size 0x10
@@ -137,8 +137,8 @@ expect_ok device "$IN" "$WORK/dev.png" --matrix "$ID" --size 32x18 --device 0
 # Correspondence errors.
 expect_error "3 pairs" "at least 4" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0,5 1,6"
 expect_error "odd numbers" "needs 4 numbers" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0"
-expect_error "bad number" "not a finite number" "$O" "$IN" "$O" --points "0,0 1,x 5,0 6,1 0,5 1,6 5,5 6,6"
-expect_error "nan point" "not a finite number" "$O" "$IN" "$O" --points "0,0 1,nan 5,0 6,1 0,5 1,6 5,5 6,6"
+expect_error "bad number" "not a decimal number" "$O" "$IN" "$O" --points "0,0 1,x 5,0 6,1 0,5 1,6 5,5 6,6"
+expect_error "nan point" "not a decimal number" "$O" "$IN" "$O" --points "0,0 1,nan 5,0 6,1 0,5 1,6 5,5 6,6"
 expect_error "duplicate" "same point" "$O" "$IN" "$O" --points "0,0 1,1 5,0 6,1 0,0 1,6 5,5 6,6"
 expect_error "collinear" "on one line" "$O" "$IN" "$O" --points "0,0 1,1 5,5 6,1 9,9 1,6 2,2 6,6"
 awk 'BEGIN { srand(3); for (i = 0; i < 12; i++) printf "%f %f %f %f\n", rand()*500, rand()*500, rand()*500, rand()*500 }' >"$WORK/junk.txt"
@@ -174,6 +174,35 @@ expect_error "bad threshold" "must be > 0" "$O" "$IN" "$O" --points "$KEYS" --ra
 expect_error "fit unbounded" "unbounded" "$O" "$IN" "$O" --matrix "1,0,0,0,1,0,0,0.002,-0.5" --fit
 expect_error "fit too large" "above the" "$O" "$IN" "$O" --matrix "100,0,0,0,100,0,0,0,1" --fit
 expect_error "compare ext" "no image encoder" "$O" "$IN" "$O" --points "$KEYS" --compare "$WORK/x.qqq"
+
+# Numbers: decimal only, within a double's range; each warp option once; splat settings only
+# with the splat.
+expect_error "hex number" "not a decimal number" "$O" "$IN" "$O" --matrix "$ID" --sigma-r 0x10
+expect_error "hex float" "not a decimal number" "$O" "$IN" "$O" --matrix "$ID" --cutoff 0x1p-1
+expect_error "leading space" "not a decimal number" "$O" "$IN" "$O" --matrix "$ID" --sigma-h " 0.4"
+expect_error "bare exponent" "not a decimal number" "$O" "$IN" "$O" --matrix "$ID" --cutoff 2e
+expect_error "underflow" "too close to zero" "$O" "$IN" "$O" --matrix "$ID" --sigma-r 1e-320
+expect_error "overflow" "beyond a double's range" "$O" "$IN" "$O" --matrix "$ID" --sigma-r 1e400
+expect_ok "signed exponent" "$IN" "$WORK/num.png" --matrix "+1.0,0,0,0,1E0,0,0,0,1.e0" \
+    --sigma-r 5.5e-1 --size 32x18
+expect_error "matrix twice" "--matrix given twice" "$O" "$IN" "$O" --matrix "$ID" --matrix "$ROT"
+expect_error "points twice" "given twice" "$O" "$IN" "$O" --points "$KEYS" --points "$KEYS"
+expect_error "points and file" "given twice" "$O" "$IN" "$O" --points "$KEYS" \
+    --points-file "$WORK/pairs.txt"
+expect_error "min-coverage backward" "add --mode forward" "$O" "$IN" "$O" --matrix "$ID" \
+    --min-coverage 0.3
+expect_error "max-footprint backward" "add --mode forward" "$O" "$IN" "$O" --matrix "$ID" \
+    --max-footprint 10
+
+# Point files: regular files of sane size only; a UTF-8 byte-order mark is accepted.
+expect_error "points-file dev zero" "not a regular file" "$O" "$IN" "$O" --points-file /dev/zero
+expect_error "points-file directory" "is a directory" "$O" "$IN" "$O" --points-file "$WORK"
+truncate -s 65M "$WORK/huge.txt"
+expect_error "points-file huge" "above the limit" "$O" "$IN" "$O" --points-file "$WORK/huge.txt"
+printf '\xEF\xBB\xBF0 0 40 30\n639 0 600 10\n639 359 630 350\n0 359 20 340\n' >"$WORK/bom.txt"
+expect_ok "points-file bom" "$IN" "$WORK/bom.png" --points-file "$WORK/bom.txt" --size 64x36
+expect_ok "points-file plain" "$IN" "$WORK/plain.png" --points "$KEYS" --size 64x36
+cmp -s "$WORK/bom.png" "$WORK/plain.png" || bad "points-file with BOM differs from --points"
 
 # Filters, alpha, linear light.
 for filter in gaussian robidoux lanczos; do

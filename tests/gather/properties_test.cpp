@@ -143,6 +143,29 @@ TEST_F(GatherProperties, InverseMapFlagWithNEqualsM) {
     EXPECT_TRUE(imagesNear(a, b, 1.0, "M vs -3 M"));
 }
 
+TEST_F(GatherProperties, ResultDoesNotDependOnTheMatrixScale) {
+    // M and any nonzero multiple of it are the same warp, however small or large the factor:
+    // the same bits for powers of two (exact in binary), 1 LSB for powers of ten, for the
+    // gather and the splat, both directions.
+    cv::Size size(90, 70);
+    cv::Mat src = ewa_test::randomImage(size, CV_8UC3, 15), want, got;
+    const cv::Matx33d M(0.6, -0.3, 40, 0.25, 0.7, 5, 0.001, -0.0005, 1);
+    for (int flags : {0, static_cast<int>(cv::WARP_INVERSE_MAP)}) {
+        ewa::warpPerspective(src, want, M, size, flags);
+        for (double k : {std::ldexp(1.0, -340), std::ldexp(1.0, 340), -std::ldexp(1.0, -700)}) {
+            ewa::warpPerspective(src, got, M * k, size, flags);
+            EXPECT_TRUE(ewa_test::bitIdentical(got, want)) << "scale " << k;
+        }
+        for (double k : {1e-103, 1e103, 1e-200, 1e200, -1e-300}) {
+            ewa::warpPerspective(src, got, M * k, size, flags);
+            EXPECT_TRUE(imagesNear(got, want, 1.0, cv::format("scale %g", k)));
+        }
+        ewa::splatPerspective(src, want, M, size, flags);
+        ewa::splatPerspective(src, got, M * 1e-200, size, flags);
+        EXPECT_TRUE(imagesNear(got, want, 1.0, "splat, scale 1e-200"));
+    }
+}
+
 TEST_F(GatherProperties, HorizonOnAPixelRowGetsBorderAndNoNaN) {
     // Horizon exactly on row 20: that row and all above get the border value; nothing
     // anywhere is NaN or Inf, for the pyramid and the exact filter, float output.

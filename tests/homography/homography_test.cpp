@@ -85,6 +85,20 @@ void expectFitRefused(const std::vector<cv::Point2d>& src, const std::vector<cv:
                             needle);
 }
 
+TEST(HomographyErrors, FindsADuplicateAmongManyPairs) {
+    // Duplicate detection sorts the points into cells (n log n): 300k pairs, two of them the
+    // same point (within 1e-6), far apart in the list. Pairwise comparison would not finish.
+    const size_t n = 300000;
+    std::vector<cv::Point2d> src(n), dst(n);
+    cv::RNG rng(5);
+    for (size_t i = 0; i < n; ++i) {
+        src[i] = cv::Point2d(rng.uniform(0.0, 4000.0), rng.uniform(0.0, 3000.0));
+        dst[i] = src[i] * 0.5;
+    }
+    src[n - 1] = src[7] + cv::Point2d(4e-7, -5e-7);
+    expectFitRefused(src, dst, "source points 8 and 300000 are the same point");
+}
+
 TEST(HomographyErrors, RefusesDegenerateInput) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     std::vector<cv::Point2d> sq = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
