@@ -86,7 +86,7 @@ target_link_libraries(ewa_cli_options PUBLIC ewa)
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
-add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp)
+add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp src/cli/image_io.cpp)
 target_link_libraries(ewa-warp PRIVATE ewa ewa_cli_options ewa_scenes)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 

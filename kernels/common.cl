@@ -176,11 +176,11 @@ inline void ewa_line_interval(float dj, float q, float b_over_a, float a_r2, flo
 }
 
 // A weight table's value at q (entries over q in [0, support^2], table_scale entries per unit
-// q, linearly interpolated; `last` the index of the entry at the support): 0 from the support
-// on and for NaN. No exp per texel, and nothing to drift.
+// q, linearly interpolated; `last` the index of the entry at the support, which holds 0, as
+// does the one after it): q clamped into the table, so the weight is 0 from the support on,
+// without a branch in the texel loops. No exp per texel, and nothing to drift.
 inline float ewa_table_weight(__global const float* table, float table_scale, int last, float q) {
-    float t = fmax(q * table_scale, 0.f);
-    if (!(t < (float)last)) return 0.f;
+    float t = clamp(q * table_scale, 0.f, (float)last);
     int k = (int)t;
     return mix(table[k], table[k + 1], t - (float)k);
 }

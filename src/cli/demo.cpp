@@ -11,6 +11,7 @@
 
 #include "../scenes/scenes.hpp"
 #include "ewa/ewa.hpp"
+#include "image_io.hpp"
 
 namespace ewa_cli {
 
@@ -37,32 +38,6 @@ cv::Mat labelled(const cv::Mat& img, const std::string& label) {
 }
 
 }  // namespace
-
-void writeImageAtomically(const std::string& path, const cv::Mat& img) {
-    namespace fs = std::filesystem;
-    if (!cv::haveImageWriter(path)) {
-        throw UsageError("cannot write '" + path + "': no image encoder for its extension");
-    }
-    fs::path target(path);
-    fs::path tmp = target.parent_path() /
-                   (".ewa-tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
-    bool ok = false;
-    try {
-        ok = cv::imwrite(tmp.string(), img);
-    } catch (const cv::Exception& e) {
-        ok = false;
-    }
-    std::error_code ec;
-    if (!ok) {
-        fs::remove(tmp, ec);
-        throw UsageError("cannot write '" + path + "'");
-    }
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw UsageError("cannot write '" + path + "': rename failed");
-    }
-}
 
 int runDemo(const Options& options) {
     namespace fs = std::filesystem;
@@ -110,11 +85,13 @@ int runDemo(const Options& options) {
         (dir / "demo_ewa.png").string(), (dir / "demo_bilinear.png").string(),
         (dir / "demo_side_by_side.png").string(), (dir / "demo_checkerboard.png").string(),
         (dir / "demo_page_photo.png").string()};
-    writeImageAtomically(files[0], ewa_out);
-    writeImageAtomically(files[1], cv_out);
-    writeImageAtomically(files[2], side);
-    writeImageAtomically(files[3], texture);
-    writeImageAtomically(files[4], photo);
+    AtomicWriter writer;
+    writer.add(files[0], ewa_out);
+    writer.add(files[1], cv_out);
+    writer.add(files[2], side);
+    writer.add(files[3], texture);
+    writer.add(files[4], photo);
+    writer.commit();
     if (!options.quiet) {
         std::printf("ground plane %dx%d from a %dx%d checkerboard on %s\n", kDemoWidth, kDemoHeight,
                     kTextureSize, kTextureSize,

@@ -12,8 +12,4 @@ namespace ewa_cli {
 // what it wrote and the time each renderer took. Returns the exit status.
 int runDemo(const Options& options);
 
-// Writes img to path atomically: a temporary file in the same folder, then rename.
-// Throws UsageError when the extension has no encoder or the file cannot be written.
-void writeImageAtomically(const std::string& path, const cv::Mat& img);
-
 }  // namespace ewa_cli

@@ -13,6 +13,7 @@
 
 #include "demo.hpp"
 #include "ewa/ewa.hpp"
+#include "image_io.hpp"
 #include "options.hpp"
 
 namespace {
@@ -38,22 +39,6 @@ const char* estimatorName(ewa::Estimator e) {
             return "MAGSAC";
     }
     return "?";
-}
-
-cv::Mat readInput(const std::string& path) {
-    cv::Mat src;
-    try {
-        src = cv::imread(path, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception&) {
-        src.release();
-    }
-    if (src.empty()) {
-        std::error_code ec;
-        bool exists = std::filesystem::is_regular_file(path, ec);
-        throw UsageError("cannot read image '" + path +
-                         "': " + (exists ? "not an image OpenCV can decode" : "no such file"));
-    }
-    return src;
 }
 
 // --fit: the output size that holds the warped source, and M shifted into view. The image
@@ -90,36 +75,14 @@ cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
     return cv::Size(std::max(1, static_cast<int>(w)), std::max(1, static_cast<int>(h)));
 }
 
-// The coverage as an image file: float formats (TIFF, EXR) as it is, others in 16 bits
-// (0..65535 for 0..1).
-cv::Mat coverageImage(const cv::Mat& coverage, const std::string& path) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext == ".tif" || ext == ".tiff" || ext == ".exr") return coverage;
-    cv::Mat out;
-    coverage.convertTo(out, CV_16U, 65535.0);
-    return out;
-}
-
 // All or nothing: OUTPUT, and --compare / --coverage beside it, or none of them.
 void writeOutputs(const ewa_cli::Options& o, const cv::Mat& dst, const cv::Mat& side,
                   const cv::Mat& coverage) {
-    std::vector<std::string> written;
-    try {
-        if (!o.compare.empty()) {
-            ewa_cli::writeImageAtomically(o.compare, side);
-            written.push_back(o.compare);
-        }
-        if (!o.coverage.empty()) {
-            ewa_cli::writeImageAtomically(o.coverage, coverageImage(coverage, o.coverage));
-            written.push_back(o.coverage);
-        }
-        ewa_cli::writeImageAtomically(o.output, dst);
-    } catch (...) {
-        std::error_code ec;
-        for (const std::string& path : written) std::filesystem::remove(path, ec);
-        throw;
-    }
+    ewa_cli::AtomicWriter writer;
+    if (!o.compare.empty()) writer.add(o.compare, side);
+    if (!o.coverage.empty()) writer.add(o.coverage, ewa_cli::coverageImage(coverage, o.coverage));
+    writer.add(o.output, dst);
+    writer.commit();
 }
 
 int runWarp(ewa_cli::Options o) {
@@ -129,9 +92,19 @@ int runWarp(ewa_cli::Options o) {
             throw UsageError("cannot write '" + out + "': no image encoder for its extension");
         }
     }
+    ewa_cli::checkDistinct({{"INPUT", o.input},
+                            {"OUTPUT", o.output},
+                            {"--compare", o.compare},
+                            {"--coverage", o.coverage}},
+                           true);
     auto t0 = Clock::now();
-    cv::Mat src = readInput(o.input);
+    cv::Mat src = ewa_cli::readImage(o.input);
     double read_ms = msSince(t0);
+    ewa_cli::checkEncodable(o.output, src.type(), "OUTPUT");
+    if (!o.compare.empty()) ewa_cli::checkEncodable(o.compare, src.type(), "--compare");
+    if (!o.coverage.empty()) {
+        ewa_cli::checkEncodable(o.coverage, ewa_cli::coverageType(o.coverage), "--coverage");
+    }
 
     t0 = Clock::now();
     cv::Matx33d M = o.matrix;
@@ -195,7 +168,7 @@ int runWarp(ewa_cli::Options o) {
 
 int main(int argc, char** argv) {
     // Our own one-line messages replace OpenCV's warnings on stderr.
-    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+    cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     try {
         ewa_cli::Options o = ewa_cli::parseOptions(std::vector<std::string>(argv + 1, argv + argc));
         if (o.help) {
@@ -207,6 +180,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!o.device.empty()) setenv("EWA_DEVICE", o.device.c_str(), 1);  // before any OpenCL
+        ewa_cli::setInputPixelBudget(o.max_input_pixels);                  // before any read
         return o.demo ? ewa_cli::runDemo(o) : runWarp(o);
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());

@@ -63,6 +63,8 @@ const char* const kUsage =
     "  --no-pyramid          exact filter: cost grows without bound near a horizon\n"
     "  --min-coverage C      forward: pixels covered less get the border value (default 0.5)\n"
     "  --max-footprint PX    forward: widest footprint; wider samples are skipped (default 128)\n"
+    "  --max-input-pixels N  largest input decoded, in pixels, checked from the file's header\n"
+    "                        before decoding (default 134217728 = 2^27)\n"
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
     "  --reference           run the C++ double-precision reference instead of OpenCL\n"
     "  --compare FILE        also write ewa | cv::warpPerspective (bilinear) side by side\n"
@@ -290,6 +292,12 @@ Options parseOptions(const std::vector<std::string>& args) {
         } else if (a == "--max-footprint") {
             o.params.max_footprint = parseNumber(value(), "--max-footprint");
             o.splat_option = a;
+        } else if (a == "--max-input-pixels") {
+            double n = parseNumber(value(), "--max-input-pixels");
+            if (!(n >= 1 && n <= 9.2e18 && n == std::floor(n))) {
+                throw UsageError("--max-input-pixels: must be a whole number >= 1");
+            }
+            o.max_input_pixels = static_cast<long long>(n);
         } else if (a == "--device") {
             o.device = value();
         } else if (a == "--compare") {

@@ -37,6 +37,7 @@ struct Options {
     cv::Scalar border_value;
     ewa::Params params;
     bool alpha_given = false;
+    long long max_input_pixels = 1LL << 27;  // --max-input-pixels (image_io.hpp)
     std::string splat_option;  // --min-coverage or --max-footprint, given (forward mode only)  //
                                // --alpha; otherwise premultiplied for 4-channel input (backward)
 };

@@ -134,8 +134,7 @@ void ewa_line_interval(double dj, double q, double b_over_a, double a_r2, double
 }
 
 double ewa_table_weight(const float* table, double table_scale, int last, double q) {
-    double t = std::max(q * table_scale, 0.0);
-    if (!(t < last)) return 0;
+    double t = std::min(std::max(q * table_scale, 0.0), static_cast<double>(last));
     int k = static_cast<int>(t);
     return table[k] + (t - k) * (table[k + 1] - table[k]);
 }

@@ -73,8 +73,8 @@ void ewa_line_interval(double dj, double q, double b_over_a, double a_r2, double
                        double inv_a, int* i0, int* i1);
 
 // A weight table's value at q (entries over q in [0, support^2], `table_scale` entries per
-// unit q, linearly interpolated; `last` the index of the entry at the support): 0 from the
-// support on and for NaN.
+// unit q, linearly interpolated; `last` the index of the entry at the support, which holds 0,
+// as does the one after it): q clamped into the table, so 0 from the support on.
 double ewa_table_weight(const float* table, double table_scale, int last, double q);
 
 // The shifted Gaussian cut off at r = cutoff (in sigmas), max(exp(-q/2) - exp(-r^2/2), 0),

@@ -6,6 +6,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
@@ -36,13 +38,12 @@ void roundTrip(int type, const std::string& ext) {
     ASSERT_FALSE(got.empty()) << out;
     EXPECT_EQ(got.type(), type) << ext << ": " << cv::typeToString(got.type());
     EXPECT_EQ(got.size(), src.size());
-    // The pixels: the library's warp of what the tool read, through the same encoder (OpenCV
-    // writes 3-channel float TIFF as SGILOG, which is lossy).
+    // The pixels: the library's warp of what the tool read, bit for bit (the tool writes TIFF
+    // with LZW, lossless at every depth, where OpenCV's default for 3-channel float, SGILOG,
+    // keeps about 1% of precision).
     cv::Mat read = cv::imread(in, cv::IMREAD_UNCHANGED);
     ewa::warpPerspective(read, want, cv::Matx33d(0.8, 0.1, 2, -0.1, 0.9, 3, 0, 0, 1), read.size());
-    std::string lib = (dir / ("lib" + ext)).string();
-    ASSERT_TRUE(cv::imwrite(lib, want)) << lib;
-    EXPECT_TRUE(ewa_test::bitIdentical(got, cv::imread(lib, cv::IMREAD_UNCHANGED))) << ext;
+    EXPECT_TRUE(ewa_test::bitIdentical(got, want)) << ext;
     fs::remove_all(dir);
 }
 
@@ -53,6 +54,42 @@ TEST(CliFormats, FloatTiff) { roundTrip(CV_32FC3, ".tiff"); }
 TEST(CliFormats, FloatExrWhenAvailable) {
     if (!cv::haveImageWriter("x.exr")) GTEST_SKIP() << "this OpenCV writes no EXR";
     roundTrip(CV_32FC3, ".exr");
+}
+
+TEST(CliFormats, FormatsThatWouldLoseDataAreRefused) {
+    // Float into PNG, 16-bit into JPEG, BMP or WebP, alpha into JPEG: OpenCV would write
+    // them silently converted (float to 0/1, 16-bit saturated, alpha dropped). The tool
+    // refuses, writes nothing, and names formats that keep the data.
+    fs::path dir = fs::temp_directory_path() / ("ewa_lossy_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string matrix = " --matrix 1,0,0,0,1,0,0,0,1 --quiet";
+    struct Case {
+        int type;
+        const char *in_ext, *out_ext, *needle;
+    };
+    for (const Case& c : {Case{CV_32FC3, ".tiff", ".png", "cannot hold floating-point"},
+                          Case{CV_16UC1, ".png", ".jpg", "cannot hold 16-bit"},
+                          Case{CV_16UC3, ".png", ".bmp", "cannot hold 16-bit"},
+                          Case{CV_16UC4, ".png", ".webp", "cannot hold 16-bit"},
+                          Case{CV_8UC4, ".png", ".jpg", "alpha would be dropped"}}) {
+        std::string in = (dir / (std::string("in") + c.in_ext)).string();
+        std::string out = (dir / (std::string("out") + c.out_ext)).string();
+        ASSERT_TRUE(cv::imwrite(in, ewa_test::randomImage(cv::Size(20, 10), c.type, 3)));
+        std::string cmd = std::string(EWA_WARP_BINARY) + " " + in + " " + out + matrix + " 2>" +
+                          (dir / "err.txt").string();
+        EXPECT_NE(std::system(cmd.c_str()), 0) << c.out_ext;
+        std::ifstream err(dir / "err.txt");
+        std::string message((std::istreambuf_iterator<char>(err)),
+                            std::istreambuf_iterator<char>());
+        EXPECT_NE(message.find(c.needle), std::string::npos) << message;
+        EXPECT_FALSE(fs::exists(out)) << out;
+    }
+    // What the format holds goes through: 8-bit colour into JPEG.
+    std::string in = (dir / "rgb.png").string(), out = (dir / "rgb.jpg").string();
+    ASSERT_TRUE(cv::imwrite(in, ewa_test::randomImage(cv::Size(20, 10), CV_8UC3, 4)));
+    EXPECT_EQ(runTool(in + " " + out + matrix), 0);
+    EXPECT_TRUE(fs::exists(out));
+    fs::remove_all(dir);
 }
 
 TEST(CliFormats, AlphaImagesArePremultipliedByDefault) {

@@ -204,6 +204,65 @@ expect_ok "points-file bom" "$IN" "$WORK/bom.png" --points-file "$WORK/bom.txt" 
 expect_ok "points-file plain" "$IN" "$WORK/plain.png" --points "$KEYS" --size 64x36
 cmp -s "$WORK/bom.png" "$WORK/plain.png" || bad "points-file with BOM differs from --points"
 
+# Inputs: what is not a regular image file is named as such; a decompression bomb is refused
+# from its header, before decoding; a truncated JPEG is refused.
+expect_error "input directory" "a directory" "$O" "$WORK" "$O" --matrix "$ID"
+expect_error "input dev zero" "not a regular file" "$O" /dev/zero "$O" --matrix "$ID"
+python3 - "$WORK/bomb.png" <<'PY'
+import struct, sys, zlib
+def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
+ihdr = struct.pack('>IIBBBBB', 32767, 32767, 8, 0, 0, 0, 0)
+open(sys.argv[1], 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) +
+                              chunk(b'IDAT', zlib.compress(b'\0' * 4096)) + chunk(b'IEND', b''))
+PY
+expect_error "decompression bomb" "32767x32767 pixels, above the input budget" "$O" \
+    "$WORK/bomb.png" "$O" --matrix "$ID"
+expect_error "input budget" "above the input budget of 1000" "$O" "$IN" "$O" --matrix "$ID" \
+    --max-input-pixels 1000
+expect_ok "input budget raised" "$IN" "$WORK/budget.png" --matrix "$ID" --size 32x18 \
+    --max-input-pixels 921600
+expect_ok "jpeg" "$IN" "$WORK/full.jpg" --matrix "$ID"
+head -c 40000 "$WORK/full.jpg" >"$WORK/half.jpg"
+expect_error "truncated jpeg" "truncated" "$O" "$WORK/half.jpg" "$O" --matrix "$ID"
+expect_ok "whole jpeg" "$WORK/full.jpg" "$WORK/from_jpg.png" --matrix "$ID" --size 32x18
+
+# Outputs: the files the user named keep what they had when a write fails, keep their
+# permission bits when replaced, and may not collide; long names work.
+expect_ok "keep compare" "$IN" "$WORK/k.png" --matrix "$ID" --size 32x18 --compare "$WORK/k_side.png"
+cp "$WORK/k_side.png" "$WORK/k_side.before"
+expect_error "output unwritable" "cannot write" "" "$IN" "/nonexistent-dir/k.png" --matrix "$ID" \
+    --size 32x18 --compare "$WORK/k_side.png"
+cmp -s "$WORK/k_side.png" "$WORK/k_side.before" || bad "failed write changed --compare's file"
+chmod 600 "$WORK/k.png"
+expect_ok "replace keeps mode" "$IN" "$WORK/k.png" --matrix "$ROT" --size 32x18
+[ "$(stat -c %a "$WORK/k.png")" = 600 ] || bad "replaced OUTPUT mode $(stat -c %a "$WORK/k.png")"
+expect_error "compare is input" "name the same file" "" "$IN" "$WORK/k2.png" --matrix "$ID" \
+    --compare "$IN"
+expect_error "coverage is output" "name the same file" "$WORK/k3.png" "$IN" "$WORK/k3.png" \
+    --matrix "$ID" --mode forward --coverage "$WORK/k3.png"
+LONG="$WORK/$(printf 'n%.0s' $(seq 245)).png"
+expect_ok "long output name" "$IN" "$LONG" --matrix "$ID" --size 32x18
+is_png "$LONG" || bad "long output name: not written"
+expect_error "coverage jpeg" "JPEG cannot hold 16-bit" "$WORK/cj.png" "$IN" "$WORK/cj.png" \
+    --matrix "$ID" --mode forward --coverage "$WORK/cj.jpg"
+# A signal while the output is being encoded removes the temporary file and writes nothing:
+# SIGTERM is sent as soon as the temporary appears.
+mkdir -p "$WORK/sig"
+"$BIN" "$IN" "$WORK/sig/out.png" --matrix "$ID" --size 4000x3000 --quiet >/dev/null 2>&1 &
+pid=$!
+seen=0
+for _ in $(seq 4000); do
+    if ls -a "$WORK/sig" | grep -q '^\.ewa-'; then seen=1; break; fi
+    sleep 0.005
+done
+kill -TERM "$pid" 2>/dev/null
+wait "$pid"
+rc=$?
+[ "$rc" -eq 143 ] || bad "signal: exit $rc, expected 143 (SIGTERM)"
+ls -a "$WORK/sig" | grep -q '^\.ewa-' && bad "signal: temporary file left"
+[ -e "$WORK/sig/out.png" ] && bad "signal: output written"
+[ "$seen" -eq 1 ] && ok || bad "signal: the temporary file never appeared"
+
 # Filters, alpha, linear light.
 for filter in gaussian robidoux lanczos; do
     expect_ok "filter $filter" "$IN" "$WORK/f_$filter.png" --matrix "$PERSP" --filter "$filter"

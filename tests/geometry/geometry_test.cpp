@@ -144,11 +144,10 @@ TEST(Geometry, WeightTablesInterpolateTheExactWeights) {
                 << "q " << q;
         }
     }
-    // 0 from the support on, and for NaN; the last entry is the support's 0.
+    // 0 from the support on; the last entry is the support's 0.
     EXPECT_EQ(gauss[EWA_FILTER_TABLE_SIZE - 1], 0.f);
     EXPECT_EQ(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, r2), 0.0);
     EXPECT_EQ(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, 1e30), 0.0);
-    EXPECT_EQ(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, NAN), 0.0);
     EXPECT_NEAR(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, -1e-9),
                 1 - std::exp(-0.5 * r2), 1e-7);
 }

@@ -1,0 +1,450 @@
+#include "image_io.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <csignal>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "options.hpp"
+
+namespace ewa_cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+// What a format keeps: its depths (CV_8U, CV_16U, CV_32F as bits 1, 2, 4) and channel
+// counts (1, 3, 4 as bits 1, 2, 4).
+struct FormatSpec {
+    const char* extensions;  // space-separated, lower case
+    const char* name;
+    unsigned depths, channels;
+};
+constexpr unsigned k8 = 1, k16 = 2, k32F = 4, kGrey = 1, kColour = 2, kAlpha = 4;
+const FormatSpec kFormats[] = {
+    {".png", "PNG", k8 | k16, kGrey | kColour | kAlpha},
+    {".tif .tiff", "TIFF", k8 | k16 | k32F, kGrey | kColour | kAlpha},
+    {".exr", "OpenEXR", k32F, kGrey | kColour | kAlpha},
+    {".pfm", "PFM", k32F, kGrey | kColour},
+    {".hdr .pic", "Radiance HDR", k32F, kGrey | kColour},
+    {".jpg .jpeg .jpe", "JPEG", k8, kGrey | kColour},
+    {".bmp .dib", "BMP", k8, kGrey | kColour},
+    {".webp", "WebP", k8, kColour | kAlpha},
+    {".ppm", "PPM", k8 | k16, kColour},
+    {".pgm", "PGM", k8 | k16, kGrey},
+    {".pnm", "PNM", k8 | k16, kGrey | kColour},
+    {".jp2", "JPEG 2000", k8 | k16, kGrey | kColour | kAlpha},
+};
+
+const FormatSpec* formatOf(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    for (const FormatSpec& f : kFormats) {
+        std::string list = std::string(" ") + f.extensions + " ";
+        if (!ext.empty() && list.find(" " + ext + " ") != std::string::npos) return &f;
+    }
+    return nullptr;
+}
+
+unsigned depthBit(int depth) { return depth == CV_8U ? k8 : depth == CV_16U ? k16 : k32F; }
+unsigned channelBit(int cn) { return cn == 1 ? kGrey : cn == 3 ? kColour : kAlpha; }
+
+// The formats that keep this depth and channel count, for the message.
+std::string formatsFor(int type) {
+    std::string names;
+    for (const FormatSpec& f : kFormats) {
+        if ((f.depths & depthBit(CV_MAT_DEPTH(type))) &&
+            (f.channels & channelBit(CV_MAT_CN(type)))) {
+            names += (names.empty() ? "" : ", ") +
+                     std::string(f.extensions).substr(0, std::string(f.extensions).find(' '));
+        }
+    }
+    return names;
+}
+
+const char* depthWords(int depth) {
+    return depth == CV_8U ? "8-bit" : depth == CV_16U ? "16-bit" : "floating-point";
+}
+
+// A JPEG whose main scan has no end-of-image marker after it was cut short: libjpeg decodes
+// it with a warning and grey rows. The marker FF D9 cannot occur inside entropy-coded data
+// (FF is stuffed there), so it must follow the last start-of-scan FF DA.
+bool truncatedJpeg(const std::string& path, size_t size) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char magic[3] = {0, 0, 0};
+    in.read(reinterpret_cast<char*>(magic), 3);
+    if (!(magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF)) return false;
+    std::string data(size, '\0');
+    in.seekg(0);
+    in.read(&data[0], static_cast<std::streamsize>(size));
+    size_t sos = data.rfind("\xFF\xDA");
+    size_t eoi = data.rfind("\xFF\xD9");
+    return sos == std::string::npos || eoi == std::string::npos || eoi < sos;
+}
+
+// Big- or little-endian unsigned integers of n bytes at p.
+uint64_t be(const unsigned char* p, int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v = v << 8 | p[i];
+    return v;
+}
+uint64_t le(const unsigned char* p, int n) {
+    uint64_t v = 0;
+    for (int i = n - 1; i >= 0; --i) v = v << 8 | p[i];
+    return v;
+}
+
+// The width and height a file's header declares, for PNG, JPEG, TIFF, BMP, WebP and the
+// PNM family (PBM, PGM, PPM, PAM, PFM); false for any other (or a header it cannot read),
+// which OpenCV's own limit of 2^30 pixels then guards.
+bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
+    const auto* d = reinterpret_cast<const unsigned char*>(data.data());
+    const size_t n = data.size();
+    if (n >= 24 && data.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
+        *w = be(d + 16, 4);
+        *h = be(d + 20, 4);
+        return true;
+    }
+    if (n >= 4 && d[0] == 0xFF && d[1] == 0xD8) {
+        size_t k = 2;
+        while (k + 4 <= n) {
+            if (d[k] != 0xFF) return false;
+            unsigned marker = d[k + 1];
+            if (marker == 0xFF) {  // fill byte
+                ++k;
+                continue;
+            }
+            if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD9)) {  // no length
+                k += 2;
+                continue;
+            }
+            size_t len = be(d + k + 2, 2);
+            bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
+                       marker != 0xCC;
+            if (sof && k + 9 <= n) {
+                *h = be(d + k + 5, 2);
+                *w = be(d + k + 7, 2);
+                return true;
+            }
+            k += 2 + len;
+        }
+        return false;
+    }
+    const bool tiff_le = n >= 8 && data.compare(0, 4, "II*\0") == 0;
+    const bool tiff_be = n >= 8 && data.compare(0, 4, std::string("MM\0*", 4)) == 0;
+    if (tiff_le || tiff_be) {
+        auto get = [&](size_t at, int bytes) {
+            return tiff_le ? le(d + at, bytes) : be(d + at, bytes);
+        };
+        size_t ifd = get(4, 4);
+        if (ifd + 2 > n) return false;
+        size_t entries = get(ifd, 2);
+        bool have_w = false, have_h = false;
+        for (size_t e = 0; e < entries && ifd + 2 + 12 * (e + 1) <= n; ++e) {
+            size_t at = ifd + 2 + 12 * e;
+            unsigned tag = get(at, 2), type = get(at + 2, 2);
+            uint64_t value = type == 3 ? get(at + 8, 2) : get(at + 8, 4);
+            if (tag == 256) *w = value, have_w = true;
+            if (tag == 257) *h = value, have_h = true;
+        }
+        return have_w && have_h;
+    }
+    if (n >= 26 && d[0] == 'B' && d[1] == 'M') {
+        *w = static_cast<uint64_t>(std::llabs(static_cast<int32_t>(le(d + 18, 4))));
+        *h = static_cast<uint64_t>(std::llabs(static_cast<int32_t>(le(d + 22, 4))));
+        return true;
+    }
+    if (n >= 30 && data.compare(0, 4, "RIFF") == 0 && data.compare(8, 4, "WEBP") == 0) {
+        if (data.compare(12, 4, "VP8X") == 0) {
+            *w = le(d + 24, 3) + 1;
+            *h = le(d + 27, 3) + 1;
+        } else if (data.compare(12, 4, "VP8L") == 0) {
+            uint64_t bits = le(d + 21, 4);
+            *w = (bits & 0x3FFF) + 1;
+            *h = (bits >> 14 & 0x3FFF) + 1;
+        } else if (data.compare(12, 4, "VP8 ") == 0) {
+            *w = le(d + 26, 2) & 0x3FFF;
+            *h = le(d + 28, 2) & 0x3FFF;
+        } else {
+            return false;
+        }
+        return true;
+    }
+    if (n >= 3 && d[0] == 'P' && std::strchr("1234567fF", d[1]) && d[1] != '\0') {
+        // Text header: magic, then width and height, with # comments.
+        size_t k = 2;
+        uint64_t v[2];
+        for (int t = 0; t < 2; ++t) {
+            while (k < n && (std::isspace(d[k]) || d[k] == '#')) {
+                if (d[k] == '#') {
+                    while (k < n && d[k] != '\n') ++k;
+                } else {
+                    ++k;
+                }
+            }
+            if (d[1] == '7') {  // PAM: WIDTH w / HEIGHT h lines
+                size_t wpos = data.find("WIDTH"), hpos = data.find("HEIGHT");
+                if (wpos == std::string::npos || hpos == std::string::npos) return false;
+                *w = std::strtoull(data.c_str() + wpos + 5, nullptr, 10);
+                *h = std::strtoull(data.c_str() + hpos + 6, nullptr, 10);
+                return true;
+            }
+            if (k >= n || !std::isdigit(d[k])) return false;
+            v[t] = std::strtoull(data.c_str() + k, nullptr, 10);
+            while (k < n && std::isdigit(d[k])) ++k;
+        }
+        *w = v[0];
+        *h = v[1];
+        return true;
+    }
+    return false;
+}
+
+// Bytes of a file read for its header: enough for every header declaredSize reads (a JPEG's
+// frame header may follow large EXIF and ICC segments).
+constexpr size_t kHeaderBytes = 1 << 20;
+
+// stderr sent to /dev/null while it lives: libpng and libjpeg print their own warnings,
+// which the tool's one-line messages replace.
+class QuietStderr {
+  public:
+    QuietStderr() : saved_(::dup(2)) {
+        int null = ::open("/dev/null", O_WRONLY);
+        if (null >= 0) {
+            ::dup2(null, 2);
+            ::close(null);
+        }
+    }
+    ~QuietStderr() {
+        if (saved_ >= 0) {
+            ::dup2(saved_, 2);
+            ::close(saved_);
+        }
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+  private:
+    int saved_;
+};
+
+// Temporaries that a signal must remove, in storage a handler may read.
+constexpr int kMaxTemporaries = 8;
+char g_temporaries[kMaxTemporaries][4096];
+volatile std::sig_atomic_t g_temporary_count = 0;
+
+extern "C" void removeTemporariesAndDie(int sig) {
+    for (int i = 0; i < g_temporary_count; ++i) ::unlink(g_temporaries[i]);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+
+void registerTemporaries(const std::vector<std::string>& paths) {
+    g_temporary_count = 0;
+    int n = 0;
+    for (const std::string& p : paths) {
+        if (n == kMaxTemporaries || p.size() >= sizeof(g_temporaries[0])) continue;
+        std::memcpy(g_temporaries[n], p.c_str(), p.size() + 1);
+        ++n;
+    }
+    g_temporary_count = n;
+}
+
+}  // namespace
+
+namespace {
+long long g_pixel_budget = kDefaultMaxInputPixels;  // setInputPixelBudget
+}  // namespace
+
+void setInputPixelBudget(long long pixels) { g_pixel_budget = pixels; }
+
+cv::Mat readImage(const std::string& path) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) {
+        throw UsageError("cannot read image '" + path + "': " + std::strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) throw UsageError("cannot read image '" + path + "': a directory");
+    if (!S_ISREG(st.st_mode)) {
+        throw UsageError("cannot read image '" + path +
+                         "': not a regular file (a device, pipe or socket)");
+    }
+    // The header's size against the budget, before anything is decoded.
+    std::string head(std::min<size_t>(static_cast<size_t>(st.st_size), kHeaderBytes), '\0');
+    {
+        std::ifstream in(path, std::ios::binary);
+        in.read(&head[0], static_cast<std::streamsize>(head.size()));
+        head.resize(static_cast<size_t>(in.gcount()));
+    }
+    uint64_t w = 0, h = 0;
+    if (declaredSize(head, &w, &h) &&
+        (w > (1ULL << 31) || h > (1ULL << 31) || w * h > static_cast<uint64_t>(g_pixel_budget))) {
+        throw UsageError(
+            cv::format("cannot read image '%s': its header declares %llux%llu "
+                       "pixels, above the input budget of %lld (not decoded; "
+                       "raise it with --max-input-pixels)",
+                       path.c_str(), static_cast<unsigned long long>(w),
+                       static_cast<unsigned long long>(h), g_pixel_budget));
+    }
+    if (truncatedJpeg(path, static_cast<size_t>(st.st_size))) {
+        throw UsageError("cannot read image '" + path +
+                         "': the JPEG is truncated (no end-of-image marker after its data)");
+    }
+    cv::Mat src;
+    try {
+        QuietStderr quiet;  // the decoders' own warnings: our message replaces them
+        src = cv::imread(path, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+        src.release();
+    }
+    if (src.empty()) {
+        throw UsageError("cannot read image '" + path + "': not an image OpenCV can decode");
+    }
+    return src;
+}
+
+void checkEncodable(const std::string& path, int type, const std::string& what) {
+    const FormatSpec* f = formatOf(path);
+    if (!f) return;  // a format this table does not describe: OpenCV decides
+    const int depth = CV_MAT_DEPTH(type), cn = CV_MAT_CN(type);
+    if (!(f->depths & depthBit(depth))) {
+        throw UsageError(what + " '" + path + "': " + f->name + " cannot hold " +
+                         depthWords(depth) + " images; write " + formatsFor(type) +
+                         " (or convert the input first)");
+    }
+    if (!(f->channels & channelBit(cn))) {
+        throw UsageError(what + " '" + path + "': " + f->name + " cannot hold " +
+                         std::to_string(cn) + "-channel images" +
+                         (cn == 4 ? " (its alpha would be dropped)" : "") + "; write " +
+                         formatsFor(type));
+    }
+}
+
+int coverageType(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    return ext == ".tif" || ext == ".tiff" || ext == ".exr" || ext == ".pfm" ? CV_32FC1 : CV_16UC1;
+}
+
+cv::Mat coverageImage(const cv::Mat& coverage, const std::string& path) {
+    if (coverageType(path) == CV_32FC1) return coverage;
+    cv::Mat out;
+    coverage.convertTo(out, CV_16U, 65535.0);
+    return out;
+}
+
+void checkDistinct(const std::vector<std::pair<std::string, std::string>>& named_paths,
+                   bool first_two_may_match) {
+    auto sameFile = [](const std::string& a, const std::string& b) {
+        std::error_code ec;
+        if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+        return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+    };
+    for (size_t i = 0; i < named_paths.size(); ++i) {
+        for (size_t j = i + 1; j < named_paths.size(); ++j) {
+            const auto& a = named_paths[i];
+            const auto& b = named_paths[j];
+            if (a.second.empty() || b.second.empty()) continue;
+            if (first_two_may_match && i == 0 && j == 1) continue;
+            if (sameFile(a.second, b.second)) {
+                throw UsageError(a.first + " and " + b.first + " name the same file '" + b.second +
+                                 "'");
+            }
+        }
+    }
+}
+
+AtomicWriter::AtomicWriter() {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, removeTemporariesAndDie);
+}
+
+AtomicWriter::~AtomicWriter() {
+    discard();
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
+}
+
+void AtomicWriter::discard() {
+    registerTemporaries({});
+    for (const Pending& p : pending_) ::unlink(p.temporary.c_str());
+    pending_.clear();
+}
+
+void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
+    if (!cv::haveImageWriter(path)) {
+        throw UsageError("cannot write '" + path + "': no image encoder for its extension");
+    }
+    // A short name beside the target, with its extension (which picks the encoder).
+    const fs::path target(path);
+    const std::string ext = target.extension().string();
+    std::string name = (target.parent_path().empty() ? fs::path(".") : target.parent_path()) /
+                       (".ewa-XXXXXX" + ext);
+    std::vector<char> buf(name.begin(), name.end());
+    buf.push_back('\0');
+    int fd = ::mkstemps(buf.data(), static_cast<int>(ext.size()));
+    if (fd < 0) {
+        throw UsageError("cannot write '" + path + "': " + std::strerror(errno));
+    }
+    // The permission bits the file will have: the existing target's, or a new file's.
+    struct stat st;
+    mode_t mode;
+    if (::stat(path.c_str(), &st) == 0) {
+        mode = st.st_mode & 07777;
+    } else {
+        mode_t mask = ::umask(0);
+        ::umask(mask);
+        mode = 0666 & ~mask;
+    }
+    ::fchmod(fd, mode);
+    ::close(fd);
+    pending_.push_back({path, buf.data()});
+    std::vector<std::string> temporaries;
+    for (const Pending& p : pending_) temporaries.push_back(p.temporary);
+    registerTemporaries(temporaries);
+
+    std::vector<int> params;
+    const std::string lower = lowerExtension(path);
+    if (lower == ".tif" || lower == ".tiff") {
+        params = {cv::IMWRITE_TIFF_COMPRESSION, 5};  // LZW: lossless for every depth
+    }
+    bool ok = false;
+    try {
+        QuietStderr quiet;
+        ok = cv::imwrite(pending_.back().temporary, img, params);
+    } catch (const cv::Exception&) {
+        ok = false;
+    }
+    if (!ok) {
+        discard();
+        throw UsageError("cannot write '" + path + "': the encoder failed (disk full, or data " +
+                         "this format does not take)");
+    }
+}
+
+void AtomicWriter::commit() {
+    for (const Pending& p : pending_) {
+        std::error_code ec;
+        fs::rename(p.temporary, p.target, ec);
+        if (ec) {
+            const std::string target = p.target;
+            discard();
+            throw UsageError("cannot write '" + target + "': " + ec.message());
+        }
+    }
+    registerTemporaries({});
+    pending_.clear();
+}
+
+}  // namespace ewa_cli
