@@ -8,6 +8,7 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -185,11 +186,17 @@ int main(int argc, char** argv) {
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());
     } catch (const cv::Exception& e) {
-        const std::string prefix = "ewa: ";
-        std::string msg = e.err.rfind(prefix, 0) == 0 ? e.err.substr(prefix.size()) : e.err;
-        for (char& c : msg) {
-            if (c == '\n') c = ' ';  // one line, even for a build log
+        // One line, even for a build log: OpenCV quotes each line of a multi-line message
+        // with "> ", which goes, and so does the library's own "ewa: ".
+        std::string msg;
+        std::istringstream lines(e.err);
+        for (std::string line; std::getline(lines, line);) {
+            if (line.rfind("> ", 0) == 0) line.erase(0, 2);
+            if (line.empty()) continue;
+            msg += (msg.empty() ? "" : " ") + line;
         }
+        const std::string prefix = "ewa: ";
+        if (msg.rfind(prefix, 0) == 0) msg.erase(0, prefix.size());
         std::fprintf(stderr, "ewa-warp: %s\n", msg.c_str());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ewa-warp: %s\n", e.what());

@@ -25,7 +25,7 @@ const char* const kUsage =
     "                [--min-coverage C] [--max-footprint PX]\n"
     "                [--estimator lsq|ransac|lmeds|rho|magsac] [--ransac-threshold PX]\n"
     "                [--coords opencv|imagemagick] [--device NAME] [--reference]\n"
-    "                [--time] [--compare FILE] [--quiet]\n"
+    "                [--time] [--compare FILE] [--quiet] [--max-input-pixels N]\n"
     "       ewa-warp --demo [DIR]\n"
     "       ewa-warp --help | --version\n"
     "\n"

@@ -1,7 +1,10 @@
 #include "runtime/cl_runtime.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/core/ocl.hpp>
@@ -200,6 +203,35 @@ std::pair<cl::Platform, cl::Device> chooseDevice() {
                                              wanted + " (devices:" + names + ")");
 }
 
+// When PoCL's kernel cache cannot be used, PoCL fails the build with an empty log: name the
+// cache instead. Returns "" when the cache looks usable (or the platform is not PoCL).
+std::string poclCacheProblem(const cl::Platform& platform) {
+    if (platform.getInfo<CL_PLATFORM_NAME>().find("Portable Computing Language") ==
+        std::string::npos) {
+        return "";
+    }
+    std::string dir;
+    if (const char* env = std::getenv("POCL_CACHE_DIR")) {
+        dir = env;
+    } else if (const char* xdg = std::getenv("XDG_CACHE_HOME")) {
+        dir = std::string(xdg) + "/pocl";
+    } else if (const char* home = std::getenv("HOME")) {
+        dir = std::string(home) + "/.cache/pocl";
+    }
+    if (dir.empty()) return "";
+    std::error_code ec;
+    std::filesystem::path p(dir);
+    if (std::filesystem::exists(p, ec) && !std::filesystem::is_directory(p, ec)) {
+        return "PoCL's kernel cache '" + dir + "' (POCL_CACHE_DIR) is not a directory";
+    }
+    // The folder, or the nearest one above it that exists, must be writable.
+    while (!p.empty() && !std::filesystem::exists(p, ec)) p = p.parent_path();
+    if (!p.empty() && ::access(p.c_str(), W_OK | X_OK) != 0) {
+        return "PoCL's kernel cache '" + dir + "' (POCL_CACHE_DIR) is not writable";
+    }
+    return "";
+}
+
 }  // namespace
 
 cl::Program Context::Impl::program(const char* source, const std::string& options) {
@@ -227,6 +259,13 @@ Context& Context::instance() {
     static Context* ctx = detail::withClErrors([] {
         auto impl = std::make_unique<Impl>();
         auto pd = chooseDevice();
+        // PoCL fails kernel builds, and crashes at exit after one, when its cache is unusable:
+        // refuse here, naming the cache, before any build.
+        const std::string cache = poclCacheProblem(pd.first);
+        if (!cache.empty()) {
+            CV_Error(cv::Error::OpenCLInitError,
+                     "ewa: " + cache + "; point POCL_CACHE_DIR at a writable folder");
+        }
         impl->platform = pd.first;
         impl->device = pd.second;
         impl->context = cl::Context(impl->device);

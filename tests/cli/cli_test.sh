@@ -98,6 +98,10 @@ OCL_ICD_VENDORS="$WORK/no_vendors" expect_error "no platform" "install an OpenCL
 EWA_DEVICE=no-such-device expect_error "bad device" "no OpenCL device name contains" "$O" \
     "$IN" "$O" --matrix "$ID"
 EWA_DEVICE=7 expect_error "bad device index" "OpenCL devices" "$O" "$IN" "$O" --matrix "$ID"
+touch "$WORK/not_a_folder"
+POCL_CACHE_DIR="$WORK/not_a_folder" expect_error "pocl cache a file" \
+    "kernel cache '$WORK/not_a_folder' (POCL_CACHE_DIR) is not a directory" "$O" \
+    "$IN" "$O" --matrix "$ID"
 expect_ok reference "$IN" "$WORK/r.png" --matrix "$ROT" --size 40x30 --reference
 
 # Point correspondences.
