@@ -13,7 +13,7 @@ cmake --build build-asan -j2
 # cache when there is one.
 if [ -d build/pocl_cache ]; then
     mkdir -p build-asan/pocl_cache
-    cp -rn build/pocl_cache/. build-asan/pocl_cache/
+    cp -rn build/pocl_cache/. build-asan/pocl_cache/ 2>/dev/null || true  # a head start only
 fi
 cd build-asan
 # intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes a malloc'd dynamic TLS block

@@ -33,7 +33,8 @@
 // StsUnsupportedFormat, StsOutOfRange, StsBadFlag) naming the problem; OpenCL failures
 // throw cv::Exception(OpenCLApiCallError) naming the call and the error (and, for kernel
 // builds, the build log); a machine with no OpenCL platform gets OpenCLInitError saying how
-// to install PoCL. No NaN or Inf ever reaches dst.
+// to install PoCL. No NaN or Inf ever reaches dst: float sources must be finite and within
+// +-1e30 (cv::Mat and ewa::Source; a UMat is not scanned, which would cost its zero copy).
 //
 // Threads: calls may run from several threads at once; they share one context and its
 // in-order queue, each call with its own kernel objects and buffers.

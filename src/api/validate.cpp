@@ -26,6 +26,9 @@ constexpr double kMinSigma = 1e-3, kMaxSigma = 1e3;  // texels / pixels
 constexpr double kMinCutoff = 0.5, kMaxCutoff = 8;   // Mahalanobis radius; seed: 2 to 4
 constexpr double kMaxAnisotropy = 64;
 constexpr double kMinCoverage = 1e-6;
+// Largest magnitude of a float source value or a border value: a weighted sum of up to ~1e6
+// of them stays far below FLT_MAX (3.4e38).
+constexpr double kMaxFloatValue = 1e30;
 
 bool finite(double x) { return std::isfinite(x); }
 
@@ -55,6 +58,22 @@ void checkSourceShape(cv::Size size, int type, int dims) {
 
 void checkSource(const cv::Mat& src) {
     checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.empty() ? 2 : src.dims);
+    if (src.depth() == CV_32F) {
+        // The kernels sum weighted texels in float: one NaN or Inf would spread to every
+        // pixel whose ellipse holds it, and values near FLT_MAX overflow the sums.
+        cv::Point where;
+        if (!cv::checkRange(src, true, &where, -kMaxFloatValue, kMaxFloatValue)) {
+            const float* px = src.ptr<float>(where.y) + where.x * src.channels();
+            float bad = px[0];
+            for (int c = 0; c < src.channels(); ++c) {
+                if (!(std::abs(px[c]) <= kMaxFloatValue)) bad = px[c];
+            }
+            CV_Error(cv::Error::StsBadArg,
+                     cv::format("ewa: src (CV_32F) holds %g at pixel (%d, %d): float sources "
+                                "must be finite and within +-%g",
+                                bad, where.x, where.y, kMaxFloatValue));
+        }
+    }
 }
 
 void checkParams(const Params& p) {
@@ -136,11 +155,13 @@ void checkBorder(int borderMode, const cv::Scalar& borderValue) {
         if (!finite(borderValue[c])) {
             CV_Error(cv::Error::StsBadArg, "ewa: borderValue has a NaN or infinite entry");
         }
-        // The kernels hold it as float: beyond FLT_MAX it would become infinite in dst.
-        if (std::abs(borderValue[c]) > FLT_MAX) {
+        // The kernels sum it in float: near FLT_MAX those sums would overflow to Inf.
+        if (std::abs(borderValue[c]) > kMaxFloatValue) {
             CV_Error(
                 cv::Error::StsBadArg,
-                cv::format("ewa: borderValue entry %g is outside float's range", borderValue[c]));
+                cv::format("ewa: borderValue entry %g is outside +-1e30, the range float sums "
+                           "hold safely",
+                           borderValue[c]));
         }
     }
 }

@@ -155,7 +155,29 @@ TEST(GatherErrors, BorderModeAndValue) {
     // A finite double beyond float's range would become -inf in a float dst.
     expectRefused(
         [] { warp(smallImage(), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(1, -6e104)); },
-        cv::Error::StsBadArg, "outside float's range");
+        cv::Error::StsBadArg, "outside +-1e30");
+}
+
+TEST(GatherErrors, FloatSourcesMustBeFiniteAndBounded) {
+    // One NaN or Inf texel would spread to every pixel whose ellipse holds it, and values near
+    // FLT_MAX overflow the float sums: refused, naming the pixel, for the gather, the splat
+    // and a prepared Source; a border value near FLT_MAX likewise.
+    for (double bad : {kNaN, kInf, 3e38, -1e31}) {
+        cv::Mat src(6, 5, CV_32FC3, cv::Scalar::all(0.5));
+        src.at<cv::Vec3f>(4, 3)[2] = static_cast<float>(bad);
+        cv::Mat dst;
+        expectRefused([&] { ewa::warpPerspective(src, dst, kIdentity); }, cv::Error::StsBadArg,
+                      "at pixel (3, 4)");
+        expectRefused([&] { ewa::splatPerspective(src, dst, kIdentity); }, cv::Error::StsBadArg,
+                      "must be finite and within");
+        expectRefused([&] { ewa::Source s(src); }, cv::Error::StsBadArg, "at pixel (3, 4)");
+    }
+    cv::Mat ok(6, 5, CV_32FC1, cv::Scalar(9e29)), dst;
+    EXPECT_NO_THROW(ewa::warpPerspective(ok, dst, kIdentity));
+    EXPECT_TRUE(ewa_test::allFinite(dst));
+    expectRefused([&] { warp(smallImage(CV_32FC1), kIdentity, {}, {}, cv::BORDER_CONSTANT,
+                             cv::Scalar(3e38)); },
+                  cv::Error::StsBadArg, "outside +-1e30");
 }
 
 TEST(GatherErrors, RemapMaps) {
