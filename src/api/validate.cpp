@@ -157,11 +157,10 @@ void checkBorder(int borderMode, const cv::Scalar& borderValue) {
         }
         // The kernels sum it in float: near FLT_MAX those sums would overflow to Inf.
         if (std::abs(borderValue[c]) > kMaxFloatValue) {
-            CV_Error(
-                cv::Error::StsBadArg,
-                cv::format("ewa: borderValue entry %g is outside +-1e30, the range float sums "
-                           "hold safely",
-                           borderValue[c]));
+            CV_Error(cv::Error::StsBadArg,
+                     cv::format("ewa: borderValue entry %g is outside +-1e30, the range float sums "
+                                "hold safely",
+                                borderValue[c]));
         }
     }
 }

@@ -204,11 +204,7 @@ void decide(GatherPlan& plan, const Params& params) {
 GatherPlan basePlan(cv::Size src_size, int src_type, cv::Size dsize, int border,
                     const cv::Scalar& border_value, Target target) {
     GatherPlan plan;
-    plan.src_size = src_size;
-    plan.src_type = src_type;
-    plan.dsize = dsize;
-    plan.border = border;
-    plan.border_value = border_value;
+    static_cast<CallShape&>(plan) = {src_size, src_type, dsize, border, border_value};
     plan.target = target;
     return plan;
 }

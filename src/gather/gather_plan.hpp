@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "api/call_shape.hpp"
 #include "ewa/params.hpp"
 #include "gather/colour.hpp"
 #include "gather/pyramid.hpp"
@@ -38,16 +39,11 @@ struct GatherFilter {
     std::vector<float> table;    // EWA_FILTER_TABLE_SIZE weights over q (filters.hpp)
 };
 
-struct GatherPlan {
+struct GatherPlan : CallShape {
     // The warp.
     bool homography = true;  // false: remap with `map`
     cv::Matx33d N;           // destination -> source, scaled and signed so visible <=> p2 > 0
     cv::Mat map;             // remap: CV_32FC2, dsize, continuous
-    cv::Size src_size;
-    int src_type = 0;
-    cv::Size dsize;
-    int border = cv::BORDER_CONSTANT;
-    cv::Scalar border_value;  // in the source's own values
     Target target = Target::Device;
 
     // Colour: the working space, and the border value in it.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "api/call_shape.hpp"
 #include "ewa/params.hpp"
 #include "runtime/cl_runtime.hpp"
 #include "runtime/kernels.hpp"
@@ -29,16 +30,11 @@ struct SplatFootprint {
     std::vector<float> table;  // EWA_SPLAT_TABLE_SIZE weights over q (geometry.hpp)
 };
 
-struct SplatPlan {
+struct SplatPlan : CallShape {
     // The warp.
     bool homography = true;  // false: forward map `map`
     cv::Matx33d M;           // source -> destination, scaled and signed so visible <=> w > 0
     cv::Mat map;             // forward map: CV_32FC2, the source's size, continuous
-    cv::Size src_size;
-    int src_type = 0;
-    cv::Size dsize;
-    int border = cv::BORDER_CONSTANT;
-    cv::Scalar border_value;
     bool reference = false;  // Backend::Reference
 
     // Samples added beyond each side of the source by the border mode (0 for TRANSPARENT

@@ -175,9 +175,11 @@ TEST(GatherErrors, FloatSourcesMustBeFiniteAndBounded) {
     cv::Mat ok(6, 5, CV_32FC1, cv::Scalar(9e29)), dst;
     EXPECT_NO_THROW(ewa::warpPerspective(ok, dst, kIdentity));
     EXPECT_TRUE(ewa_test::allFinite(dst));
-    expectRefused([&] { warp(smallImage(CV_32FC1), kIdentity, {}, {}, cv::BORDER_CONSTANT,
-                             cv::Scalar(3e38)); },
-                  cv::Error::StsBadArg, "outside +-1e30");
+    expectRefused(
+        [&] {
+            warp(smallImage(CV_32FC1), kIdentity, {}, {}, cv::BORDER_CONSTANT, cv::Scalar(3e38));
+        },
+        cv::Error::StsBadArg, "outside +-1e30");
 }
 
 TEST(GatherErrors, RemapMaps) {
