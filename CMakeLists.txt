@@ -80,13 +80,13 @@ add_library(ewa_scenes STATIC src/scenes/scenes.cpp)
 target_link_libraries(ewa_scenes PUBLIC ${OpenCV_LIBS})
 target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
 
-# The CLI's option parsing, also linked by the fuzz targets.
-add_library(ewa_cli_options STATIC src/cli/options.cpp)
+# The CLI's option parsing and image files, also linked by the fuzz targets.
+add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp)
 target_link_libraries(ewa_cli_options PUBLIC ewa)
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
-add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp src/cli/image_io.cpp)
+add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp)
 target_link_libraries(ewa-warp PRIVATE ewa ewa_cli_options ewa_scenes)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 

@@ -1,7 +1,7 @@
 # Fuzz targets (docs/reliability.md). Every build replays the committed corpus and the
 # regression inputs through each target (ctest *_regressions, any compiler); with
 # -DEWA_FUZZ=ON (clang) the libFuzzer executables are built too (scripts/fuzz.sh runs them).
-set(EWA_FUZZ_TARGETS fuzz_points fuzz_matrix fuzz_api)
+set(EWA_FUZZ_TARGETS fuzz_points fuzz_matrix fuzz_api fuzz_image)
 foreach(target IN LISTS EWA_FUZZ_TARGETS)
     add_executable(${target}_replay ${target}.cpp replay_main.cpp)
     target_link_libraries(${target}_replay PRIVATE ewa ewa_cli_options)
