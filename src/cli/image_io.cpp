@@ -84,17 +84,29 @@ const char* depthWords(int depth) {
 // A JPEG whose main scan has no end-of-image marker after it was cut short: libjpeg decodes
 // it with a warning and grey rows. The marker FF D9 cannot occur inside entropy-coded data
 // (FF is stuffed there), so it must follow the last start-of-scan FF DA.
-bool truncatedJpeg(const std::string& path, size_t size) {
+bool truncatedJpeg(const std::string& path, const std::string& head, size_t size) {
+    if (head.compare(0, 3, "\xFF\xD8\xFF") != 0) return false;
+    // Backwards from the end, a chunk at a time (the marker is nearly always in the last
+    // bytes): the last of FF D9 and FF DA decides. Chunks overlap by one byte, so a marker
+    // across their boundary is seen.
+    constexpr size_t kChunk = 1 << 16;
     std::ifstream in(path, std::ios::binary);
-    unsigned char magic[3] = {0, 0, 0};
-    in.read(reinterpret_cast<char*>(magic), 3);
-    if (!(magic[0] == 0xFF && magic[1] == 0xD8 && magic[2] == 0xFF)) return false;
-    std::string data(size, '\0');
-    in.seekg(0);
-    in.read(&data[0], static_cast<std::streamsize>(size));
-    size_t sos = data.rfind("\xFF\xDA");
-    size_t eoi = data.rfind("\xFF\xD9");
-    return sos == std::string::npos || eoi == std::string::npos || eoi < sos;
+    std::string chunk;
+    for (size_t end = size; end >= 2;) {
+        const size_t begin = end > kChunk ? end - kChunk : 0;
+        chunk.resize(end - begin);
+        in.seekg(static_cast<std::streamoff>(begin));
+        in.read(&chunk[0], static_cast<std::streamsize>(chunk.size()));
+        for (size_t k = chunk.size() - 1; k-- > 0;) {
+            if (static_cast<unsigned char>(chunk[k]) != 0xFF) continue;
+            const unsigned char marker = static_cast<unsigned char>(chunk[k + 1]);
+            if (marker == 0xD9) return false;
+            if (marker == 0xDA) return true;
+        }
+        if (begin == 0) break;
+        end = begin + 1;
+    }
+    return true;  // no end-of-image marker at all
 }
 
 // Big- or little-endian unsigned integers of n bytes at p.
@@ -300,7 +312,7 @@ cv::Mat readImage(const std::string& path) {
                        path.c_str(), static_cast<unsigned long long>(w),
                        static_cast<unsigned long long>(h), g_pixel_budget));
     }
-    if (truncatedJpeg(path, static_cast<size_t>(st.st_size))) {
+    if (truncatedJpeg(path, head, static_cast<size_t>(st.st_size))) {
         throw UsageError("cannot read image '" + path +
                          "': the JPEG is truncated (no end-of-image marker after its data)");
     }
