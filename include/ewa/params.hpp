@@ -41,7 +41,8 @@ struct Params {
     double cutoff = 2.0;
     // Gaussian pyramid with anisotropy clamp: bounded cost at any minification (DESIGN.md 5).
     // false gives the exact filter, whose cost grows without bound near a horizon
-    // (warpPerspective refuses a call that would visit more than 2e10 texels).
+    // (warpPerspective refuses a call that would visit more than 4e9 texels, 10-20 s of work on
+    // two cores).
     bool pyramid = true;  // gather only: the splat's cost is per source sample already
     // Largest ratio of the ellipse's axes before the minor one is raised (pyramid only).
     // Larger keeps more detail along strongly oblique directions and costs up to A times more.

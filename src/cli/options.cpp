@@ -64,7 +64,7 @@ const char* const kUsage =
     "  --max-anisotropy A    largest ellipse axis ratio with the pyramid (default 9, at most\n"
     "                        64); cost grows with A (lanczos at 64: ~30x the default's time)\n"
     "  --no-pyramid          exact filter: cost grows without bound near a horizon; a warp\n"
-    "                        that would visit more than 2e10 texels (~1 min) is refused\n"
+    "                        that would visit more than 4e9 texels (10-20 s) is refused\n"
     "  --min-coverage C      forward: pixels covered less get the border value (default 0.5)\n"
     "  --max-footprint PX    forward: widest footprint; wider samples are skipped (default 128);\n"
     "                        cost grows as its square (2^26 footprint-tile pairs at most)\n"

@@ -100,8 +100,8 @@ void checkExactCost(const GatherPlan& plan) {
     if (!(total <= kMaxExactTexelVisits)) {
         CV_Error(cv::Error::StsOutOfRange,
                  cv::format("ewa: the exact filter (Params::pyramid = false) would visit about "
-                            "%.3g texels for this warp, above the limit of %.3g (minutes of "
-                            "work); turn the pyramid on",
+                            "%.3g texels for this warp, above the limit of %.3g (10-20 s of "
+                            "work on two cores); turn the pyramid on",
                             total, kMaxExactTexelVisits));
     }
 }

@@ -17,8 +17,10 @@ namespace ewa {
 namespace detail {
 
 // The most texel visits one call of the exact filter (pyramid off) may make: near a
-// horizon its cost is unbounded, and a call past this would run for many minutes.
-constexpr double kMaxExactTexelVisits = 2e10;
+// horizon its cost is unbounded. The kernels visit 2e8 to 4.5e8 texels/s on two cores of
+// this project's machines (large footprints, every border mode), so a call at the limit
+// takes 10-20 s there.
+constexpr double kMaxExactTexelVisits = 4e9;
 
 // Where a plan runs: the CPU reference, ewa's own OpenCL context (cv::Mat in and out), or
 // OpenCV's context on UMats (no bands: OpenCV owns the buffers).

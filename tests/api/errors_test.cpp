@@ -138,6 +138,23 @@ TEST(GatherErrors, ExactFilterCostBounded) {
     EXPECT_EQ(dst.size(), cv::Size(2000, 1000));
 }
 
+TEST(GatherErrors, ExactFilterRefusedPastItsTimeBound) {
+    // A rotated ground plane seen close to its horizon, 160x160: about 8e9 texel visits,
+    // twice the limit, which the kernels would take 20-40 s to do on two cores.
+    cv::Mat src(64, 64, CV_8UC4, cv::Scalar(5, 6, 7, 255));
+    cv::Matx33d N(-30.0701639, -25.7489614, 6098.85599, -10.9446446, 18.0296169, -8896.59013, 0,
+                  -0.125, 1);
+    ewa::Params exact;
+    exact.pyramid = false;
+    expectRefused(
+        [&] {
+            cv::Mat dst;
+            ewa::warpPerspective(src, dst, N, cv::Size(160, 160), cv::WARP_INVERSE_MAP,
+                                 cv::BORDER_WRAP, cv::Scalar(), exact);
+        },
+        cv::Error::StsOutOfRange, "10-20 s");
+}
+
 TEST(GatherErrors, SourceRefusesBadImages) {
     expectRefused([] { ewa::Source s{cv::Mat()}; }, cv::Error::StsBadArg, "src is empty");
     expectRefused([] { ewa::Source s{smallImage(CV_64FC1)}; }, cv::Error::StsUnsupportedFormat,

@@ -2,7 +2,7 @@
 // counts, border modes and parameters, on small images. Every call must either throw
 // cv::Exception or return an image of the promised size and type with finite values (and a
 // finite coverage). The exact filter (Params::pyramid = false) is left out: its cost near a
-// horizon is bounded only by the 2e10-texel refusal, minutes of work per input.
+// horizon is bounded only by the 4e9-texel refusal, 10-20 s of work per input.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
