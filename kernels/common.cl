@@ -6,6 +6,15 @@
 // and, for ewa_store, DST_T and CONVERT_DST (destination type, saturating conversion).
 // The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
+// The wider type of the folded projective map: double where the device has it.
+#ifdef cl_khr_fp64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double ewa_real;
+typedef double4 ewa_real4;
+#else
+typedef float ewa_real;
+typedef float4 ewa_real4;
+#endif
 
 // i mod p in [0, p) for p > 0 and |i| < 2^26, by a float quotient (an integer division costs
 // tens of cycles on CPUs): the quotient is off by at most one, which the two corrections fix.
@@ -62,6 +71,42 @@ inline bool ewa_projective_map(const float* H, float x, float y, float2* p, floa
     if (!(fabs(px) < EWA_COORD_LIMIT && fabs(py) < EWA_COORD_LIMIT)) return false;
     *p = (float2)(px, py);
     *J = (float4)(H[0] - px * H[6], H[1] - px * H[7], H[3] - py * H[6], H[4] - py * H[7]) / p2;
+    return true;
+}
+
+// i mod p by whole periods: p shifted into [-0.5, n - 0.5) by a multiple of n.
+inline ewa_real ewa_fold_period(ewa_real p, ewa_real n) { return p - n * floor((p + 0.5) / n); }
+
+// A source position p along an axis of n texels, moved to where the border mode shows the
+// same: by whole periods into [-0.5, period - 0.5) (WRAP: n, REFLECT: 2n, REFLECT_101:
+// 2n - 2), or, REPLICATE, to at most EWA_REPLICATE_REACH texels beyond the edge by a whole
+// number of texels. Only for the modes that define the image everywhere.
+inline ewa_real ewa_fold_position(ewa_real p, int n, int border) {
+    if (border == EWA_BORDER_WRAP) return ewa_fold_period(p, (ewa_real)n);
+    if (border == EWA_BORDER_REFLECT) return ewa_fold_period(p, 2.0 * n);
+    if (border == EWA_BORDER_REFLECT_101) return ewa_fold_period(p, n > 1 ? 2.0 * n - 2.0 : 1.0);
+    ewa_real hi = (ewa_real)(n - 1) + EWA_REPLICATE_REACH, lo = -EWA_REPLICATE_REACH;
+    return p > hi ? hi + (p - floor(p)) : p < lo ? lo - (ceil(p) - p) : p;
+}
+
+// ewa_projective_map for the border modes that define the image everywhere: H = hi + lo in
+// ewa_real (float parts), the point folded by ewa_fold_position into a cols x rows image's
+// range, the Jacobian exact. False only when p2 is not strictly on the visible side or the
+// point is not finite.
+inline bool ewa_projective_map_folded(const float* H_hi, const float* H_lo, ewa_real x, ewa_real y,
+                                      int cols, int rows, int border, float2* p, float4* J) {
+    ewa_real H[9];
+    for (int i = 0; i < 9; ++i) H[i] = (ewa_real)H_hi[i] + (ewa_real)H_lo[i];
+    ewa_real p2 = H[6] * x + H[7] * y + H[8];
+    if (!(p2 > EWA_HORIZON_EPS * (fabs(H[6] * x) + fabs(H[7] * y) + fabs(H[8])))) return false;
+    ewa_real px = (H[0] * x + H[1] * y + H[2]) / p2;
+    ewa_real py = (H[3] * x + H[4] * y + H[5]) / p2;
+    if (!(isfinite(px) && isfinite(py))) return false;
+    ewa_real4 Jd =
+        (ewa_real4)(H[0] - px * H[6], H[1] - px * H[7], H[3] - py * H[6], H[4] - py * H[7]);
+    *J = convert_float4(Jd / p2);
+    *p = (float2)((float)ewa_fold_position(px, cols, border),
+                  (float)ewa_fold_position(py, rows, border));
     return true;
 }
 

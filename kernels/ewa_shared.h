@@ -33,6 +33,12 @@
  * sub-texel meaning at the level that samples them. */
 #define EWA_COORD_LIMIT 16777216.0f
 
+/* REPLICATE, REFLECT, REFLECT_101 and WRAP define the image everywhere: a homography's source
+ * position is then computed in double and folded into a range near the image
+ * (ewa_fold_position), so no position is too far to sample. REPLICATE clamps it to this many
+ * texels beyond the edge, where everything a footprint narrower than that sees is the edge. */
+#define EWA_REPLICATE_REACH 4194304.0
+
 /* Level selection: the level is chosen so that the ellipse's minor axis variance there
  * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
 #define EWA_LEVEL_TARGET_VAR 2.0f
@@ -50,6 +56,7 @@
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
     float N[9];            /* destination -> source homography, row-major, sign-normalised */
+    float N_lo[9];         /* N - (double)(float)N: N to double precision as N + N_lo */
     float border[4];       /* border value, per channel, in the source's units */
     float sigma_r2;        /* reconstruction variance R = sigma_r^2 (texels^2) */
     float sigma_h2;        /* prefilter variance H = sigma_h^2 (pixels^2) */
@@ -67,6 +74,8 @@ typedef struct {
     int band_rows;  /* rows of this launch; dst and texel_counts hold the band only */
     int map_step;   /* remap: step of the float2 map, in float2 elements */
     int num_levels; /* 1 for the exact filter */
+    int src_rows;   /* the source's size (level 0 without margins) */
+    int src_cols;
     int level_rows[EWA_MAX_LEVELS]; /* stored sizes, margins included */
     int level_cols[EWA_MAX_LEVELS];
     int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */

@@ -18,7 +18,12 @@
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,
                             float2* u, float4* K) {
     // K = (du/dx, du/dy, dv/dx, dv/dy).
+#if BORDER == EWA_BORDER_CONSTANT || BORDER == EWA_BORDER_TRANSPARENT
     return ewa_projective_map(args->N, (float)x, (float)y, u, K);
+#else
+    return ewa_projective_map_folded(args->N, args->N_lo, (double)x, (double)y, args->src_cols,
+                                     args->src_rows, BORDER, u, K);
+#endif
 }
 #else
 inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* map, int x, int y,

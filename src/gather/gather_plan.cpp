@@ -82,7 +82,11 @@ int levelsNeeded(const GatherPlan& plan) {
 // horizon, where nothing is sampled).
 double exactTexelsAt(const GatherPlan& plan, double x, double y) {
     double u[2], K[4], V00, V01, V11, detV;
-    if (!ewa_projective_map(plan.N, x, y, u, K)) return 0;
+    bool mapped = borderDefinesEverywhere(plan.border)
+                      ? ewa_projective_map_folded(plan.N, x, y, plan.src_size.width,
+                                                  plan.src_size.height, plan.border, u, K)
+                      : ewa_projective_map(plan.N, x, y, u, K);
+    if (!mapped) return 0;
     const GatherFilter& f = plan.filter;
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
     return CV_PI * f.cutoff2 * std::sqrt(detV) + 2 * std::sqrt(f.cutoff2);
@@ -128,7 +132,12 @@ std::string pyramidOptions(const GatherPlan& plan) {
 
 ewa_gather_args gatherArgs(const GatherPlan& plan) {
     ewa_gather_args args{};
-    for (int i = 0; i < 9; ++i) args.N[i] = static_cast<float>(plan.N.val[i]);
+    for (int i = 0; i < 9; ++i) {
+        args.N[i] = static_cast<float>(plan.N.val[i]);
+        args.N_lo[i] = static_cast<float>(plan.N.val[i] - static_cast<double>(args.N[i]));
+    }
+    args.src_rows = plan.src_size.height;
+    args.src_cols = plan.src_size.width;
     for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
     const GatherFilter& f = plan.filter;
     args.sigma_r2 = static_cast<float>(f.sigma_r2);

@@ -48,6 +48,35 @@ bool ewa_projective_map(const cv::Matx33d& H, double x, double y, double p[2], d
     return true;
 }
 
+double ewa_fold_period(double p, double n) { return p - n * std::floor((p + 0.5) / n); }
+
+double ewa_fold_position(double p, int n, int border) {
+    if (border == EWA_BORDER_WRAP) return ewa_fold_period(p, n);
+    if (border == EWA_BORDER_REFLECT) return ewa_fold_period(p, 2.0 * n);
+    if (border == EWA_BORDER_REFLECT_101) return ewa_fold_period(p, n > 1 ? 2.0 * n - 2.0 : 1.0);
+    double hi = (n - 1) + EWA_REPLICATE_REACH, lo = -EWA_REPLICATE_REACH;
+    return p > hi ? hi + (p - std::floor(p)) : p < lo ? lo - (std::ceil(p) - p) : p;
+}
+
+bool ewa_projective_map_folded(const cv::Matx33d& H, double x, double y, int cols, int rows,
+                               int border, double p[2], double J[4]) {
+    const double* h = H.val;
+    double p2 = h[6] * x + h[7] * y + h[8];
+    if (!(p2 > EWA_HORIZON_EPS * (std::abs(h[6] * x) + std::abs(h[7] * y) + std::abs(h[8])))) {
+        return false;
+    }
+    double px = (h[0] * x + h[1] * y + h[2]) / p2;
+    double py = (h[3] * x + h[4] * y + h[5]) / p2;
+    if (!(std::isfinite(px) && std::isfinite(py))) return false;
+    J[0] = (h[0] - px * h[6]) / p2;
+    J[1] = (h[1] - px * h[7]) / p2;
+    J[2] = (h[3] - py * h[6]) / p2;
+    J[3] = (h[4] - py * h[7]) / p2;
+    p[0] = ewa_fold_position(px, cols, border);
+    p[1] = ewa_fold_position(py, rows, border);
+    return true;
+}
+
 bool ewa_map_valid(const cv::Vec2f& m) {
     return std::abs(m[0]) < EWA_COORD_LIMIT && std::abs(m[1]) < EWA_COORD_LIMIT;
 }

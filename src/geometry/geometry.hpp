@@ -8,6 +8,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "runtime/kernels.hpp"
+
 namespace ewa {
 namespace detail {
 
@@ -21,6 +23,27 @@ int ewa_border_index(int i, int n, int border);
 // EWA_HORIZON_EPS) or p lies beyond EWA_COORD_LIMIT. The gather calls it with N, the splat
 // with M.
 bool ewa_projective_map(const cv::Matx33d& H, double x, double y, double p[2], double J[4]);
+
+// p shifted into [-0.5, n - 0.5) by a multiple of n.
+double ewa_fold_period(double p, double n);
+
+// A source position p along an axis of n texels moved to where the border mode shows the
+// same: by whole periods into [-0.5, period - 0.5) (WRAP: n, REFLECT: 2n, REFLECT_101:
+// 2n - 2), or, REPLICATE, to at most EWA_REPLICATE_REACH texels beyond the edge by a whole
+// number of texels. Only for the modes that define the image everywhere.
+double ewa_fold_position(double p, int n, int border);
+
+// ewa_projective_map for the border modes that define the image everywhere: the point folded
+// by ewa_fold_position into a cols x rows image's range, so no position is too far to
+// sample. False only when p2 is not strictly on the visible side or the point is not finite.
+bool ewa_projective_map_folded(const cv::Matx33d& H, double x, double y, int cols, int rows,
+                               int border, double p[2], double J[4]);
+
+// Whether a border mode defines the image everywhere (REPLICATE, REFLECT, REFLECT_101, WRAP):
+// the gather then maps with ewa_projective_map_folded.
+inline bool borderDefinesEverywhere(int border) {
+    return border != EWA_BORDER_CONSTANT && border != EWA_BORDER_TRANSPARENT;
+}
 
 // Whether a map entry is a position (finite, within EWA_COORD_LIMIT).
 bool ewa_map_valid(const cv::Vec2f& m);

@@ -43,6 +43,10 @@ struct Level {
 
 // The inverse map at output pixel (x, y): source position u and Jacobian K = du/dx.
 bool ewa_inverse_map(const GatherPlan& plan, int x, int y, double u[2], double K[4]) {
+    if (plan.homography && borderDefinesEverywhere(plan.border)) {
+        return ewa_projective_map_folded(plan.N, x, y, plan.src_size.width, plan.src_size.height,
+                                         plan.border, u, K);
+    }
     if (plan.homography) return ewa_projective_map(plan.N, x, y, u, K);
     return ewa_map_at(plan.map.ptr<cv::Vec2f>(), x, y, plan.map.cols, plan.map.rows, plan.map.cols,
                       u, K);

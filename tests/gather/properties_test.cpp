@@ -402,6 +402,51 @@ TEST_F(GatherProperties, HorizonRowsConvergeToTheMean) {
     EXPECT_GT(std::abs(mean[0] - 120.0) + stddev[0], 30.0);
 }
 
+TEST_F(GatherProperties, FarPositionsAreSampledWhereTheBorderDefinesTheImage) {
+    // REPLICATE, REFLECT, REFLECT_101 and WRAP define the image everywhere. A plane to the
+    // horizon at 1e7 texels per world unit looks at source positions past 2^24 texels (beyond
+    // float's integers) in most of its pixels: they are sampled, as the reference samples
+    // them, and none gets the border value.
+    const cv::Size out(96, 72);
+    const cv::Matx33d N = ewa_scenes::groundPlane(out, 12.0, 60.0, 1e7);
+    int far = 0, visible = 0;
+    for (int y = 13; y < out.height; ++y) {
+        for (int x = 0; x < out.width; ++x) {
+            cv::Vec3d p = N * cv::Vec3d(x, y, 1);
+            ++visible;
+            far += std::max(std::abs(p[0] / p[2]), std::abs(p[1] / p[2])) > 16777216.0;
+        }
+    }
+    ASSERT_GT(far, visible / 2);
+    cv::Mat src = ewa_test::randomImage(cv::Size(64, 48), CV_8UC4, 7);
+    const cv::Scalar border(255, 0, 255, 255);
+    for (int mode :
+         {cv::BORDER_REPLICATE, cv::BORDER_REFLECT, cv::BORDER_REFLECT_101, cv::BORDER_WRAP}) {
+        cv::Mat dst, ref_dst;
+        ewa::warpPerspective(src, dst, N, out, cv::WARP_INVERSE_MAP, mode, border);
+        ewa::Params ref;
+        ref.backend = ewa::Backend::Reference;
+        ewa::warpPerspective(src, ref_dst, N, out, cv::WARP_INVERSE_MAP, mode, border, ref);
+        const std::string name = "border " + std::to_string(mode);
+        cv::Mat plane = dst.rowRange(13, out.height);
+        EXPECT_TRUE(imagesNear(plane, ref_dst.rowRange(13, out.height), 1.0, name));
+        cv::Mat is_border;
+        cv::inRange(plane, border, border, is_border);
+        EXPECT_EQ(cv::countNonZero(is_border), 0) << name;
+    }
+    // A tiled checkerboard there averages to its mean grey.
+    cv::Mat board(256, 256, CV_8UC1);
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x) board.at<uchar>(y, x) = ((x / 8 + y / 8) % 2) ? 220 : 20;
+    cv::Mat dst;
+    ewa::warpPerspective(board, dst, N, out, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
+                         cv::Scalar(255));
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(dst.rowRange(14, out.height), mean, stddev);
+    EXPECT_NEAR(mean[0], 120.0, 2.0);
+    EXPECT_LT(stddev[0], 3.0);
+}
+
 TEST_F(GatherProperties, TransparentFillsADestinationItAllocates) {
     // A dst the call allocates has no pixels to keep. It starts as the
     // border value (here: pixels whose source point is outside the image), never as

@@ -55,6 +55,43 @@ TEST(Geometry, ProjectiveJacobianMatchesFiniteDifferences) {
     EXPECT_FALSE(ewa_projective_map(cv::Matx33d(1, 0, 0, 0, 1, 0, 0, 0, 1e-9), 1e3, 1e3, p, J));
 }
 
+TEST(Geometry, FoldedPositionsShowTheSameTexels) {
+    // A position moved by ewa_fold_position lands where the border mode shows the same texel
+    // (a whole number of texels away, in whole periods), near the image, for any distance.
+    for (int border :
+         {cv::BORDER_REPLICATE, cv::BORDER_REFLECT, cv::BORDER_REFLECT_101, cv::BORDER_WRAP}) {
+        for (int n : {1, 2, 5, 1000}) {
+            for (double p : {-1e12 + 0.25, -3e7 - 0.5, -7.0, -0.5, 0.0, 3.75, 1e5 + 0.5, 9e9}) {
+                double f = ewa_fold_position(p, n, border);
+                EXPECT_EQ(f - std::floor(f), p - std::floor(p)) << "fraction kept, p " << p;
+                EXPECT_LE(std::abs(f), n + EWA_REPLICATE_REACH + 1) << "near the image, p " << p;
+                // The texel under the position: the same one, folded or not (exact in double
+                // while |p| < 2^53; the border index of a far integer reduces it exactly).
+                long long i = static_cast<long long>(std::floor(p)), k = std::floor(f);
+                int period = border == cv::BORDER_WRAP      ? n
+                             : border == cv::BORDER_REFLECT ? 2 * n
+                                                            : std::max(2 * n - 2, 1);
+                int i_red = border == cv::BORDER_REPLICATE
+                                ? static_cast<int>(std::max(-2LL, std::min(i, n + 1LL)))
+                                : static_cast<int>(((i % period) + period) % period);
+                int k_red = border == cv::BORDER_REPLICATE
+                                ? static_cast<int>(std::max(-2LL, std::min(k, n + 1LL)))
+                                : static_cast<int>(k);
+                EXPECT_EQ(ewa_border_index(k_red, n, border), ewa_border_index(i_red, n, border))
+                    << "border " << border << " n " << n << " p " << p;
+            }
+        }
+    }
+    // The folded map: a far translation of a WRAP image is the one by its remainder.
+    double p[2], J[4];
+    ASSERT_TRUE(ewa_projective_map_folded(cv::Matx33d(1, 0, 64e8 + 3.5, 0, 1, -48e7, 0, 0, 1), 2, 5,
+                                          64, 48, cv::BORDER_WRAP, p, J));
+    EXPECT_DOUBLE_EQ(p[0], 5.5);
+    EXPECT_DOUBLE_EQ(p[1], 5.0);
+    EXPECT_EQ(J[0], 1.0);
+    EXPECT_EQ(J[3], 1.0);
+}
+
 TEST(Geometry, MapJacobianByCentralDifferences) {
     // A 4x3 map of u = 2x + y^2, v = 3y - x: central inside, one-sided at the edges, zero
     // where both neighbours are invalid.
