@@ -86,8 +86,13 @@ target_link_libraries(ewa_cli_options PUBLIC ewa)
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
-add_executable(ewa-warp src/cli/main.cpp src/cli/demo.cpp)
-target_link_libraries(ewa-warp PRIVATE ewa ewa_cli_options ewa_scenes)
+# The tool's whole run (runTool), for its executable and the command-line fuzz target.
+add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp)
+target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes)
+target_compile_options(ewa_cli_tool PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(ewa-warp src/cli/main.cpp)
+target_link_libraries(ewa-warp PRIVATE ewa_cli_tool)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 
 include(GNUInstallDirs)

@@ -15,7 +15,7 @@ bash scripts/setup.sh clang-14 libclang-rt-14-dev
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DEWA_FUZZ=ON -DEWA_BUILD_BENCH=OFF >/dev/null
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_points fuzz_matrix fuzz_api fuzz_image)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_points fuzz_matrix fuzz_api fuzz_image fuzz_cli)
 cmake --build build-fuzz -j2 --target "${TARGETS[@]}"
 # Kernel builds: the test build's cache when there is one (same sources, same options).
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl_cache}"
