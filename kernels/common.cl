@@ -3,7 +3,8 @@
 //   SRC_T   element type read (uchar, ushort, float)
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
-// and, for ewa_store, DST_T and CONVERT_DST (destination type, saturating conversion).
+// and, for ewa_store, DST_T and CONVERT_DST, CONVERT_DST3, CONVERT_DST4 (destination type, its
+// saturating conversions from float, float3, float4).
 // The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
 // The wider type of the folded projective map: double where the device has it.
@@ -90,8 +91,8 @@ inline ewa_real ewa_fold_position(ewa_real p, int n, int border) {
 }
 
 // ewa_projective_map for the border modes that define the image everywhere: H = hi + lo in
-// ewa_real (float parts), the point folded by ewa_fold_position into a cols x rows image's
-// range, the Jacobian exact. False only when p2 is not strictly on the visible side or the
+// double (float parts; ewa_real), each coordinate beyond EWA_FOLD_FROM folded by
+// ewa_fold_position into a cols x rows image's range, the Jacobian exact. False only when p2 is not strictly on the visible side or the
 // point is not finite.
 inline bool ewa_projective_map_folded(const float* H_hi, const float* H_lo, ewa_real x, ewa_real y,
                                       int cols, int rows, int border, float2* p, float4* J) {
@@ -105,8 +106,9 @@ inline bool ewa_projective_map_folded(const float* H_hi, const float* H_lo, ewa_
     ewa_real4 Jd =
         (ewa_real4)(H[0] - px * H[6], H[1] - px * H[7], H[3] - py * H[6], H[4] - py * H[7]);
     *J = convert_float4(Jd / p2);
-    *p = (float2)((float)ewa_fold_position(px, cols, border),
-                  (float)ewa_fold_position(py, rows, border));
+    if (fabs(px) >= EWA_FOLD_FROM) px = ewa_fold_position(px, cols, border);
+    if (fabs(py) >= EWA_FOLD_FROM) py = ewa_fold_position(py, rows, border);
+    *p = (float2)((float)px, (float)py);
     return true;
 }
 
@@ -234,13 +236,13 @@ inline float ewa_table_weight(__global const float* table, float table_scale, in
 
 #ifdef DST_T
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
+    // The channels converted and stored together (the same saturating rounding as one by one).
+#if CN == 4
+    vstore4(CONVERT_DST4(f), 0, dst + idx);
+#elif CN == 3
+    vstore3(CONVERT_DST3(f.xyz), 0, dst + idx);
+#else
     dst[idx] = CONVERT_DST(f.x);
-#if CN > 1
-    dst[idx + 1] = CONVERT_DST(f.y);
-    dst[idx + 2] = CONVERT_DST(f.z);
-#endif
-#if CN > 3
-    dst[idx + 3] = CONVERT_DST(f.w);
 #endif
 }
 #endif

@@ -38,6 +38,10 @@
  * (ewa_fold_position), so no position is too far to sample. REPLICATE clamps it to this many
  * texels beyond the edge, where everything a footprint narrower than that sees is the edge. */
 #define EWA_REPLICATE_REACH 4194304.0
+/* Positions are folded only beyond this many texels (the pyramid's coarse levels repeat with
+ * the image's period only approximately, so nearer ones stay as they are); the gather maps in
+ * float within it (1/128 texel), in double beyond it or where float sees no point. */
+#define EWA_FOLD_FROM 65536.0f
 
 /* Level selection: the level is chosen so that the ellipse's minor axis variance there
  * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
@@ -53,6 +57,10 @@
  * (scaled down together where they would weigh more: only where a footprint is cut). */
 #define EWA_MAX_NEGATIVE_SHARE 0.5f
 
+/* Output pixels per work-item of ewa_gather: consecutive along a row, as the lanes of its
+ * vector set-up. */
+#define EWA_GATHER_LANES 8
+
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
     float N[9];            /* destination -> source homography, row-major, sign-normalised */
@@ -66,6 +74,7 @@ typedef struct {
     float prefilter_scale; /* share of the pyramid's blur taken out of V (1 or 0) */
     float level_target;    /* minor-axis variance (level texels^2) the level choice aims at */
     float level_floor;     /* smallest eigenvalue of V on a level, once its blur is removed */
+    float gauss_cut;       /* exp(-cutoff2 / 2): the Gaussian's value at the cut-off */
     int dst_rows;
     int dst_cols;
     int dst_step;   /* in elements of the destination type */

@@ -21,6 +21,12 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 #if BORDER == EWA_BORDER_CONSTANT || BORDER == EWA_BORDER_TRANSPARENT
     return ewa_projective_map(args->N, (float)x, (float)y, u, K);
 #else
+    // In float where that is exact enough (positions within EWA_FOLD_FROM texels, the common
+    // case), else in double and folded near the image.
+    if (ewa_projective_map(args->N, (float)x, (float)y, u, K) && fabs(u->x) < EWA_FOLD_FROM &&
+        fabs(u->y) < EWA_FOLD_FROM) {
+        return true;
+    }
     return ewa_projective_map_folded(args->N, args->N_lo, (double)x, (double)y, args->src_cols,
                                      args->src_rows, BORDER, u, K);
 #endif
@@ -62,6 +68,66 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     }
     *sum += s0 + s1;
     *wsum += ws0 + ws1;
+}
+
+// Texels per step of ewa_gauss_run_vec: eight single-channel texels fill a float8, four of
+// three or four channels a float8 and a float4, or a float16.
+#if CN == 1
+#define EWA_RUN_STEP 8
+#else
+#define EWA_RUN_STEP 4
+#endif
+
+// ewa_gauss_run over consecutive texels (stride CN) as vectors: EWA_RUN_STEP texels at a
+// time, their CN channels loaded together, their weights exp(-q / 2) - gauss_cut computed as
+// one vector (0 from the cut-off on, so lanes past the run's end weigh nothing). Reads the
+// run rounded up to a whole number of steps: the caller keeps that inside the stored line.
+inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a, float bj, float qj,
+                              float gauss_cut, float4* sum, float* wsum) {
+#if CN == 1
+    const float8 lane = (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+    float8 acc = (float8)(0.f), ws = (float8)(0.f);
+    for (int c = 0; c < n; c += 8, di += 8.f) {
+        float8 d = di + lane;
+        float8 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
+        acc += w * convert_float8(vload8(0, t + c));
+        ws += w;
+    }
+    float4 a4 = acc.lo + acc.hi, w4 = ws.lo + ws.hi;
+    (*sum).x += (a4.x + a4.y) + (a4.z + a4.w);
+    *wsum += (w4.x + w4.y) + (w4.z + w4.w);
+#else
+    const float4 lane = (float4)(0.f, 1.f, 2.f, 3.f);
+    float4 ws = (float4)(0.f);
+#if CN == 4
+    float16 acc = (float16)(0.f);
+#else
+    float8 acc_a = (float8)(0.f);
+    float4 acc_b = (float4)(0.f);
+#endif
+    for (int c = 0; c < n; c += 4, di += 4.f) {
+        float4 d = di + lane;
+        float4 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
+        ws += w;
+#if CN == 4
+        acc +=
+            (float16)(w.s0000, w.s1111, w.s2222, w.s3333) * convert_float16(vload16(0, t + c * 4));
+#else
+        // Four texels of three channels: twelve elements, as a float8 and a float4.
+        __global const SRC_T* p = t + c * 3;
+        acc_a += (float8)(w.s000, w.s111, w.s22) * convert_float8(vload8(0, p));
+        acc_b += (float4)(w.s2, w.s333) * convert_float4(vload4(0, p + 8));
+#endif
+    }
+#if CN == 4
+    *sum += (acc.s0123 + acc.s4567) + (acc.s89ab + acc.scdef);
+#else
+    *sum += (float4)(acc_a.s0 + acc_a.s3 + acc_a.s6 + acc_b.s1,
+                     acc_a.s1 + acc_a.s4 + acc_a.s7 + acc_b.s2,
+                     acc_a.s2 + acc_a.s5 + acc_b.s0 + acc_b.s3, 0.f);
+#endif
+    *wsum += (ws.s0 + ws.s1) + (ws.s2 + ws.s3);
+#endif
 }
 
 // A table filter's weight w on texel value f: the positive part into *sum, *wsum and the
@@ -156,6 +222,63 @@ inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, 
     vstore8(i1v, 0, i1s);
 }
 
+// The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it), with
+// the ellipse q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
+// exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four
+// texels as one load. ewa_filter_level's path for the ellipses that fit (the common case:
+// the pyramid keeps ellipses near a texel wide, and unwarped pixels have small ones), with
+// no per-line set-up and no branch per texel. Adds to *acc, returns the weight sum.
+inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
+                                float v, float a, float b2, float c, float gauss_cut, float cutoff2,
+                                float4* acc, int* texels) {
+    const float16 col =
+        (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f);
+    const float16 row =
+        (float16)(0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f, 2.f, 2.f, 2.f, 2.f, 3.f, 3.f, 3.f, 3.f);
+    float16 dx = ((float)x0 - u) + col, dy = ((float)y0 - v) + row;
+    float16 q = (a * dx + b2 * dy) * dx + c * dy * dy;
+    float16 w = fmax(exp(-0.5f * q) - gauss_cut, 0.f);
+#if COUNT_TEXELS
+    int16 inside = q <= cutoff2;  // -1 per texel inside
+    int8 i8 = inside.lo + inside.hi;
+    int4 i4 = i8.lo + i8.hi;
+    *texels -= (i4.x + i4.y) + (i4.z + i4.w);
+#endif
+    __global const SRC_T* p = level + y0 * step + x0 * CN;
+#if CN == 4
+    float16 s = (float16)(w.s0000, w.s1111, w.s2222, w.s3333) * convert_float16(vload16(0, p));
+    s += (float16)(w.s4444, w.s5555, w.s6666, w.s7777) * convert_float16(vload16(0, p + step));
+    s += (float16)(w.s8888, w.s9999, w.saaaa, w.sbbbb) * convert_float16(vload16(0, p + 2 * step));
+    s += (float16)(w.scccc, w.sdddd, w.seeee, w.sffff) * convert_float16(vload16(0, p + 3 * step));
+    *acc += (s.s0123 + s.s4567) + (s.s89ab + s.scdef);
+#elif CN == 3
+    // Rows of twelve elements, as a float8 and a float4.
+    float8 sa = (float8)(0.f);
+    float4 sb = (float4)(0.f);
+    sa += (float8)(w.s000, w.s111, w.s22) * convert_float8(vload8(0, p));
+    sb += (float4)(w.s2, w.s333) * convert_float4(vload4(0, p + 8));
+    sa += (float8)(w.s444, w.s555, w.s66) * convert_float8(vload8(0, p + step));
+    sb += (float4)(w.s6, w.s777) * convert_float4(vload4(0, p + step + 8));
+    sa += (float8)(w.s888, w.s999, w.saa) * convert_float8(vload8(0, p + 2 * step));
+    sb += (float4)(w.sa, w.sbbb) * convert_float4(vload4(0, p + 2 * step + 8));
+    sa += (float8)(w.sccc, w.sddd, w.see) * convert_float8(vload8(0, p + 3 * step));
+    sb += (float4)(w.se, w.sfff) * convert_float4(vload4(0, p + 3 * step + 8));
+    *acc += (float4)(sa.s0 + sa.s3 + sa.s6 + sb.s1, sa.s1 + sa.s4 + sa.s7 + sb.s2,
+                     sa.s2 + sa.s5 + sb.s0 + sb.s3, 0.f);
+#else
+    float16 t =
+        (float16)(convert_float4(vload4(0, p)), convert_float4(vload4(0, p + step)),
+                  convert_float4(vload4(0, p + 2 * step)), convert_float4(vload4(0, p + 3 * step)));
+    float16 s = w * t;
+    float8 s8 = s.lo + s.hi;
+    float4 s4 = s8.lo + s8.hi;
+    (*acc).x += (s4.x + s4.y) + (s4.z + s4.w);
+#endif
+    float8 w8 = w.lo + w.hi;
+    float4 w4 = w8.lo + w8.hi;
+    return (w4.x + w4.y) + (w4.z + w4.w);
+}
+
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). Every filter's weight is table(q) (ewa_table_weight): the Gaussian's is
@@ -167,7 +290,7 @@ inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, 
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,
-                              float4* acc, float4* lo, float4* hi, int* texels) {
+                              float gauss_cut, float4* acc, float4* lo, float4* hi, int* texels) {
     // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
     // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
     bool by_columns = V11 > V00;
@@ -177,6 +300,23 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     int line_stride = by_columns ? CN : step, along_stride = by_columns ? step : CN;
 
     float inv_det = 1.f / det;
+#if FILTER == EWA_FILTER_GAUSSIAN
+    {
+        // An ellipse within 4 x 4 texels of the stored level: ewa_filter_window4.
+        float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
+        int x0 = (int)ceil(u - hx), y0 = (int)ceil(v - hy);
+        if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + 3 < cols && y0 + 3 < rows) {
+            float4 sum = (float4)(0.f);
+            float wsum =
+                ewa_filter_window4(level, step, x0, y0, u, v, V11 * inv_det, -2.f * V01 * inv_det,
+                                   V00 * inv_det, gauss_cut, cutoff2, &sum, texels);
+            *acc = sum;
+            *lo = sum;
+            *hi = sum;
+            return wsum;
+        }
+    }
+#endif
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float half_p = ewa_half_extent(cutoff2, Vpp);
@@ -223,8 +363,15 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a, bj, qj,
                                   table, table_scale, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
-                    ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj, qj,
-                                  table, table_scale, &sum, &wsum);
+                    // Along a stored row, forwards, with room for the last step's lanes:
+                    // vectors; otherwise one texel at a time.
+                    int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
+                    if (along_stride == CN && dir > 0 && k + span <= n_along) {
+                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, gauss_cut, &sum, &wsum);
+                    } else {
+                        ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
+                                      qj, table, table_scale, &sum, &wsum);
+                    }
 #endif
                 } else if (BORDER == EWA_BORDER_CONSTANT) {
                     for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
@@ -270,7 +417,7 @@ inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather
     float wsum =
         ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
                          args->level_step[L], u, v, V00, V01, V11, det, args->cutoff2, border,
-                         table, args->table_scale, &acc, &lo, &hi, texels);
+                         table, args->table_scale, args->gauss_cut, &acc, &lo, &hi, texels);
     if (!(wsum > 0.f)) return false;
     *out = acc / wsum;
 #if FILTER == EWA_FILTER_TABLE && ANTI_RINGING
@@ -372,50 +519,234 @@ inline float4 ewa_encode_colour(float4 f) {
     return f;
 }
 
-__kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
-                         __global const float2* map, __global int* texel_counts,
-                         const ewa_gather_args args, __global const float* table) {
-    int x = get_global_id(0);
-    int band_y = get_global_id(1);
-    if (x >= args.dst_cols || band_y >= args.band_rows) return;
-    int y = args.dst_y0 + band_y;  // the row in the whole destination
-    int dst_idx = args.dst_offset + band_y * args.dst_step + x * CN;
-    float4 border = vload4(0, args.border);
+// One output pixel (x, band_y) of the band, by the general path: every map, border, filter
+// and level case.
+inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
+                             __global const float2* map, __global int* texel_counts,
+                             const ewa_gather_args* args, __global const float* table, int x,
+                             int band_y) {
+    int y = args->dst_y0 + band_y;  // the row in the whole destination
+    int dst_idx = args->dst_offset + band_y * args->dst_step + x * CN;
+    float4 border = vload4(0, args->border);
     int texels = 0;
 
     // Inverse map and its Jacobian.
     float2 u;
     float4 K;
-    bool have = ewa_inverse_map(&args, map, x, y, &u, &K);
+    bool have = ewa_inverse_map(args, map, x, y, &u, &K);
 #if BORDER == EWA_BORDER_TRANSPARENT
     // As cv::warpPerspective: a pixel whose source point falls outside the area the image
     // covers, [-0.5, cols - 0.5) x [-0.5, rows - 0.5), is left alone. (That also keeps the
     // normalisation well conditioned: a good part of the ellipse's weight lies inside.)
-    have = have && u.x >= -0.5f && u.y >= -0.5f && u.x < (float)args.level_cols[0] - 0.5f &&
-           u.y < (float)args.level_rows[0] - 0.5f;
+    have = have && u.x >= -0.5f && u.y >= -0.5f && u.x < (float)args->src_cols - 0.5f &&
+           u.y < (float)args->src_rows - 0.5f;
 #endif
 
     // Source-space variance V (DESIGN.md 3.3; the table filters' ellipse).
     float V00, V01, V11, detV;
     have = have &&
-           ewa_source_variance(FILTER, K, args.sigma_h2, args.sigma_r2, &V00, &V01, &V11, &detV);
+           ewa_source_variance(FILTER, K, args->sigma_h2, args->sigma_r2, &V00, &V01, &V11, &detV);
 
     float4 result = border;
     bool hit = false;
 #if PYRAMID
-    hit = have && ewa_sample_pyramid(levels, &args, u, V00, V01, V11, detV, border, table, &result,
-                                     &texels);
+    hit = have &&
+          ewa_sample_pyramid(levels, args, u, V00, V01, V11, detV, border, table, &result, &texels);
 #else
-    hit = have && ewa_half_extent(args.cutoff2, V00) < EWA_COORD_LIMIT &&
-          ewa_half_extent(args.cutoff2, V11) < EWA_COORD_LIMIT &&
-          ewa_filter_normalised(levels, &args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
+    hit = have && ewa_half_extent(args->cutoff2, V00) < EWA_COORD_LIMIT &&
+          ewa_half_extent(args->cutoff2, V11) < EWA_COORD_LIMIT &&
+          ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
                                 &result, &texels);
 #endif
 #if COUNT_TEXELS
-    texel_counts[band_y * args.dst_cols + x] = texels;
+    texel_counts[band_y * args->dst_cols + x] = texels;
 #endif
 #if BORDER == EWA_BORDER_TRANSPARENT
     if (!hit) return;  // a pixel with no weight keeps what dst held
 #endif
     ewa_store(dst, dst_idx, ewa_encode_colour(result));
+}
+
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
+// A level's ellipse for EWA_GATHER_LANES pixels at level L (as ewa_sample_level): V / 4^L less
+// the pyramid's blur, its smallest eigenvalue floored; the inverse's coefficients (a, b2, c)
+// of q = (a dx + b2 dy) dx + c dy^2, the bounding half-extents and the position in the level.
+// Level 0 keeps V and its determinant as they are (as ewa_sample_pyramid does).
+inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, float8 uy,
+                               float8 V00, float8 V01, float8 V11, float8 detV, float8* a,
+                               float8* b2, float8* c, float8* hx, float8* hy, float8* px,
+                               float8* py) {
+    float8 Lf = convert_float8(L);
+    float8 scale = exp2(-2.f * Lf);
+    float8 pre = (1.f - scale) * (args->prefilter_scale / 3.f);
+    float8 v00 = V00 * scale - pre, v01 = V01 * scale, v11 = V11 * scale - pre;
+    float8 mean = 0.5f * (v00 + v11), d = 0.5f * (v00 - v11);
+    float8 lift = fmax(args->level_floor - (mean - sqrt(d * d + v01 * v01)), 0.f);
+    v00 += lift;
+    v11 += lift;
+    int8 base = L == 0;
+    v00 = select(v00, V00, base);
+    v01 = select(v01, V01, base);
+    v11 = select(v11, V11, base);
+    float8 det = select(v00 * v11 - v01 * v01, detV, base);
+    float8 inv_det = 1.f / det;
+    *a = v11 * inv_det;
+    *b2 = -2.f * v01 * inv_det;
+    *c = v00 * inv_det;
+    *hx = sqrt(args->cutoff2 * v00);
+    *hy = sqrt(args->cutoff2 * v11);
+    float8 inv = exp2(-Lf);
+    float origin[EWA_GATHER_LANES];
+    for (int l = 0; l < EWA_GATHER_LANES; ++l) origin[l] = (float)args->level_origin[L[l]];
+    float8 o = vload8(0, origin);
+    *px = ux * inv + o;
+    *py = uy * inv + o;
+}
+
+// Whether each lane's ellipse at level L fits ewa_filter_window4's window inside the stored
+// level; *x0, *y0 its first texel.
+inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8 px,
+                             float8 py, int8* x0, int8* y0) {
+    int cols[EWA_GATHER_LANES], rows[EWA_GATHER_LANES];
+    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+        cols[l] = args->level_cols[L[l]];
+        rows[l] = args->level_rows[L[l]];
+    }
+    *x0 = convert_int8(ceil(px - hx));
+    *y0 = convert_int8(ceil(py - hy));
+    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 & *x0 + 3 < vload8(0, cols) &
+           *y0 + 3 < vload8(0, rows);
+}
+
+// EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
+// the per-pixel set-up (map, variance, anisotropy clamp, level choice, each level's ellipse)
+// as vectors, one pixel per lane, then each pixel whose ellipses fit a 4 x 4 window of their
+// levels filtered there (ewa_filter_window4); the others, and any pixel near a case the set-up
+// leaves out (far positions, the horizon, past the top level), by ewa_gather_pixel.
+inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
+                             __global const float2* map, __global int* texel_counts,
+                             const ewa_gather_args* args, __global const float* table, int x0,
+                             int band_y) {
+    const float* N = args->N;
+    float8 x = (float)x0 + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+    float y = (float)(args->dst_y0 + band_y);
+    // The map and its Jacobian (ewa_projective_map).
+    float8 p2 = N[6] * x + N[7] * y + N[8];
+    int8 ok = p2 > EWA_HORIZON_EPS * (fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]));
+    float8 ux = (N[0] * x + N[1] * y + N[2]) / p2, uy = (N[3] * x + N[4] * y + N[5]) / p2;
+    ok &= fabs(ux) < EWA_FOLD_FROM & fabs(uy) < EWA_FOLD_FROM;
+#if BORDER == EWA_BORDER_TRANSPARENT
+    ok &= ux >= -0.5f & uy >= -0.5f & ux < (float)args->src_cols - 0.5f &
+          uy < (float)args->src_rows - 0.5f;
+#endif
+    float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
+    float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
+    // V = s2 K K^T + t2 I and |V| (ewa_gaussian_variance).
+    float s2 = args->sigma_h2, t2 = args->sigma_r2;
+    float8 V00 = s2 * (K0 * K0 + K1 * K1) + t2, V01 = s2 * (K0 * K2 + K1 * K3);
+    float8 V11 = s2 * (K2 * K2 + K3 * K3) + t2;
+    float8 detK = K0 * K3 - K1 * K2;
+    float8 detV = s2 * s2 * detK * detK + t2 * (V00 + V11 - t2);
+    float8 d = 0.5f * (V00 - V11);
+    ok &= isfinite(V00 + V11 + detV) & fmax(fabs(d), fabs(V01)) < 1e18f;
+    // Anisotropy clamp and level choice (ewa_sample_pyramid).
+    float8 lmax = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
+    float8 lmin = detV / lmax;
+    int8 clamped = lmax > args->max_aniso2 * lmin;
+    float8 lmin_new = lmax / args->max_aniso2;
+    float8 s = (lmax - lmin_new) / (lmax - lmin);
+    V00 = select(V00, lmin_new + s * (V00 - lmin), clamped);
+    V01 = select(V01, s * V01, clamped);
+    V11 = select(V11, lmin_new + s * (V11 - lmin), clamped);
+    detV = select(detV, lmax * lmin_new, clamped);
+    lmin = select(lmin, lmin_new, clamped);
+    int top = args->num_levels - 1;
+    float8 level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
+    ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
+    int8 L0 = min(convert_int8(floor(level)), top);
+    float8 t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
+    // Both levels' ellipses, and whether they fit the window.
+    float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy;
+    int8 fx0, fy0, cx0, cy0;
+    ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
+                       &fpy);
+    ok &= ewa_window_fits8(args, L0, fhx, fhy, fpx, fpy, &fx0, &fy0);
+    if (any(t > 0.f)) {  // some pixel blends in the next level
+        int8 L1 = min(L0 + 1, top);
+        ewa_level_ellipse8(args, L1, ux, uy, V00, V01, V11, detV, &ca, &cb, &cc, &chx, &chy, &cpx,
+                           &cpy);
+        ok &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, cpx, cpy, &cx0, &cy0);
+    }
+
+    // Each pixel.
+    int oks[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES], fys[EWA_GATHER_LANES],
+        cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES];
+    float ts[EWA_GATHER_LANES], f[7][EWA_GATHER_LANES], g[7][EWA_GATHER_LANES];
+    vstore8(ok, 0, oks);
+    vstore8(L0, 0, Ls);
+    vstore8(fx0, 0, fxs);
+    vstore8(fy0, 0, fys);
+    vstore8(cx0, 0, cxs);
+    vstore8(cy0, 0, cys);
+    vstore8(t, 0, ts);
+    vstore8(fpx, 0, f[0]);
+    vstore8(fpy, 0, f[1]);
+    vstore8(fa, 0, f[2]);
+    vstore8(fb, 0, f[3]);
+    vstore8(fc, 0, f[4]);
+    vstore8(cpx, 0, g[0]);
+    vstore8(cpy, 0, g[1]);
+    vstore8(ca, 0, g[2]);
+    vstore8(cb, 0, g[3]);
+    vstore8(cc, 0, g[4]);
+    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
+    for (int l = 0; l < n; ++l) {
+        int texels = 0;
+        bool done = false;
+        if (oks[l]) {
+            int L = Ls[l];
+            float4 fine = (float4)(0.f), coarse = (float4)(0.f);
+            float wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L],
+                                          fxs[l], fys[l], f[0][l], f[1][l], f[2][l], f[3][l],
+                                          f[4][l], args->gauss_cut, args->cutoff2, &fine, &texels);
+            float4 result = fine / wf;
+            bool good = wf > 0.f;
+            if (ts[l] > 0.f) {
+                float wc =
+                    ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
+                                       cxs[l], cys[l], g[0][l], g[1][l], g[2][l], g[3][l], g[4][l],
+                                       args->gauss_cut, args->cutoff2, &coarse, &texels);
+                good = good && wc > 0.f;
+                result = mix(result, coarse / wc, ts[l]);
+            }
+            if (good) {
+#if COUNT_TEXELS
+                texel_counts[band_y * args->dst_cols + x0 + l] = texels;
+#endif
+                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                          ewa_encode_colour(result));
+                done = true;
+            }
+        }
+        if (!done) ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+    }
+}
+#endif
+
+// EWA_GATHER_LANES consecutive output pixels per work-item (DESIGN.md, docs/design.md
+// "Throughput").
+__kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
+                         __global const float2* map, __global int* texel_counts,
+                         const ewa_gather_args args, __global const float* table) {
+    int x0 = get_global_id(0) * EWA_GATHER_LANES;
+    int band_y = get_global_id(1);
+    if (x0 >= args.dst_cols || band_y >= args.band_rows) return;
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
+    ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y);
+#else
+    int n = min(EWA_GATHER_LANES, args.dst_cols - x0);
+    for (int l = 0; l < n; ++l) {
+        ewa_gather_pixel(levels, dst, map, texel_counts, &args, table, x0 + l, band_y);
+    }
+#endif
 }

@@ -28,8 +28,8 @@ for t in "${TARGETS[@]}"; do
     mkdir -p "build-fuzz/corpus/$t" "build-fuzz/crashes/$t"
     log="build-fuzz/$t.log"
     if ! "build-fuzz/tests/fuzz/$t" -max_total_time="${FUZZ_SECONDS:-60}" -timeout=30 \
-        -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="build-fuzz/crashes/$t/" \
-        "build-fuzz/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1; then
+        -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$PWD/build-fuzz/crashes/$t/" \
+        "$PWD/build-fuzz/corpus/$t" "$PWD/tests/fuzz/corpus/$t" >"$log" 2>&1; then
         echo "FUZZ FINDING: $t; input in build-fuzz/crashes/$t/, log $log" >&2
         tail -40 "$log" >&2
         for f in build-fuzz/crashes/"$t"/*; do

@@ -70,9 +70,10 @@ void enqueueBand(Context::Impl& ctx, GatherKernel& g, const ewa_gather_args& arg
     g.kernel.setArg(kArgDst, dst_buf);
     g.kernel.setArg(kArgCounts, count_buf);
     g.kernel.setArg(kArgArgs, sizeof(args), &args);
-    ctx.queue.enqueueNDRangeKernel(g.kernel, cl::NullRange,
-                                   cl::NDRange(args.dst_cols, args.band_rows), cl::NullRange,
-                                   nullptr, ctx.newEvent(events));
+    ctx.queue.enqueueNDRangeKernel(
+        g.kernel, cl::NullRange,
+        cl::NDRange((args.dst_cols + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES, args.band_rows),
+        cl::NullRange, nullptr, ctx.newEvent(events));
 }
 
 void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploads,

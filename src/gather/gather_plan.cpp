@@ -148,6 +148,7 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
     args.prefilter_scale = static_cast<float>(f.prefilter_scale);
     args.level_target = static_cast<float>(f.level_target);
     args.level_floor = static_cast<float>(f.level_floor);
+    args.gauss_cut = static_cast<float>(std::exp(-0.5 * f.cutoff2));
     args.dst_rows = plan.dsize.height;
     args.dst_cols = plan.dsize.width;
     args.band_rows = plan.dsize.height;

@@ -72,8 +72,8 @@ bool ewa_projective_map_folded(const cv::Matx33d& H, double x, double y, int col
     J[1] = (h[1] - px * h[7]) / p2;
     J[2] = (h[3] - py * h[6]) / p2;
     J[3] = (h[4] - py * h[7]) / p2;
-    p[0] = ewa_fold_position(px, cols, border);
-    p[1] = ewa_fold_position(py, rows, border);
+    p[0] = std::abs(px) >= EWA_FOLD_FROM ? ewa_fold_position(px, cols, border) : px;
+    p[1] = std::abs(py) >= EWA_FOLD_FROM ? ewa_fold_position(py, rows, border) : py;
     return true;
 }
 

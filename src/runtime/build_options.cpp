@@ -16,12 +16,13 @@ std::string elementTypeName(int depth) {
     }
 }
 
-std::string convertName(int depth) {
+std::string convertName(int depth, int n) {
+    const std::string width = n > 1 ? std::to_string(n) : std::string();
     switch (depth) {
         case CV_8U:
-            return "convert_uchar_sat_rte";
+            return "convert_uchar" + width + "_sat_rte";
         case CV_16U:
-            return "convert_ushort_sat_rte";
+            return "convert_ushort" + width + "_sat_rte";
         default:
             return "";  // float: identity
     }
@@ -29,7 +30,8 @@ std::string convertName(int depth) {
 
 std::string pixelOptions(const std::string& src_t, int depth, int cn, int border) {
     return "-cl-std=CL1.2 -DSRC_T=" + src_t + " -DDST_T=" + elementTypeName(depth) +
-           " -DCONVERT_DST=" + convertName(depth) + " -DCN=" + std::to_string(cn) +
+           " -DCONVERT_DST=" + convertName(depth, 1) + " -DCONVERT_DST3=" + convertName(depth, 3) +
+           " -DCONVERT_DST4=" + convertName(depth, 4) + " -DCN=" + std::to_string(cn) +
            " -DBORDER=" + std::to_string(border);
 }
 

@@ -9,11 +9,12 @@ namespace detail {
 // OpenCL C element type for a cv depth: uchar, ushort or float.
 std::string elementTypeName(int depth);
 
-// The kernels' saturating conversion from float to that type (float: none, "").
-std::string convertName(int depth);
+// The kernels' saturating conversion from float (n = 1) or floatn to that type (float: none,
+// "").
+std::string convertName(int depth, int n);
 
-// SRC_T (the element type read), DST_T and CONVERT_DST for the destination depth, CN and
-// BORDER.
+// SRC_T (the element type read), DST_T and CONVERT_DST (CONVERT_DST3, CONVERT_DST4 for
+// vectors) for the destination depth, CN and BORDER.
 std::string pixelOptions(const std::string& src_t, int depth, int cn, int border);
 
 }  // namespace detail
