@@ -222,6 +222,48 @@ inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, 
     vstore8(i1v, 0, i1s);
 }
 
+// A level position p along an axis of n stored texels moved where the border mode shows the
+// same texels, the way the general path's runs index them (ewa_run_start): WRAP by whole
+// periods n into [0, n); REFLECT, REFLECT_101 by whole periods (2n, 2n - 2), then mirrored
+// into the image, which flips the sign of *flip. Other modes: p as it is. So that the
+// window paths also take ellipses over the image's periodic copies.
+inline float ewa_fold_level(float p, int n, float* flip) {
+#if BORDER == EWA_BORDER_WRAP
+    return p - (float)n * floor(p / (float)n);
+#elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
+#if BORDER == EWA_BORDER_REFLECT
+    int period = 2 * n, back = period - 1;  // phase s >= n is stored at back - s
+#else
+    int period = max(2 * n - 2, 1), back = period;
+#endif
+    float s = p - (float)period * floor(p / (float)period);
+    if (s < (float)n) return s;
+    *flip = -*flip;
+    return (float)back - s;
+#else
+    return p;
+#endif
+}
+
+// ewa_fold_level for eight positions, each with its own n; *flip is -1 where mirrored.
+inline float8 ewa_fold_level8(float8 p, float8 n, float8* flip) {
+#if BORDER == EWA_BORDER_WRAP
+    return p - n * floor(p / n);
+#elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
+#if BORDER == EWA_BORDER_REFLECT
+    float8 period = 2.f * n, back = period - 1.f;
+#else
+    float8 period = fmax(2.f * n - 2.f, 1.f), back = period;
+#endif
+    float8 s = p - period * floor(p / period);
+    int8 mirrored = s >= n;
+    *flip = select(*flip, -*flip, mirrored);
+    return select(s, back - s, mirrored);
+#else
+    return p;
+#endif
+}
+
 // The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it), with
 // the ellipse q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
 // exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four
@@ -302,14 +344,17 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float inv_det = 1.f / det;
 #if FILTER == EWA_FILTER_GAUSSIAN
     {
-        // An ellipse within 4 x 4 texels of the stored level: ewa_filter_window4.
+        // An ellipse within 4 x 4 texels of the stored level: ewa_filter_window4. Positions on
+        // the image's periodic copies are moved onto the image first.
+        float flip = 1.f;
+        float wu = ewa_fold_level(u, cols, &flip), wv = ewa_fold_level(v, rows, &flip);
         float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
-        int x0 = (int)ceil(u - hx), y0 = (int)ceil(v - hy);
+        int x0 = (int)ceil(wu - hx), y0 = (int)ceil(wv - hy);
         if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + 3 < cols && y0 + 3 < rows) {
             float4 sum = (float4)(0.f);
-            float wsum =
-                ewa_filter_window4(level, step, x0, y0, u, v, V11 * inv_det, -2.f * V01 * inv_det,
-                                   V00 * inv_det, gauss_cut, cutoff2, &sum, texels);
+            float wsum = ewa_filter_window4(level, step, x0, y0, wu, wv, V11 * inv_det,
+                                            -2.f * flip * V01 * inv_det, V00 * inv_det, gauss_cut,
+                                            cutoff2, &sum, texels);
             *acc = sum;
             *lo = sum;
             *hi = sum;
@@ -605,17 +650,21 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
 
 // Whether each lane's ellipse at level L fits ewa_filter_window4's window inside the stored
 // level; *x0, *y0 its first texel.
-inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8 px,
-                             float8 py, int8* x0, int8* y0) {
-    int cols[EWA_GATHER_LANES], rows[EWA_GATHER_LANES];
+inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8* px,
+                             float8* py, float8* b2, int8* x0, int8* y0) {
+    float cols[EWA_GATHER_LANES], rows[EWA_GATHER_LANES];
     for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-        cols[l] = args->level_cols[L[l]];
-        rows[l] = args->level_rows[L[l]];
+        cols[l] = (float)args->level_cols[L[l]];
+        rows[l] = (float)args->level_rows[L[l]];
     }
-    *x0 = convert_int8(ceil(px - hx));
-    *y0 = convert_int8(ceil(py - hy));
-    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 & *x0 + 3 < vload8(0, cols) &
-           *y0 + 3 < vload8(0, rows);
+    float8 c = vload8(0, cols), r = vload8(0, rows), flip = (float8)(1.f);
+    *px = ewa_fold_level8(*px, c, &flip);  // onto the image, as ewa_fold_level
+    *py = ewa_fold_level8(*py, r, &flip);
+    *b2 *= flip;
+    *x0 = convert_int8(ceil(*px - hx));
+    *y0 = convert_int8(ceil(*py - hy));
+    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 & convert_float8(*x0) + 3.f < c &
+           convert_float8(*y0) + 3.f < r;
 }
 
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
@@ -670,12 +719,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     int8 fx0, fy0, cx0, cy0;
     ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
                        &fpy);
-    ok &= ewa_window_fits8(args, L0, fhx, fhy, fpx, fpy, &fx0, &fy0);
+    ok &= ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0);
     if (any(t > 0.f)) {  // some pixel blends in the next level
         int8 L1 = min(L0 + 1, top);
         ewa_level_ellipse8(args, L1, ux, uy, V00, V01, V11, detV, &ca, &cb, &cc, &chx, &chy, &cpx,
                            &cpy);
-        ok &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, cpx, cpy, &cx0, &cy0);
+        ok &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
     }
 
     // Each pixel.
