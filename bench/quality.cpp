@@ -333,8 +333,14 @@ int main(int argc, char** argv) {
             ms = timed([&] { return runEwa(s, p); }, &img);
             report(std::string("ewa_") + name, img, ms);
             p.pyramid = false;
-            ms = timed([&] { return runEwa(s, p); }, &img);
-            report(std::string("ewa_") + name + "_exact", img, ms);
+            try {
+                ms = timed([&] { return runEwa(s, p); }, &img);
+                report(std::string("ewa_") + name + "_exact", img, ms);
+            } catch (const cv::Exception&) {  // past the exact filter's cost limit
+                std::printf("%-20s %-34s %35s\n", s.name.c_str(),
+                            (std::string("ewa_") + name + "_exact").c_str(),
+                            "refused (exact-filter cost limit)");
+            }
         }
         if (s.border != cv::BORDER_WRAP) {
             ms = timed([&] { return runSplat(s); }, &img);

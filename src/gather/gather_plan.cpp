@@ -89,6 +89,12 @@ double exactTexelsAt(const GatherPlan& plan, double x, double y) {
     if (!mapped) return 0;
     const GatherFilter& f = plan.filter;
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
+    // The kernel gives the border value, visiting nothing, where the ellipse reaches past
+    // EWA_COORD_LIMIT.
+    if (!(ewa_half_extent(f.cutoff2, V00) < EWA_COORD_LIMIT &&
+          ewa_half_extent(f.cutoff2, V11) < EWA_COORD_LIMIT)) {
+        return 0;
+    }
     return CV_PI * f.cutoff2 * std::sqrt(detV) + 2 * std::sqrt(f.cutoff2);
 }
 
