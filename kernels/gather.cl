@@ -620,7 +620,7 @@ inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
 inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, float8 uy,
                                float8 V00, float8 V01, float8 V11, float8 detV, float8* a,
                                float8* b2, float8* c, float8* hx, float8* hy, float8* px,
-                               float8* py) {
+                               float8* py, float8* V) {
     float8 Lf = convert_float8(L);
     float8 scale = exp2(-2.f * Lf);
     float8 pre = (1.f - scale) * (args->prefilter_scale / 3.f);
@@ -634,6 +634,10 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     v01 = select(v01, V01, base);
     v11 = select(v11, V11, base);
     float8 det = select(v00 * v11 - v01 * v01, detV, base);
+    V[0] = v00;  // the level's V and |V|, for ewa_filter_normalised
+    V[1] = v01;
+    V[2] = v11;
+    V[3] = det;
     float8 inv_det = 1.f / det;
     *a = v11 * inv_det;
     *b2 = -2.f * v01 * inv_det;
@@ -715,23 +719,36 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     int8 L0 = min(convert_int8(floor(level)), top);
     float8 t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
     // Both levels' ellipses, and whether they fit the window.
-    float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy;
+    float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy, fV[4], cV[4];
     int8 fx0, fy0, cx0, cy0;
-    ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
-                       &fpy);
-    ok &= ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0);
+    ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx, &fpy,
+                       fV);
+    float8 fu = fpx, fv = fpy;  // before the window's fold, for the general path
+    int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0);
+    float8 cu = (float8)(0.f), cv = (float8)(0.f);
     if (any(t > 0.f)) {  // some pixel blends in the next level
         int8 L1 = min(L0 + 1, top);
         ewa_level_ellipse8(args, L1, ux, uy, V00, V01, V11, detV, &ca, &cb, &cc, &chx, &chy, &cpx,
-                           &cpy);
-        ok &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
+                           &cpy, cV);
+        cu = cpx;
+        cv = cpy;
+        fits &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
     }
 
     // Each pixel.
-    int oks[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES], fys[EWA_GATHER_LANES],
-        cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES];
-    float ts[EWA_GATHER_LANES], f[7][EWA_GATHER_LANES], g[7][EWA_GATHER_LANES];
+    int oks[EWA_GATHER_LANES], fitss[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES],
+        fys[EWA_GATHER_LANES], cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES];
+    float ts[EWA_GATHER_LANES], f[11][EWA_GATHER_LANES], g[11][EWA_GATHER_LANES];
     vstore8(ok, 0, oks);
+    vstore8(fits, 0, fitss);
+    vstore8(fu, 0, f[5]);
+    vstore8(fv, 0, f[6]);
+    vstore8(cu, 0, g[5]);
+    vstore8(cv, 0, g[6]);
+    for (int k = 0; k < 4; ++k) {
+        vstore8(fV[k], 0, f[7 + k]);
+        vstore8(cV[k], 0, g[7 + k]);
+    }
     vstore8(L0, 0, Ls);
     vstore8(fx0, 0, fxs);
     vstore8(fy0, 0, fys);
@@ -749,9 +766,37 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(cb, 0, g[3]);
     vstore8(cc, 0, g[4]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
+    float4 border = vload4(0, args->border);
     for (int l = 0; l < n; ++l) {
         int texels = 0;
         bool done = false;
+        if (oks[l] && !fitss[l]) {
+            // Set up, but wider than the window: each level by the general path
+            // (ewa_sample_pyramid's blend, without its set-up).
+            int L = Ls[l];
+            float4 fine, coarse, result = border;
+            bool has_fine =
+                ewa_filter_normalised(levels, args, L, f[5][l], f[6][l], f[7][l], f[8][l], f[9][l],
+                                      f[10][l], border, table, &fine, &texels);
+            bool has_coarse =
+                ts[l] > 0.f &&
+                ewa_filter_normalised(levels, args, L + 1, g[5][l], g[6][l], g[7][l], g[8][l],
+                                      g[9][l], g[10][l], border, table, &coarse, &texels);
+            if (has_fine && has_coarse) {
+                result = mix(fine, coarse, ts[l]);
+            } else if (has_fine || has_coarse) {
+                result = has_fine ? fine : coarse;
+            }
+#if COUNT_TEXELS
+            texel_counts[band_y * args->dst_cols + x0 + l] = texels;
+#endif
+#if BORDER == EWA_BORDER_TRANSPARENT
+            if (!has_fine && !has_coarse) continue;  // no weight: dst keeps its pixel
+#endif
+            ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                      ewa_encode_colour(result));
+            continue;
+        }
         if (oks[l]) {
             int L = Ls[l];
             float4 fine = (float4)(0.f), coarse = (float4)(0.f);
