@@ -716,7 +716,9 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     int top = args->num_levels - 1;
     float8 level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
     ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
-    int8 L0 = min(convert_int8(floor(level)), top);
+    // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
+    // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
+    int8 L0 = clamp(convert_int8(floor(level)), 0, top);
     float8 t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
     // Both levels' ellipses, and whether they fit the window.
     float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy, fV[4], cV[4];

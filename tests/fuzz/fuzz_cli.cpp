@@ -120,8 +120,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const int status = ewa_cli::runTool(args);
     if (status != 0 && status != 2) __builtin_trap();
     const std::set<std::string> after = sandboxFiles();
+    const std::set<std::string> named(args.begin(), args.end());
     for (const std::string& name : after) {
-        if (name.rfind(".ewa-", 0) == 0) __builtin_trap();  // a temporary left behind
+        // A temporary left behind: the writer's ".ewa-XXXXXX.ext", not a file the user named.
+        if (name.rfind(".ewa-", 0) == 0 && !named.count(name)) __builtin_trap();
     }
     if (status != 0) {  // a failed run writes nothing and changes nothing
         if (after != before) __builtin_trap();

@@ -447,6 +447,25 @@ TEST_F(GatherProperties, FarPositionsAreSampledWhereTheBorderDefinesTheImage) {
     EXPECT_LT(stddev[0], 3.0);
 }
 
+TEST_F(GatherProperties, PixelsBeyondTheHorizonNextToSampledOnesAreSafe) {
+    // A warp fitted to four point pairs whose horizon crosses a 32x24 output (found by
+    // fuzz_cli): pixels beyond it share a work-item with pixels before it, and their
+    // infinite or NaN set-up must not reach the pyramid's level tables.
+    cv::Mat src = ewa_test::randomImage(cv::Size(32, 24), CV_8UC3, 5);
+    const cv::Matx33d M(7.4010011123470507, 0.13476326352952556, 1, -0.46190211345939969,
+                        9.827090487014555, 22.000000000000014, 0.21551724137931028,
+                        0.045642501329980163, 1);
+    for (int border : {cv::BORDER_CONSTANT, cv::BORDER_REPLICATE, cv::BORDER_REFLECT,
+                       cv::BORDER_WRAP, cv::BORDER_REFLECT_101, cv::BORDER_TRANSPARENT}) {
+        cv::Mat dst(src.size(), src.type(), cv::Scalar(1, 2, 3)), ref_dst = dst.clone();
+        ewa::warpPerspective(src, dst, M, src.size(), 0, border, cv::Scalar(9, 8, 7));
+        ewa::Params ref;
+        ref.backend = ewa::Backend::Reference;
+        ewa::warpPerspective(src, ref_dst, M, src.size(), 0, border, cv::Scalar(9, 8, 7), ref);
+        EXPECT_TRUE(imagesNear(dst, ref_dst, 1.0, "border " + std::to_string(border)));
+    }
+}
+
 TEST_F(GatherProperties, TransparentFillsADestinationItAllocates) {
     // A dst the call allocates has no pixels to keep. It starts as the
     // border value (here: pixels whose source point is outside the image), never as
