@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <climits>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
@@ -394,10 +395,35 @@ void AtomicWriter::discard() {
     pending_.clear();
 }
 
+void checkOutputName(const std::string& path) {
+    const fs::path target(path);
+    const std::string name = target.filename().string();
+    if (name.empty() || name == "." || name == "..") {
+        throw UsageError("cannot write '" + path + "': it names a folder, not a file");
+    }
+    const std::string dir = target.parent_path().empty() ? "." : target.parent_path().string();
+    const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
+    const long limit = name_max > 0 ? name_max : NAME_MAX;
+    if (static_cast<long>(name.size()) > limit) {
+        throw UsageError("cannot write '" + path + "': its file name has " +
+                         std::to_string(name.size()) + " bytes, more than the " +
+                         std::to_string(limit) + " its folder takes");
+    }
+    if (path.size() >= PATH_MAX) {
+        throw UsageError("cannot write '" + path + "': the path is longer than " +
+                         std::to_string(PATH_MAX - 1) + " bytes");
+    }
+    struct stat st;
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+        throw UsageError("cannot write '" + path + "': a folder of that name exists");
+    }
+}
+
 void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
     if (!cv::haveImageWriter(path)) {
         throw UsageError("cannot write '" + path + "': no image encoder for its extension");
     }
+    checkOutputName(path);
     // A short name beside the target, with its extension (which picks the encoder).
     const fs::path target(path);
     const std::string ext = target.extension().string();

@@ -31,6 +31,12 @@ cv::Mat coverageImage(const cv::Mat& coverage, const std::string& path);
 // The type coverageImage gives for path.
 int coverageType(const std::string& path);
 
+// Throws UsageError ("cannot write 'path': ...") when path cannot name a file the writer's
+// rename would create: an existing folder, or a file name longer than its folder takes
+// (NAME_MAX) or a path longer than PATH_MAX. Checked for every output before any is
+// written, so that no rename can fail for these after another has replaced its file.
+void checkOutputName(const std::string& path);
+
 // Refuses two of these (name, path) that name the same file (INPUT, OUTPUT, --compare,
 // --coverage): an output would overwrite the input or another output. Empty paths are not
 // given; with first_two_may_match the first two may be one file (OUTPUT replacing INPUT).

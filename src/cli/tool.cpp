@@ -91,9 +91,11 @@ void writeOutputs(const ewa_cli::Options& o, const cv::Mat& dst, const cv::Mat& 
 int runWarp(ewa_cli::Options o) {
     // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
     for (const std::string& out : {o.output, o.compare, o.coverage}) {
-        if (!out.empty() && !cv::haveImageWriter(out)) {
+        if (out.empty()) continue;
+        if (!cv::haveImageWriter(out)) {
             throw UsageError("cannot write '" + out + "': no image encoder for its extension");
         }
+        ewa_cli::checkOutputName(out);
     }
     ewa_cli::checkDistinct({{"INPUT", o.input},
                             {"OUTPUT", o.output},

@@ -244,6 +244,14 @@ expect_error "compare is input" "name the same file" "" "$IN" "$WORK/k2.png" --m
     --compare "$IN"
 expect_error "coverage is output" "name the same file" "$WORK/k3.png" "$IN" "$WORK/k3.png" \
     --matrix "$ID" --mode forward --coverage "$WORK/k3.png"
+# A name no folder takes, or a folder at OUTPUT: refused before anything is written, so
+# --compare's file is not created either.
+TOO_LONG="$WORK/$(printf 'n%.0s' $(seq 300)).png"
+expect_error "output name too long" "more than the" "$WORK/tl_side.png" "$IN" "$TOO_LONG" \
+    --matrix "$ID" --size 32x18 --compare "$WORK/tl_side.png"
+mkdir -p "$WORK/dir.png"
+expect_error "output is a folder" "a folder of that name" "$WORK/df_side.png" "$IN" \
+    "$WORK/dir.png" --matrix "$ID" --size 32x18 --compare "$WORK/df_side.png"
 LONG="$WORK/$(printf 'n%.0s' $(seq 245)).png"
 expect_ok "long output name" "$IN" "$LONG" --matrix "$ID" --size 32x18
 is_png "$LONG" || bad "long output name: not written"
