@@ -1,6 +1,8 @@
-// Backward EWA gathering (DESIGN.md sections 3 and 5): one work-item per output pixel.
+// Backward EWA gathering (DESIGN.md sections 3 and 5): EWA_GATHER_LANES consecutive output
+// pixels per work-item (docs/design.md section 5).
 // Build options, besides those of common.cl:
 //   DST_T, CONVERT_DST  destination element type and its saturating conversion from float
+//                       (CONVERT_DST3, CONVERT_DST4: from float3, float4)
 //   MAP_KIND            EWA_MAP_HOMOGRAPHY or EWA_MAP_REMAP
 //   PYRAMID             0: exact filter on the source (SRC_T = source type);
 //                       1: levels of a float pyramid (SRC_T = float)
@@ -156,6 +158,20 @@ inline void ewa_table_run(__global const SRC_T* t, int stride, int n, float di, 
     }
 }
 
+#if BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
+// REFLECT's or REFLECT_101's period along a line of n texels (2n, 2n - 2), and *back, where
+// a phase s >= n of it is stored: at back - s.
+inline int ewa_reflect_period(int n, int* back) {
+#if BORDER == EWA_BORDER_REFLECT
+    *back = 2 * n - 1;
+    return 2 * n;
+#else
+    *back = max(2 * n - 2, 1);
+    return *back;
+#endif
+}
+#endif
+
 // A line's texels as runs stored at consecutive addresses: a run starts at stored texel k and
 // steps by dir (1, -1, or 0 where REPLICATE repeats the edge texel); k = -1 for texels not
 // stored (CONSTANT's, TRANSPARENT's outside). ewa_run_start finds the run of texel i (the one
@@ -169,11 +185,7 @@ inline void ewa_run_start(int i, int n, int* k, int* dir) {
     *k = ewa_mod(i, n);
     *dir = 1;
 #elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
-#if BORDER == EWA_BORDER_REFLECT
-    int period = 2 * n, back = period - 1;  // phase s >= n is stored at back - s
-#else
-    int period = max(2 * n - 2, 1), back = period;
-#endif
+    int back, period = ewa_reflect_period(n, &back);
     int s = ewa_mod(i, period);
     *k = s < n ? s : back - s;
     *dir = n == 1 ? 0 : s < n ? 1 : -1;
@@ -231,11 +243,7 @@ inline float ewa_fold_level(float p, int n, float* flip) {
 #if BORDER == EWA_BORDER_WRAP
     return p - (float)n * floor(p / (float)n);
 #elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
-#if BORDER == EWA_BORDER_REFLECT
-    int period = 2 * n, back = period - 1;  // phase s >= n is stored at back - s
-#else
-    int period = max(2 * n - 2, 1), back = period;
-#endif
+    int back, period = ewa_reflect_period(n, &back);
     float s = p - (float)period * floor(p / (float)period);
     if (s < (float)n) return s;
     *flip = -*flip;
@@ -740,16 +748,19 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     // Each pixel.
     int oks[EWA_GATHER_LANES], fitss[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES],
         fys[EWA_GATHER_LANES], cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES];
-    float ts[EWA_GATHER_LANES], f[11][EWA_GATHER_LANES], g[11][EWA_GATHER_LANES];
+    // Per level (f: the finer, g: the coarser), one row of lanes per quantity: the window's
+    // position and coefficients (folded onto the image), the line path's position and V.
+    enum { WX, WY, WA, WB2, WC, PX, PY, V00_, V01_, V11_, DET_, ROWS };
+    float ts[EWA_GATHER_LANES], f[ROWS][EWA_GATHER_LANES], g[ROWS][EWA_GATHER_LANES];
     vstore8(ok, 0, oks);
     vstore8(fits, 0, fitss);
-    vstore8(fu, 0, f[5]);
-    vstore8(fv, 0, f[6]);
-    vstore8(cu, 0, g[5]);
-    vstore8(cv, 0, g[6]);
+    vstore8(fu, 0, f[PX]);
+    vstore8(fv, 0, f[PY]);
+    vstore8(cu, 0, g[PX]);
+    vstore8(cv, 0, g[PY]);
     for (int k = 0; k < 4; ++k) {
-        vstore8(fV[k], 0, f[7 + k]);
-        vstore8(cV[k], 0, g[7 + k]);
+        vstore8(fV[k], 0, f[V00_ + k]);
+        vstore8(cV[k], 0, g[V00_ + k]);
     }
     vstore8(L0, 0, Ls);
     vstore8(fx0, 0, fxs);
@@ -757,16 +768,16 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(cx0, 0, cxs);
     vstore8(cy0, 0, cys);
     vstore8(t, 0, ts);
-    vstore8(fpx, 0, f[0]);
-    vstore8(fpy, 0, f[1]);
-    vstore8(fa, 0, f[2]);
-    vstore8(fb, 0, f[3]);
-    vstore8(fc, 0, f[4]);
-    vstore8(cpx, 0, g[0]);
-    vstore8(cpy, 0, g[1]);
-    vstore8(ca, 0, g[2]);
-    vstore8(cb, 0, g[3]);
-    vstore8(cc, 0, g[4]);
+    vstore8(fpx, 0, f[WX]);
+    vstore8(fpy, 0, f[WY]);
+    vstore8(fa, 0, f[WA]);
+    vstore8(fb, 0, f[WB2]);
+    vstore8(fc, 0, f[WC]);
+    vstore8(cpx, 0, g[WX]);
+    vstore8(cpy, 0, g[WY]);
+    vstore8(ca, 0, g[WA]);
+    vstore8(cb, 0, g[WB2]);
+    vstore8(cc, 0, g[WC]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
     for (int l = 0; l < n; ++l) {
@@ -778,12 +789,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             int L = Ls[l];
             float4 fine, coarse, result = border;
             bool has_fine =
-                ewa_filter_normalised(levels, args, L, f[5][l], f[6][l], f[7][l], f[8][l], f[9][l],
-                                      f[10][l], border, table, &fine, &texels);
+                ewa_filter_normalised(levels, args, L, f[PX][l], f[PY][l], f[V00_][l], f[V01_][l],
+                                      f[V11_][l], f[DET_][l], border, table, &fine, &texels);
             bool has_coarse =
-                ts[l] > 0.f &&
-                ewa_filter_normalised(levels, args, L + 1, g[5][l], g[6][l], g[7][l], g[8][l],
-                                      g[9][l], g[10][l], border, table, &coarse, &texels);
+                ts[l] > 0.f && ewa_filter_normalised(levels, args, L + 1, g[PX][l], g[PY][l],
+                                                     g[V00_][l], g[V01_][l], g[V11_][l], g[DET_][l],
+                                                     border, table, &coarse, &texels);
             if (has_fine && has_coarse) {
                 result = mix(fine, coarse, ts[l]);
             } else if (has_fine || has_coarse) {
@@ -803,15 +814,15 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             int L = Ls[l];
             float4 fine = (float4)(0.f), coarse = (float4)(0.f);
             float wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L],
-                                          fxs[l], fys[l], f[0][l], f[1][l], f[2][l], f[3][l],
-                                          f[4][l], args->gauss_cut, args->cutoff2, &fine, &texels);
+                                          fxs[l], fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l],
+                                          f[WC][l], args->gauss_cut, args->cutoff2, &fine, &texels);
             float4 result = fine / wf;
             bool good = wf > 0.f;
             if (ts[l] > 0.f) {
                 float wc =
                     ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
-                                       cxs[l], cys[l], g[0][l], g[1][l], g[2][l], g[3][l], g[4][l],
-                                       args->gauss_cut, args->cutoff2, &coarse, &texels);
+                                       cxs[l], cys[l], g[WX][l], g[WY][l], g[WA][l], g[WB2][l],
+                                       g[WC][l], args->gauss_cut, args->cutoff2, &coarse, &texels);
                 good = good && wc > 0.f;
                 result = mix(result, coarse / wc, ts[l]);
             }
@@ -829,8 +840,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
 }
 #endif
 
-// EWA_GATHER_LANES consecutive output pixels per work-item (DESIGN.md, docs/design.md
-// "Throughput").
+// EWA_GATHER_LANES consecutive output pixels per work-item (docs/design.md section 5).
 __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
                          __global const float2* map, __global int* texel_counts,
                          const ewa_gather_args args, __global const float* table) {

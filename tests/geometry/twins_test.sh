@@ -16,6 +16,7 @@ declare -A KERNEL_ONLY=(
     [ewa_load_float]="CN channels of a float level texel; as ewa_load"
     [ewa_line_intervals8]="eight lines of ewa_line_interval at once, as vectors"
     [ewa_run_start]="a line split into runs of stored texels; the reference maps each texel"
+    [ewa_reflect_period]="REFLECT's period and mirror index; the reference's ewa_border_index has them inline"
     [ewa_run_next]="as ewa_run_start"
     [ewa_run_length]="as ewa_run_start"
     [ewa_gauss_run_vec]="ewa_gauss_run as vectors of consecutive texels"
