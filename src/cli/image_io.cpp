@@ -313,6 +313,12 @@ cv::Mat readImage(const std::string& path) {
                        path.c_str(), static_cast<unsigned long long>(w),
                        static_cast<unsigned long long>(h), g_pixel_budget));
     }
+    // DICOM ("DICM" after a 128-byte preamble): OpenCV hands it to GDCM, which aborts the
+    // process on a malformed file (an assertion) instead of reporting it.
+    if (head.size() >= 132 && head.compare(128, 4, "DICM") == 0) {
+        throw UsageError("cannot read image '" + path +
+                         "': a DICOM file, which ewa-warp does not read (convert it first)");
+    }
     if (truncatedJpeg(path, head, static_cast<size_t>(st.st_size))) {
         throw UsageError("cannot read image '" + path +
                          "': the JPEG is truncated (no end-of-image marker after its data)");

@@ -228,6 +228,9 @@ expect_ok "input budget raised" "$IN" "$WORK/budget.png" --matrix "$ID" --size 3
 expect_ok "jpeg" "$IN" "$WORK/full.jpg" --matrix "$ID"
 head -c 40000 "$WORK/full.jpg" >"$WORK/half.jpg"
 expect_error "truncated jpeg" "truncated" "$O" "$WORK/half.jpg" "$O" --matrix "$ID"
+# A malformed DICOM file (found by fuzz_image): GDCM would abort the process; refused.
+{ head -c 128 /dev/zero; printf 'DICM\x10\x7d'; } >"$WORK/bad.dcm"
+expect_error "dicom" "DICOM" "$O" "$WORK/bad.dcm" "$O" --matrix "$ID"
 expect_ok "whole jpeg" "$WORK/full.jpg" "$WORK/from_jpg.png" --matrix "$ID" --size 32x18
 
 # Outputs: the files the user named keep what they had when a write fails, keep their
