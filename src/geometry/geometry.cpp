@@ -158,8 +158,13 @@ void ewa_line_interval(double dj, double q, double b_over_a, double a_r2, double
     // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.
     double disc = a_r2 - dj * dj * inv_det;
     double centre = q - b_over_a * dj, half_w = std::sqrt(std::max(disc, 0.0)) * inv_a;
-    *i0 = static_cast<int>(std::ceil(centre - half_w));
-    *i1 = disc < 0 ? *i0 - 1 : static_cast<int>(std::floor(centre + half_w));
+    // Into int's range first (a degenerate ellipse can put its roots anywhere, or make them
+    // NaN): converting a double int cannot hold is undefined.
+    auto to_index = [](double t) {
+        return static_cast<int>(std::fmin(std::fmax(t, -2147483000.0), 2147483000.0));
+    };
+    *i0 = to_index(std::ceil(centre - half_w));
+    *i1 = disc < 0 ? *i0 - 1 : to_index(std::floor(centre + half_w));
 }
 
 double ewa_table_weight(const float* table, double table_scale, int last, double q) {
