@@ -92,8 +92,8 @@ inline ewa_real ewa_fold_position(ewa_real p, int n, int border) {
 
 // ewa_projective_map for the border modes that define the image everywhere: H = hi + lo in
 // double (float parts; ewa_real), each coordinate beyond EWA_FOLD_FROM folded by
-// ewa_fold_position into a cols x rows image's range, the Jacobian exact. False only when p2 is not strictly on the visible side or the
-// point is not finite.
+// ewa_fold_position into a cols x rows image's range, the Jacobian exact. False only when p2 is not
+// strictly on the visible side or the point is not finite.
 inline bool ewa_projective_map_folded(const float* H_hi, const float* H_lo, ewa_real x, ewa_real y,
                                       int cols, int rows, int border, float2* p, float4* J) {
     ewa_real H[9];

@@ -36,7 +36,8 @@ double ewa_fold_position(double p, int n, int border);
 // ewa_projective_map for the border modes that define the image everywhere: each coordinate
 // beyond EWA_FOLD_FROM folded by ewa_fold_position into a cols x rows image's range, so no
 // position is too far to sample (nearer ones stay: the pyramid's coarse levels are periodic
-// only approximately, so a fold there would change them). False only when p2 is not strictly on the visible side or the point is not finite.
+// only approximately, so a fold there would change them). False only when p2 is not strictly on the
+// visible side or the point is not finite.
 bool ewa_projective_map_folded(const cv::Matx33d& H, double x, double y, int cols, int rows,
                                int border, double p[2], double J[4]);
 
