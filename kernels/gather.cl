@@ -500,6 +500,18 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
                                  v11, v00 * v11 - v01 * v01, border, table, out, texels);
 }
 
+// The two neighbouring levels' results blended by the fractional level t, or the one that had
+// weight: writes *result and returns true, or returns false when neither had any.
+inline bool ewa_blend_levels(bool has_fine, float4 fine, bool has_coarse, float4 coarse, float t,
+                             float4* result) {
+    if (has_fine && has_coarse) {
+        *result = mix(fine, coarse, t);
+    } else if (has_fine || has_coarse) {
+        *result = has_fine ? fine : coarse;
+    }
+    return has_fine || has_coarse;
+}
+
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
 // anisotropy clamp, level choice, the two neighbouring levels blended. Writes *result and
 // returns true, or returns false when no texel had weight.
@@ -540,12 +552,7 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, table, &fine, texels);
     bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, V00, V01, V11, border,
                                                   table, &coarse, texels);
-    if (has_fine && has_coarse) {
-        *result = mix(fine, coarse, t);
-    } else if (has_fine || has_coarse) {
-        *result = has_fine ? fine : coarse;
-    }
-    return has_fine || has_coarse;
+    return ewa_blend_levels(has_fine, fine, has_coarse, coarse, t, result);
 }
 
 // The filtered value back from the levels' colour space (pyramid.cl's ewa_pyr_convert):
@@ -795,16 +802,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                 ts[l] > 0.f && ewa_filter_normalised(levels, args, L + 1, g[PX][l], g[PY][l],
                                                      g[V00_][l], g[V01_][l], g[V11_][l], g[DET_][l],
                                                      border, table, &coarse, &texels);
-            if (has_fine && has_coarse) {
-                result = mix(fine, coarse, ts[l]);
-            } else if (has_fine || has_coarse) {
-                result = has_fine ? fine : coarse;
-            }
+            bool hit = ewa_blend_levels(has_fine, fine, has_coarse, coarse, ts[l], &result);
 #if COUNT_TEXELS
             texel_counts[band_y * args->dst_cols + x0 + l] = texels;
 #endif
 #if BORDER == EWA_BORDER_TRANSPARENT
-            if (!has_fine && !has_coarse) continue;  // no weight: dst keeps its pixel
+            if (!hit) continue;  // no weight: dst keeps its pixel
 #endif
             ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
                       ewa_encode_colour(result));

@@ -27,6 +27,7 @@ declare -A KERNEL_ONLY=(
     [ewa_window_fits8]="whether ewa_filter_window4 applies, for eight pixels"
     [ewa_fold_level]="a level position onto the image for the window paths; the reference indexes every texel by the border"
     [ewa_fold_level8]="ewa_fold_level for eight pixels"
+    [ewa_blend_levels]="ewa_sample_pyramid's blend of two levels, shared with the lanes; the reference blends inline"
     [ewa_gauss_run]="the Gaussian's loop over one run, inside the reference's ewa_filter_level"
     [ewa_table_run]="a table filter's loop over one run, as ewa_gauss_run"
     [ewa_add_signed]="a table filter's texel, signed; inside the reference's ewa_filter_level"
