@@ -12,6 +12,10 @@ option(EWA_BUILD_TESTS "Build the tests" ON)
 option(EWA_BUILD_BENCH "Build the benchmarks" ON)
 option(EWA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EWA_FUZZ "Build the libFuzzer targets (clang; implies ASan and UBSan)" OFF)
+option(EWA_PYTHON "Build the Python module (pip install . turns it on)" OFF)
+if(EWA_PYTHON)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # libewa is linked into the extension
+endif()
 
 find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -108,6 +112,9 @@ configure_package_config_file(cmake/ewaConfig.cmake.in
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ewaConfig.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
 
+if(EWA_PYTHON)
+    add_subdirectory(src/python)
+endif()
 if(EWA_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)

@@ -11,6 +11,7 @@ PACKAGES=(
     pocl-opencl-icd clinfo
     libopencv-dev
     libgtest-dev libgmock-dev libbenchmark-dev
+    python3-dev python3-venv python3-numpy python3-opencv python3-pytest ninja-build
     "$@"
 )
 

@@ -50,3 +50,7 @@ add_test(NAME install_test
 set_tests_properties(install_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
 add_subdirectory(fuzz)
+
+# The C++ side of the Python tests (tests/python/, run by scripts/test.sh after ctest).
+add_executable(ewa_py_oracle python/oracle.cpp)
+target_link_libraries(ewa_py_oracle PRIVATE ewa)

@@ -1,0 +1,57 @@
+"""ewa: image warping without aliasing, beside cv2.
+
+ewa.warpPerspective and ewa.remap take cv2.warpPerspective's and cv2.remap's arguments in
+their order and return the result, filtering every output pixel with a Gaussian whose ellipse
+follows the warp's local Jacobian (EWA), so minified regions are antialiased:
+
+    import cv2, numpy as np, ewa
+    img = cv2.imread("page.jpg")
+    M = cv2.getPerspectiveTransform(corners, np.float32([[0, 0], [799, 0], [799, 1099], [0, 1099]]))
+    flat = ewa.warpPerspective(img, M, (800, 1100))
+
+Arrays: HxW or HxWxC numpy arrays (uint8, uint16, float32; 1, 3 or 4 channels), as cv2
+lays them out; C-contiguous arrays and row slices are read in place, other layouts copied.
+cv2's constants (cv2.BORDER_*, cv2.WARP_INVERSE_MAP, cv2.INTER_*, cv2.RANSAC, ...) are taken
+as they are; the same names are also here. Calls release the GIL while they run.
+
+Errors: every error is an ewa.error carrying the library's message and OpenCV's error code
+(`code`): ewa.ArgumentError (also a ValueError) for bad values and sizes, ewa.FormatError
+(also a TypeError) for unsupported dtypes, channel counts and argument types, ewa.DeviceError
+(also a RuntimeError) for OpenCL failures.
+"""
+
+from ._ewa import (
+    Alpha,
+    ArgumentError,
+    Backend,
+    BORDER_CONSTANT,
+    BORDER_REFLECT,
+    BORDER_REFLECT_101,
+    BORDER_REPLICATE,
+    BORDER_TRANSPARENT,
+    BORDER_WRAP,
+    DeviceError,
+    Filter,
+    FormatError,
+    INTER_AREA,
+    INTER_CUBIC,
+    INTER_LINEAR,
+    LMEDS,
+    Params,
+    RANSAC,
+    RHO,
+    Source,
+    USAC_MAGSAC,
+    WARP_INVERSE_MAP,
+    __version__,
+    deviceName,
+    error,
+    fitHomography,
+    lastCallTimings,
+    remap,
+    splat,
+    splatPerspective,
+    warpPerspective,
+)
+
+__all__ = [name for name in dir() if not name.startswith("_")] + ["__version__"]

@@ -1,0 +1,320 @@
+// ewa._ewa: the Python binding of ewa's public API (include/ewa/ewa.hpp), in cv2's manner:
+// camelCase names, numpy arrays in and out, the result returned, an optional dst=, cv2's
+// constants accepted as they are. Every call releases the GIL while the library runs.
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <ewa/ewa.hpp>
+#include <optional>
+
+#include "arrays.hpp"
+#include "errors.hpp"
+#include "params.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace ewa_python {
+
+namespace {
+
+// cv2's Scalar conversion: a number v is (v, 0, 0, 0), a sequence of up to 4 numbers fills
+// the first entries.
+cv::Scalar scalarOf(nb::handle value, const char* name) {
+    cv::Scalar s;
+    if (PyFloat_Check(value.ptr()) || PyLong_Check(value.ptr())) {
+        s[0] = nb::cast<double>(value);
+        return s;
+    }
+    if (!PySequence_Check(value.ptr()) || PyUnicode_Check(value.ptr())) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: %s must be a number or a sequence of up to 4 numbers", name));
+    }
+    nb::sequence seq = nb::borrow<nb::sequence>(value);
+    size_t n = nb::len(seq);
+    if (n > 4) {
+        CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s has %zu entries; at most 4", name, n));
+    }
+    for (size_t i = 0; i < n; ++i) {
+        double v;
+        if (!nb::try_cast(seq[i], v)) {
+            CV_Error(cv::Error::StsBadArg,
+                     cv::format("ewa: %s entry %zu is not a number", name, i));
+        }
+        s[static_cast<int>(i)] = v;
+    }
+    return s;
+}
+
+// dsize as cv2 takes it: (width, height); None is (0, 0), the source's size.
+cv::Size sizeOf(const std::optional<std::pair<int, int>>& dsize) {
+    return dsize ? cv::Size(dsize->first, dsize->second) : cv::Size();
+}
+
+const ewa::Params& paramsOr(const std::optional<ewa::Params>& params) {
+    static const ewa::Params defaults;
+    return params ? *params : defaults;
+}
+
+// The destination a call writes: into the given array (returned as it is), or a new Mat.
+struct Destination {
+    nb::object given;
+    cv::Mat mat;
+
+    Destination(nb::handle dst, const char* name, cv::Size size, int type) {
+        if (dst.is_none()) return;
+        given = nb::borrow(dst);
+        mat = matIntoArray(dst, name, size, type);
+    }
+    nb::object result() {
+        if (given.is_valid()) return given;
+        return arrayFromMat(mat);
+    }
+};
+
+cv::Size outputSize(cv::Size dsize, cv::Size src_size) { return dsize.empty() ? src_size : dsize; }
+
+nb::object warpPerspectiveArray(nb::handle src_, nb::handle M_,
+                                std::optional<std::pair<int, int>> dsize, nb::handle dst_,
+                                int flags, int borderMode, nb::handle borderValue,
+                                std::optional<ewa::Params> params) {
+    cv::Mat src = matFromArray(src_, "src", Depths::Image);
+    cv::Mat M = matFromArray(M_, "M", Depths::Matrix);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    Destination dst(dst_, "dst", outputSize(sizeOf(dsize), src.size()), src.type());
+    {
+        nb::gil_scoped_release release;
+        ewa::warpPerspective(src, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
+                             paramsOr(params));
+    }
+    return dst.result();
+}
+
+nb::object warpPerspectiveSource(const ewa::Source& src, nb::handle M_,
+                                 std::optional<std::pair<int, int>> dsize, nb::handle dst_,
+                                 int flags, int borderMode, nb::handle borderValue,
+                                 std::optional<ewa::Params> params) {
+    cv::Mat M = matFromArray(M_, "M", Depths::Matrix);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    Destination dst(dst_, "dst", outputSize(sizeOf(dsize), src.size()), src.type());
+    {
+        nb::gil_scoped_release release;
+        ewa::warpPerspective(src, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
+                             paramsOr(params));
+    }
+    return dst.result();
+}
+
+nb::object remap(nb::handle src_, nb::handle map1_, nb::handle map2_, int interpolation,
+                 nb::handle dst_, int borderMode, nb::handle borderValue,
+                 std::optional<ewa::Params> params) {
+    cv::Mat src = matFromArray(src_, "src", Depths::Image);
+    cv::Mat map1 = matFromArray(map1_, "map1", Depths::Map);
+    cv::Mat map2 = map2_.is_none() ? cv::Mat() : matFromArray(map2_, "map2", Depths::Map);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    Destination dst(dst_, "dst", map1.size(), src.type());
+    {
+        nb::gil_scoped_release release;
+        ewa::remap(src, dst.mat, map1, map2, interpolation, borderMode, value, paramsOr(params));
+    }
+    return dst.result();
+}
+
+nb::tuple splatPerspective(nb::handle src_, nb::handle M_, std::optional<std::pair<int, int>> dsize,
+                           nb::handle dst_, int flags, int borderMode, nb::handle borderValue,
+                           std::optional<ewa::Params> params, nb::handle coverage_) {
+    cv::Mat src = matFromArray(src_, "src", Depths::Image);
+    cv::Mat M = matFromArray(M_, "M", Depths::Matrix);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    cv::Size size = outputSize(sizeOf(dsize), src.size());
+    Destination dst(dst_, "dst", size, src.type());
+    Destination coverage(coverage_, "coverage", size, CV_32FC1);
+    {
+        nb::gil_scoped_release release;
+        ewa::splatPerspective(src, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
+                              paramsOr(params), coverage.mat);
+    }
+    return nb::make_tuple(dst.result(), coverage.result());
+}
+
+nb::tuple splat(nb::handle src_, nb::handle map_x_, nb::handle map_y_,
+                std::optional<std::pair<int, int>> dsize, nb::handle dst_, nb::handle borderValue,
+                std::optional<ewa::Params> params, nb::handle coverage_) {
+    cv::Mat src = matFromArray(src_, "src", Depths::Image);
+    cv::Mat map_x = matFromArray(map_x_, "map_x", Depths::Map);
+    cv::Mat map_y = matFromArray(map_y_, "map_y", Depths::Map);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    cv::Size size = outputSize(sizeOf(dsize), src.size());
+    Destination dst(dst_, "dst", size, src.type());
+    Destination coverage(coverage_, "coverage", size, CV_32FC1);
+    {
+        nb::gil_scoped_release release;
+        ewa::splat(src, dst.mat, map_x, map_y, sizeOf(dsize), value, paramsOr(params),
+                   coverage.mat);
+    }
+    return nb::make_tuple(dst.result(), coverage.result());
+}
+
+// Point pairs as cv2 takes them: Nx2 or Nx1x2, any numeric dtype, or nested sequences.
+std::vector<cv::Point2d> pointsOf(nb::handle obj, const char* name) {
+    nb::object a;
+    try {
+        a = nb::module_::import_("numpy").attr("asarray")(obj, "dtype"_a = "float64");
+    } catch (const nb::python_error&) {
+        CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s must be an Nx2 array of numbers", name));
+    }
+    nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> pts;
+    nb::object flat = a.attr("reshape")(-1, 2);
+    const size_t ndim = nb::cast<size_t>(a.attr("ndim"));
+    nb::tuple shape = nb::cast<nb::tuple>(a.attr("shape"));
+    bool layout = (ndim == 2 || (ndim == 3 && nb::cast<size_t>(shape[1]) == 1)) &&
+                  nb::cast<size_t>(shape[ndim - 1]) == 2;
+    if (!layout ||
+        !nb::try_cast(nb::module_::import_("numpy").attr("ascontiguousarray")(flat), pts)) {
+        CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s must be Nx2 or Nx1x2", name));
+    }
+    std::vector<cv::Point2d> out(pts.shape(0));
+    for (size_t i = 0; i < out.size(); ++i) out[i] = {pts(i, 0), pts(i, 1)};
+    return out;
+}
+
+ewa::Estimator estimatorOf(int method) {
+    switch (method) {
+        case 0:
+            return ewa::Estimator::LeastSquares;
+        case cv::RANSAC:
+            return ewa::Estimator::Ransac;
+        case cv::LMEDS:
+            return ewa::Estimator::Lmeds;
+        case cv::RHO:
+            return ewa::Estimator::Rho;
+        case cv::USAC_MAGSAC:
+            return ewa::Estimator::Magsac;
+    }
+    CV_Error(cv::Error::StsBadFlag,
+             cv::format("ewa: method %d is not 0, RANSAC, LMEDS, RHO or USAC_MAGSAC", method));
+}
+
+nb::tuple fitHomography(nb::handle srcPoints, nb::handle dstPoints, int method,
+                        double ransacReprojThreshold, double minInlierFraction) {
+    std::vector<cv::Point2d> src = pointsOf(srcPoints, "srcPoints");
+    std::vector<cv::Point2d> dst = pointsOf(dstPoints, "dstPoints");
+    ewa::HomographyOptions options;
+    options.estimator = estimatorOf(method);
+    options.ransac_threshold = ransacReprojThreshold;
+    options.min_inlier_fraction = minInlierFraction;
+    ewa::HomographyFit fit;
+    {
+        nb::gil_scoped_release release;
+        fit = ewa::fitHomography(src, dst, options);
+    }
+    cv::Mat H(fit.H, true), mask(static_cast<int>(fit.inliers.size()), 1, CV_8UC1);
+    std::copy(fit.inliers.begin(), fit.inliers.end(), mask.data);
+    return nb::make_tuple(arrayFromMat(H), arrayFromMat(mask),
+                          nb::make_tuple(fit.rms_error, fit.max_error));
+}
+
+}  // namespace
+
+}  // namespace ewa_python
+
+NB_MODULE(_ewa, m) {
+    using namespace ewa_python;
+    m.doc() = "ewa: image warping without aliasing (Gaussian EWA filtering on OpenCL).";
+    m.attr("__version__") = ewa::kVersion;
+    bindErrors(m);
+    bindParams(m);
+    bindConstants(m);
+
+    nb::class_<ewa::Source>(m, "Source",
+                            "An image prepared once for many warps: its device copy and "
+                            "pyramids are kept between calls. warpPerspective takes it as src.")
+        .def(
+            "__init__",
+            [](ewa::Source* self, nb::handle image) {
+                cv::Mat mat = matFromArray(image, "image", Depths::Image);
+                new (self) ewa::Source(mat);
+            },
+            "image"_a,
+            "Copies image (HxW or HxWxC; uint8, uint16 or float32; 1, 3 or 4 "
+            "channels).")
+        .def_prop_ro(
+            "shape",
+            [](const ewa::Source& s) {
+                cv::Size size = s.size();
+                int cn = CV_MAT_CN(s.type());
+                return cn == 1 ? nb::make_tuple(size.height, size.width)
+                               : nb::make_tuple(size.height, size.width, cn);
+            },
+            "The image's shape, as numpy gives it.")
+        .def_prop_ro(
+            "dtype", [](const ewa::Source& s) { return dtypeName(CV_MAT_DEPTH(s.type())); },
+            "The image's dtype name.");
+
+    const char* warp_doc =
+        "Warps src by the homography M (3x3; source -> destination unless flags holds "
+        "WARP_INVERSE_MAP) into a dsize = (width, height) image (None: src's size), as "
+        "cv2.warpPerspective does, with an EWA filter. src: HxW or HxWxC array (uint8, uint16, "
+        "float32; 1, 3 or 4 channels) or an ewa.Source. dst: an array of the result's shape and "
+        "dtype to write into (returned). borderMode: cv2.BORDER_CONSTANT, REPLICATE, REFLECT, "
+        "REFLECT_101, WRAP or TRANSPARENT. borderValue: a number v (meaning (v, 0, 0, 0), as in "
+        "cv2) or up to 4 numbers. params: ewa.Params. Returns the warped image.";
+    m.def("warpPerspective", &warpPerspectiveSource, "src"_a, "M"_a, "dsize"_a = nb::none(),
+          "dst"_a.none() = nb::none(), "flags"_a = 0,
+          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+          "params"_a = nb::none(), warp_doc);
+    m.def("warpPerspective", &warpPerspectiveArray, "src"_a, "M"_a, "dsize"_a = nb::none(),
+          "dst"_a.none() = nb::none(), "flags"_a = 0,
+          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+          "params"_a = nb::none(), warp_doc);
+    m.def("remap", &remap, "src"_a, "map1"_a, "map2"_a.none(), "interpolation"_a,
+          "dst"_a.none() = nb::none(), "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT),
+          "borderValue"_a = 0, "params"_a = nb::none(),
+          "Gathers dst[y, x] around the source position (map1[y, x], map2[y, x]), as cv2.remap "
+          "does, with cv2.remap's arguments in its order: map1 HxWx2 float32 with map2 None, or "
+          "map1 and map2 HxW float32. The ellipse comes from central differences of the map; "
+          "NaN entries get borderValue. interpolation: cv2.INTER_LINEAR, INTER_CUBIC or "
+          "INTER_AREA, all meaning 'filter with params.filter'; others are refused. Returns "
+          "dst.");
+    m.def("splatPerspective", &splatPerspective, "src"_a, "M"_a, "dsize"_a = nb::none(),
+          "dst"_a.none() = nb::none(), "flags"_a = 0,
+          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+          "params"_a = nb::none(), "coverage"_a.none() = nb::none(),
+          "Forward EWA splatting of src by the homography M (conventions of warpPerspective): "
+          "each source sample throws a Gaussian footprint, the footprints summed and "
+          "normalised. Returns (dst, coverage); coverage (HxW float32) is ~1 inside the warped "
+          "image, ~0.5 on its edge, 0 outside. dst= and coverage= write into given arrays.");
+    m.def("splat", &splat, "src"_a, "map_x"_a, "map_y"_a, "dsize"_a = nb::none(),
+          "dst"_a.none() = nb::none(), "borderValue"_a = 0, "params"_a = nb::none(),
+          "coverage"_a.none() = nb::none(),
+          "Forward warp where map_x, map_y (HxW float32, src's size) give each source pixel's "
+          "position in the destination (size dsize; None: src's size). NaN positions are "
+          "skipped. Returns (dst, coverage).");
+    m.def("fitHomography", &fitHomography, "srcPoints"_a, "dstPoints"_a,
+          "method"_a = static_cast<int>(cv::RANSAC), "ransacReprojThreshold"_a = 3.0,
+          "minInlierFraction"_a = 0.3,
+          "Fits H with H * src[i] ~ dst[i] (points Nx2 or Nx1x2), validated: degenerate, "
+          "badly conditioned or poorly supported fits raise ArgumentError. method: 0 (least "
+          "squares), cv2.RANSAC (default), cv2.LMEDS, cv2.RHO or cv2.USAC_MAGSAC; exactly 4 "
+          "pairs give the exact solution. Returns (H as 3x3 float64, inlier mask Nx1 uint8, "
+          "(rms_error, max_error) of the inliers in destination pixels).");
+    m.def(
+        "deviceName", [] { return ewa::Context::instance().deviceName(); },
+        "The OpenCL device the calls run on (EWA_DEVICE chooses; default: the first).");
+    m.def(
+        "lastCallTimings",
+        [] {
+            ewa::Timings t = ewa::lastCallTimings();
+            nb::dict d;
+            d["upload_ms"] = t.upload_ms;
+            d["pyramid_ms"] = t.pyramid_ms;
+            d["kernel_ms"] = t.kernel_ms;
+            d["download_ms"] = t.download_ms;
+            d["bands"] = t.bands;
+            return d;
+        },
+        "Device time of the stages of the calling thread's last call, in milliseconds.");
+}
