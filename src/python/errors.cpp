@@ -9,7 +9,7 @@ namespace nb = nanobind;
 
 namespace {
 
-PyObject* g_error = nullptr;
+// ewa.error's subclasses, by what went wrong; owned references, kept for the process.
 PyObject* g_argument_error = nullptr;
 PyObject* g_format_error = nullptr;
 PyObject* g_device_error = nullptr;
@@ -32,35 +32,31 @@ PyObject* classOf(int code) {
     }
 }
 
-PyObject* newClass(nb::module_& m, const char* name, PyObject* bases, const char* doc) {
-    std::string qualified = std::string("ewa.") + name;
-    PyObject* cls = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases, nullptr);
-    if (!cls) throw nb::python_error();
-    m.attr(name) = nb::handle(cls);
-    return cls;
-}
-
 }  // namespace
 
 void bindErrors(nb::module_& m) {
-    g_error = newClass(m, "error", PyExc_Exception,
-                       "Every error ewa raises. `code` holds OpenCV's error code (cv2.error's "
-                       "numbering), the message the library's own.");
-    nb::object bases = nb::make_tuple(nb::handle(g_error), nb::handle(PyExc_ValueError));
-    g_argument_error = newClass(m, "ArgumentError", bases.ptr(),
-                                "A bad argument value or size (also a ValueError).");
-    bases = nb::make_tuple(nb::handle(g_error), nb::handle(PyExc_TypeError));
-    g_format_error = newClass(m, "FormatError", bases.ptr(),
-                              "An unsupported dtype, channel count or argument type (also a "
-                              "TypeError).");
-    bases = nb::make_tuple(nb::handle(g_error), nb::handle(PyExc_RuntimeError));
-    g_device_error = newClass(m, "DeviceError", bases.ptr(),
-                              "An OpenCL failure or no OpenCL device (also a RuntimeError).");
+    m.def(
+        "_set_error_classes",
+        [](nb::handle error, nb::handle argument, nb::handle format, nb::handle device) {
+            for (nb::handle cls : {argument, format, device}) {
+                if (!PyType_Check(cls.ptr()) || !PyObject_IsSubclass(cls.ptr(), error.ptr())) {
+                    throw nb::type_error("ewa: error classes must derive from ewa.error");
+                }
+            }
+            g_argument_error = argument.inc_ref().ptr();
+            g_format_error = format.inc_ref().ptr();
+            g_device_error = device.inc_ref().ptr();
+        },
+        "Called once by ewa/__init__.py with the classes cv::Exception becomes.");
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
             std::rethrow_exception(p);
         } catch (const cv::Exception& e) {
             PyObject* cls = classOf(e.code);
+            if (!cls) {
+                PyErr_SetString(PyExc_RuntimeError, e.err.c_str());
+                return;
+            }
             nb::object exc = nb::steal(PyObject_CallFunction(cls, "s", e.err.c_str()));
             if (!exc.is_valid()) return;  // the call left its own Python error set
             exc.attr("code") = e.code;

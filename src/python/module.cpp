@@ -221,6 +221,11 @@ nb::tuple fitHomography(nb::handle srcPoints, nb::handle dstPoints, int method,
 
 }  // namespace ewa_python
 
+// The stubs' spelling of the arguments every warp shares.
+#define COMMON_SIG                        \
+    "borderMode: int = BORDER_CONSTANT, " \
+    "borderValue: float | collections.abc.Sequence[float] = 0, params: Params | None = None"
+
 NB_MODULE(_ewa, m) {
     using namespace ewa_python;
     m.doc() = "ewa: image warping without aliasing (Gaussian EWA filtering on OpenCL).";
@@ -238,7 +243,7 @@ NB_MODULE(_ewa, m) {
                 cv::Mat mat = matFromArray(image, "image", Depths::Image);
                 new (self) ewa::Source(mat);
             },
-            "image"_a,
+            nb::sig("def __init__(self, image: numpy.typing.ArrayLike) -> None"), "image"_a,
             "Copies image (HxW or HxWxC; uint8, uint16 or float32; 1, 3 or 4 "
             "channels).")
         .def_prop_ro(
@@ -249,7 +254,7 @@ NB_MODULE(_ewa, m) {
                 return cn == 1 ? nb::make_tuple(size.height, size.width)
                                : nb::make_tuple(size.height, size.width, cn);
             },
-            "The image's shape, as numpy gives it.")
+            nb::sig("def shape(self) -> tuple[int, ...]"), "The image's shape, as numpy gives it.")
         .def_prop_ro(
             "dtype", [](const ewa::Source& s) { return dtypeName(CV_MAT_DEPTH(s.type())); },
             "The image's dtype name.");
@@ -262,40 +267,64 @@ NB_MODULE(_ewa, m) {
         "dtype to write into (returned). borderMode: cv2.BORDER_CONSTANT, REPLICATE, REFLECT, "
         "REFLECT_101, WRAP or TRANSPARENT. borderValue: a number v (meaning (v, 0, 0, 0), as in "
         "cv2) or up to 4 numbers. params: ewa.Params. Returns the warped image.";
-    m.def("warpPerspective", &warpPerspectiveSource, "src"_a, "M"_a, "dsize"_a = nb::none(),
-          "dst"_a.none() = nb::none(), "flags"_a = 0,
+    m.def("warpPerspective", &warpPerspectiveSource,
+          nb::sig("def warpPerspective(src: Source, M: numpy.typing.ArrayLike, "
+                  "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, "
+                  "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"),
+          "src"_a, "M"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(), "flags"_a = 0,
           "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
           "params"_a = nb::none(), warp_doc);
-    m.def("warpPerspective", &warpPerspectiveArray, "src"_a, "M"_a, "dsize"_a = nb::none(),
-          "dst"_a.none() = nb::none(), "flags"_a = 0,
+    m.def("warpPerspective", &warpPerspectiveArray,
+          nb::sig("def warpPerspective(src: numpy.typing.ArrayLike, M: numpy.typing.ArrayLike, "
+                  "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, "
+                  "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"),
+          "src"_a, "M"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(), "flags"_a = 0,
           "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
           "params"_a = nb::none(), warp_doc);
-    m.def("remap", &remap, "src"_a, "map1"_a, "map2"_a.none(), "interpolation"_a,
-          "dst"_a.none() = nb::none(), "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT),
-          "borderValue"_a = 0, "params"_a = nb::none(),
+    m.def("remap", &remap,
+          nb::sig("def remap(src: numpy.typing.ArrayLike, map1: numpy.typing.ArrayLike, "
+                  "map2: numpy.typing.ArrayLike | None, interpolation: int, "
+                  "dst: numpy.ndarray | None = None, " COMMON_SIG ") -> numpy.ndarray"),
+          "src"_a, "map1"_a, "map2"_a.none(), "interpolation"_a, "dst"_a.none() = nb::none(),
+          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+          "params"_a = nb::none(),
           "Gathers dst[y, x] around the source position (map1[y, x], map2[y, x]), as cv2.remap "
           "does, with cv2.remap's arguments in its order: map1 HxWx2 float32 with map2 None, or "
           "map1 and map2 HxW float32. The ellipse comes from central differences of the map; "
           "NaN entries get borderValue. interpolation: cv2.INTER_LINEAR, INTER_CUBIC or "
           "INTER_AREA, all meaning 'filter with params.filter'; others are refused. Returns "
           "dst.");
-    m.def("splatPerspective", &splatPerspective, "src"_a, "M"_a, "dsize"_a = nb::none(),
-          "dst"_a.none() = nb::none(), "flags"_a = 0,
+    m.def("splatPerspective", &splatPerspective,
+          nb::sig("def splatPerspective(src: numpy.typing.ArrayLike, M: numpy.typing.ArrayLike, "
+                  "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, "
+                  "flags: int = 0, " COMMON_SIG ", coverage: numpy.ndarray | None = None) "
+                  "-> tuple[numpy.ndarray, numpy.ndarray]"),
+          "src"_a, "M"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(), "flags"_a = 0,
           "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
           "params"_a = nb::none(), "coverage"_a.none() = nb::none(),
           "Forward EWA splatting of src by the homography M (conventions of warpPerspective): "
           "each source sample throws a Gaussian footprint, the footprints summed and "
           "normalised. Returns (dst, coverage); coverage (HxW float32) is ~1 inside the warped "
           "image, ~0.5 on its edge, 0 outside. dst= and coverage= write into given arrays.");
-    m.def("splat", &splat, "src"_a, "map_x"_a, "map_y"_a, "dsize"_a = nb::none(),
-          "dst"_a.none() = nb::none(), "borderValue"_a = 0, "params"_a = nb::none(),
-          "coverage"_a.none() = nb::none(),
+    m.def("splat", &splat,
+          nb::sig("def splat(src: numpy.typing.ArrayLike, map_x: numpy.typing.ArrayLike, "
+                  "map_y: numpy.typing.ArrayLike, dsize: tuple[int, int] | None = None, "
+                  "dst: numpy.ndarray | None = None, "
+                  "borderValue: float | collections.abc.Sequence[float] = 0, "
+                  "params: Params | None = None, coverage: numpy.ndarray | None = None) "
+                  "-> tuple[numpy.ndarray, numpy.ndarray]"),
+          "src"_a, "map_x"_a, "map_y"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(),
+          "borderValue"_a = 0, "params"_a = nb::none(), "coverage"_a.none() = nb::none(),
           "Forward warp where map_x, map_y (HxW float32, src's size) give each source pixel's "
           "position in the destination (size dsize; None: src's size). NaN positions are "
           "skipped. Returns (dst, coverage).");
-    m.def("fitHomography", &fitHomography, "srcPoints"_a, "dstPoints"_a,
-          "method"_a = static_cast<int>(cv::RANSAC), "ransacReprojThreshold"_a = 3.0,
-          "minInlierFraction"_a = 0.3,
+    m.def("fitHomography", &fitHomography,
+          nb::sig("def fitHomography(srcPoints: numpy.typing.ArrayLike, "
+                  "dstPoints: numpy.typing.ArrayLike, method: int = RANSAC, "
+                  "ransacReprojThreshold: float = 3.0, minInlierFraction: float = 0.3) "
+                  "-> tuple[numpy.ndarray, numpy.ndarray, tuple[float, float]]"),
+          "srcPoints"_a, "dstPoints"_a, "method"_a = static_cast<int>(cv::RANSAC),
+          "ransacReprojThreshold"_a = 3.0, "minInlierFraction"_a = 0.3,
           "Fits H with H * src[i] ~ dst[i] (points Nx2 or Nx1x2), validated: degenerate, "
           "badly conditioned or poorly supported fits raise ArgumentError. method: 0 (least "
           "squares), cv2.RANSAC (default), cv2.LMEDS, cv2.RHO or cv2.USAC_MAGSAC; exactly 4 "

@@ -1,5 +1,9 @@
 """Bad input is refused with an exception naming the problem; nothing crashes."""
 
+import os
+import subprocess
+import sys
+
 import cv2
 import numpy as np
 import pytest
@@ -145,3 +149,16 @@ def test_wrong_argument_types_are_type_errors():
         ewa.warpPerspective(SRC, TILT, "big")
     with pytest.raises(TypeError):
         ewa.warpPerspective(SRC, TILT, params="fast")
+
+
+def test_no_such_device_is_a_device_error():
+    code = ("import numpy as np, ewa\n"
+            "try:\n"
+            "    ewa.warpPerspective(np.zeros((8, 8), np.uint8), np.eye(3))\n"
+            "except ewa.DeviceError as e:\n"
+            "    print('DeviceError', isinstance(e, RuntimeError), e)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, env={**os.environ, "EWA_DEVICE": "no-such"})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith("DeviceError True ewa:"), run.stdout
+    assert "no-such" in run.stdout

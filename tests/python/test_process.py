@@ -1,7 +1,9 @@
 """The module in a real process: threads overlap (the GIL is released), cv2 file round trips,
 one copy of OpenCV's libraries shared with cv2."""
 
+import ast
 import os
+import pathlib
 import threading
 import time
 
@@ -93,3 +95,14 @@ def test_opencv_libraries_loaded_once():
         cores = {line.split()[-1] for line in maps if "libopencv_core" in line}
     assert len(cores) == 1, cores
     assert cv2.__file__ and ewa.deviceName()
+
+
+def test_stubs_describe_every_public_name():
+    stub = pathlib.Path(ewa._ewa.__file__).with_name("_ewa.pyi")
+    tree = ast.parse(stub.read_text())
+    declared = {getattr(node, "name", None) for node in tree.body}
+    declared |= {t.id for node in tree.body if isinstance(node, ast.AnnAssign)
+                 for t in [node.target]}
+    module_names = {n for n in dir(ewa._ewa) if not n.startswith("_")}
+    assert module_names <= declared, module_names - declared
+    assert (pathlib.Path(ewa.__file__).parent / "py.typed").exists()

@@ -20,9 +20,9 @@ Errors: every error is an ewa.error carrying the library's message and OpenCV's 
 (also a RuntimeError) for OpenCL failures.
 """
 
+from . import _ewa
 from ._ewa import (
     Alpha,
-    ArgumentError,
     Backend,
     BORDER_CONSTANT,
     BORDER_REFLECT,
@@ -30,9 +30,7 @@ from ._ewa import (
     BORDER_REPLICATE,
     BORDER_TRANSPARENT,
     BORDER_WRAP,
-    DeviceError,
     Filter,
-    FormatError,
     INTER_AREA,
     INTER_CUBIC,
     INTER_LINEAR,
@@ -45,7 +43,6 @@ from ._ewa import (
     WARP_INVERSE_MAP,
     __version__,
     deviceName,
-    error,
     fitHomography,
     lastCallTimings,
     remap,
@@ -53,5 +50,28 @@ from ._ewa import (
     splatPerspective,
     warpPerspective,
 )
+
+
+class error(Exception):
+    """Every error ewa raises: the library's message, and OpenCV's error code in `code`
+    (cv2.error's numbering: -5 bad argument, -210 unsupported format, ...)."""
+
+    code: int = 0
+
+
+class ArgumentError(error, ValueError):
+    """A bad argument value or size: NaN matrix, empty image, wrong dst shape, a Params field
+    out of its range."""
+
+
+class FormatError(error, TypeError):
+    """An unsupported dtype, channel count or argument type."""
+
+
+class DeviceError(error, RuntimeError):
+    """An OpenCL failure, or no OpenCL device."""
+
+
+_ewa._set_error_classes(error, ArgumentError, FormatError, DeviceError)
 
 __all__ = [name for name in dir() if not name.startswith("_")] + ["__version__"]
