@@ -77,35 +77,43 @@ struct Destination {
 
 cv::Size outputSize(cv::Size dsize, cv::Size src_size) { return dsize.empty() ? src_size : dsize; }
 
-nb::object warpPerspectiveArray(nb::handle src_, nb::handle M_,
-                                std::optional<std::pair<int, int>> dsize, nb::handle dst_,
-                                int flags, int borderMode, nb::handle borderValue,
-                                std::optional<ewa::Params> params) {
-    cv::Mat src = matFromArray(src_, "src", Depths::Image);
+// warpPerspective on an array, or on a prepared Source (array unused).
+nb::object warpPerspectiveOn(const ewa::Source* prepared, const cv::Mat& array, nb::handle M_,
+                             std::optional<std::pair<int, int>> dsize, nb::handle dst_, int flags,
+                             int borderMode, nb::handle borderValue,
+                             const std::optional<ewa::Params>& params) {
     cv::Mat M = matFromArray(M_, "M", Depths::Matrix);
     cv::Scalar value = scalarOf(borderValue, "borderValue");
-    Destination dst(dst_, "dst", outputSize(sizeOf(dsize), src.size()), src.type());
+    const cv::Size src_size = prepared ? prepared->size() : array.size();
+    const int src_type = prepared ? prepared->type() : array.type();
+    Destination dst(dst_, "dst", outputSize(sizeOf(dsize), src_size), src_type);
     {
         nb::gil_scoped_release release;
-        ewa::warpPerspective(src, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
-                             paramsOr(params));
+        if (prepared) {
+            ewa::warpPerspective(*prepared, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
+                                 paramsOr(params));
+        } else {
+            ewa::warpPerspective(array, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
+                                 paramsOr(params));
+        }
     }
     return dst.result();
 }
 
-nb::object warpPerspectiveSource(const ewa::Source& src, nb::handle M_,
-                                 std::optional<std::pair<int, int>> dsize, nb::handle dst_,
+nb::object warpPerspectiveArray(nb::handle src, nb::handle M,
+                                std::optional<std::pair<int, int>> dsize, nb::handle dst, int flags,
+                                int borderMode, nb::handle borderValue,
+                                std::optional<ewa::Params> params) {
+    return warpPerspectiveOn(nullptr, matFromArray(src, "src", Depths::Image), M, dsize, dst, flags,
+                             borderMode, borderValue, params);
+}
+
+nb::object warpPerspectiveSource(const ewa::Source& src, nb::handle M,
+                                 std::optional<std::pair<int, int>> dsize, nb::handle dst,
                                  int flags, int borderMode, nb::handle borderValue,
                                  std::optional<ewa::Params> params) {
-    cv::Mat M = matFromArray(M_, "M", Depths::Matrix);
-    cv::Scalar value = scalarOf(borderValue, "borderValue");
-    Destination dst(dst_, "dst", outputSize(sizeOf(dsize), src.size()), src.type());
-    {
-        nb::gil_scoped_release release;
-        ewa::warpPerspective(src, dst.mat, M, sizeOf(dsize), flags, borderMode, value,
-                             paramsOr(params));
-    }
-    return dst.result();
+    return warpPerspectiveOn(&src, cv::Mat(), M, dsize, dst, flags, borderMode, borderValue,
+                             params);
 }
 
 nb::object remap(nb::handle src_, nb::handle map1_, nb::handle map2_, int interpolation,
@@ -226,6 +234,12 @@ nb::tuple fitHomography(nb::handle srcPoints, nb::handle dstPoints, int method,
     "borderMode: int = BORDER_CONSTANT, " \
     "borderValue: float | collections.abc.Sequence[float] = 0, params: Params | None = None"
 
+#define WARP_SIG(SRC)                                                          \
+    "def warpPerspective(src: " SRC                                            \
+    ", M: numpy.typing.ArrayLike, "                                            \
+    "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, " \
+    "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"
+
 NB_MODULE(_ewa, m) {
     using namespace ewa_python;
     m.doc() = "ewa: image warping without aliasing (Gaussian EWA filtering on OpenCL).";
@@ -267,20 +281,15 @@ NB_MODULE(_ewa, m) {
         "dtype to write into (returned). borderMode: cv2.BORDER_CONSTANT, REPLICATE, REFLECT, "
         "REFLECT_101, WRAP or TRANSPARENT. borderValue: a number v (meaning (v, 0, 0, 0), as in "
         "cv2) or up to 4 numbers. params: ewa.Params. Returns the warped image.";
-    m.def("warpPerspective", &warpPerspectiveSource,
-          nb::sig("def warpPerspective(src: Source, M: numpy.typing.ArrayLike, "
-                  "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, "
-                  "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"),
-          "src"_a, "M"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(), "flags"_a = 0,
-          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
-          "params"_a = nb::none(), warp_doc);
-    m.def("warpPerspective", &warpPerspectiveArray,
-          nb::sig("def warpPerspective(src: numpy.typing.ArrayLike, M: numpy.typing.ArrayLike, "
-                  "dsize: tuple[int, int] | None = None, dst: numpy.ndarray | None = None, "
-                  "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"),
-          "src"_a, "M"_a, "dsize"_a = nb::none(), "dst"_a.none() = nb::none(), "flags"_a = 0,
-          "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
-          "params"_a = nb::none(), warp_doc);
+    // One signature per kind of src: an ewa.Source, or anything numpy reads as an array.
+    auto defWarp = [&](auto fn, const char* sig) {
+        m.def("warpPerspective", fn, nb::sig(sig), "src"_a, "M"_a, "dsize"_a = nb::none(),
+              "dst"_a.none() = nb::none(), "flags"_a = 0,
+              "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+              "params"_a = nb::none(), warp_doc);
+    };
+    defWarp(&warpPerspectiveSource, WARP_SIG("Source"));
+    defWarp(&warpPerspectiveArray, WARP_SIG("numpy.typing.ArrayLike"));
     m.def("remap", &remap,
           nb::sig("def remap(src: numpy.typing.ArrayLike, map1: numpy.typing.ArrayLike, "
                   "map2: numpy.typing.ArrayLike | None, interpolation: int, "

@@ -39,8 +39,11 @@ def test_two_threads_take_less_wall_time_than_one_after_the_other():
         for t in threads:
             t.join()
 
-    serial = min(_timed(lambda: (one(), one())) for _ in range(2))
-    parallel = min(_timed(two_threads) for _ in range(2))
+    # Best of three each, alternating: the machine is shared.
+    serial, parallel = float("inf"), float("inf")
+    for _ in range(3):
+        serial = min(serial, _timed(lambda: (one(), one())))
+        parallel = min(parallel, _timed(two_threads))
     assert os.cpu_count() >= 2
     assert parallel < 0.8 * serial, (parallel, serial)
 
