@@ -63,6 +63,7 @@ add_library(ewa
     src/gather/source.cpp
     src/geometry/geometry.cpp
     src/homography/homography.cpp
+    src/plan/warp_plan.cpp
     src/reference/gather_reference.cpp
     src/reference/splat_reference.cpp
     src/runtime/build_options.cpp

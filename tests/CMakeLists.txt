@@ -32,6 +32,7 @@ ewa_test(splat/splat_properties_test)
 ewa_test(runtime/threads_test)
 ewa_test(runtime/reliability_test)
 ewa_test(homography/homography_test)
+ewa_test(plan/warp_plan_test)
 
 ewa_test(cli/cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")

@@ -24,6 +24,7 @@
 // cv::remap's replacement: ewa::remap(src, dst, map1, map2, cv::INTER_LINEAR, borderMode, ...),
 // cv::remap's arguments in cv::remap's order.
 // Warping one image many times: ewa::Source keeps its device copy and pyramid between calls.
+// Many images by one warp: ewa::WarpPlan checks and prepares the warp once, then apply()s it.
 // Homographies from point pairs: ewa::fitHomography (validated; OpenCV's estimators).
 //
 // Coordinates: OpenCV's. Pixel (i, j) has its centre at (x = i, y = j), so ewa and
@@ -44,6 +45,7 @@
 #include "ewa/gather.hpp"
 #include "ewa/homography.hpp"
 #include "ewa/params.hpp"
+#include "ewa/plan.hpp"
 #include "ewa/source.hpp"
 #include "ewa/splat.hpp"
 

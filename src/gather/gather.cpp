@@ -3,6 +3,7 @@
 
 #include <opencv2/core/ocl.hpp>
 
+#include "api/calls.hpp"
 #include "api/validate.hpp"
 #include "gather/gather_cl.hpp"
 #include "gather/source_impl.hpp"
@@ -10,23 +11,20 @@
 #include "reference/reference.hpp"
 
 namespace ewa {
+namespace detail {
 
-namespace {
-
-detail::Target targetOf(const Params& params) {
-    return params.backend == Backend::Reference ? detail::Target::Reference
-                                                : detail::Target::Device;
+Target targetOf(const Params& params) {
+    return params.backend == Backend::Reference ? Target::Reference : Target::Device;
 }
 
-// Runs a cv::Mat plan: dst created as the plan says, then the reference or the launcher.
-void run(const detail::GatherPlan& plan, const cv::Mat& src, cv::OutputArray dst_, cv::Mat* counts,
-         Source::Impl* prepared = nullptr) {
-    detail::createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
+void runGather(const GatherPlan& plan, const cv::Mat& src, cv::OutputArray dst_, cv::Mat* counts,
+               Source::Impl* prepared, const GatherDeviceData* kept) {
+    createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
     cv::Mat dst = dst_.getMat();
-    if (plan.target == detail::Target::Reference) {
-        detail::gatherReference(plan, src, dst, counts);
+    if (plan.target == Target::Reference) {
+        gatherReference(plan, src, dst, counts);
     } else {
-        detail::gatherOpenCL(plan, src, dst, counts, prepared);
+        gatherOpenCL(plan, src, dst, counts, prepared, kept);
     }
 }
 
@@ -36,41 +34,46 @@ bool useUMatPath(cv::InputArray src, cv::OutputArray dst, const Params& params) 
            cv::ocl::useOpenCL();
 }
 
-void runUMat(const detail::GatherPlan& plan, cv::InputArray src_, cv::OutputArray dst_) {
+void runGatherUMat(const GatherPlan& plan, cv::InputArray src_, cv::OutputArray dst_) {
     cv::UMat src = src_.getUMat();
-    detail::createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
+    createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
     cv::UMat dst = dst_.getUMat();
     // In place: read the source from a device-side copy.
     if (dst.u == src.u) src = src.clone();
-    detail::gatherUMat(plan, src, dst);
+    gatherUMat(plan, src, dst);
 }
 
-// The checks of a homography gather, then its plan.
-detail::GatherPlan homographyPlan(cv::Size src_size, int src_type, cv::InputArray M, cv::Size dsize,
-                                  int flags, int borderMode, const cv::Scalar& borderValue,
-                                  const Params& params, detail::Target target,
-                                  bool count_texels = false) {
-    detail::checkParams(params);
-    detail::checkColourParams(params, src_type);
-    detail::checkBorder(borderMode, borderValue);
-    const cv::Matx33d N = detail::inverseHomography(M, flags, src_size);
-    const cv::Size size = detail::destinationSize(dsize, src_size);
-    return detail::planHomographyGather(src_size, src_type, N, size, borderMode, borderValue,
-                                        params, target, count_texels);
+GatherPlan perspectiveGatherCall(cv::Size src_size, int src_type, cv::InputArray M, cv::Size dsize,
+                                 int flags, int borderMode, const cv::Scalar& borderValue,
+                                 const Params& params, Target target, bool count_texels) {
+    checkParams(params);
+    checkColourParams(params, src_type);
+    checkBorder(borderMode, borderValue);
+    const cv::Matx33d N = inverseHomography(M, flags, src_size);
+    const cv::Size size = destinationSize(dsize, src_size);
+    return planHomographyGather(src_size, src_type, N, size, borderMode, borderValue, params,
+                                target, count_texels);
 }
 
-}  // namespace
-
-namespace detail {
+GatherPlan remapGatherCall(cv::Size src_size, int src_type, cv::InputArray map1,
+                           cv::InputArray map2, int interpolation, int borderMode,
+                           const cv::Scalar& borderValue, const Params& params, Target target) {
+    checkRemapInterpolation(interpolation);
+    checkParams(params);
+    checkColourParams(params, src_type);
+    checkBorder(borderMode, borderValue);
+    const cv::Mat map = packMap(map1, map2);  // on the host: uploaded once per call
+    return planRemapGather(src_size, src_type, map, borderMode, borderValue, params, target);
+}
 
 void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputArray M,
                        cv::Size dsize, int flags, int borderMode, const Params& params) {
     cv::Mat src = src_.getMat();
     checkSource(src);
-    GatherPlan plan = homographyPlan(src.size(), src.type(), M, dsize, flags, borderMode,
-                                     cv::Scalar(), params, targetOf(params), true);
+    GatherPlan plan = perspectiveGatherCall(src.size(), src.type(), M, dsize, flags, borderMode,
+                                            cv::Scalar(), params, targetOf(params), true);
     cv::Mat dst, counts;
-    run(plan, src, dst, &counts);
+    runGather(plan, src, dst, &counts);
     counts.copyTo(counts_);
 }
 
@@ -79,50 +82,48 @@ void gatherTexelCounts(cv::InputArray src_, cv::OutputArray counts_, cv::InputAr
 void warpPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
                      int flags, int borderMode, const cv::Scalar& borderValue,
                      const Params& params) {
-    if (useUMatPath(src_, dst, params)) {
+    if (detail::useUMatPath(src_, dst, params)) {
         cv::UMat src = src_.getUMat();
         detail::checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.dims);
-        runUMat(homographyPlan(src.size(), src.type(), M, dsize, flags, borderMode, borderValue,
-                               params, detail::Target::OpenCVDevice),
-                src_, dst);
+        detail::runGatherUMat(
+            detail::perspectiveGatherCall(src.size(), src.type(), M, dsize, flags, borderMode,
+                                          borderValue, params, detail::Target::OpenCVDevice),
+            src_, dst);
         return;
     }
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
-    detail::GatherPlan plan = homographyPlan(src.size(), src.type(), M, dsize, flags, borderMode,
-                                             borderValue, params, targetOf(params));
-    run(plan, detail::sourceCopyIfAliased(src, dst), dst, nullptr);
+    detail::GatherPlan plan =
+        detail::perspectiveGatherCall(src.size(), src.type(), M, dsize, flags, borderMode,
+                                      borderValue, params, detail::targetOf(params));
+    detail::runGather(plan, detail::sourceCopyIfAliased(src, dst), dst, nullptr);
 }
 
 void warpPerspective(const Source& src, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
                      int flags, int borderMode, const cv::Scalar& borderValue,
                      const Params& params) {
     const cv::Mat& image = src.image();
-    detail::GatherPlan plan = homographyPlan(image.size(), image.type(), M, dsize, flags,
-                                             borderMode, borderValue, params, targetOf(params));
+    detail::GatherPlan plan =
+        detail::perspectiveGatherCall(image.size(), image.type(), M, dsize, flags, borderMode,
+                                      borderValue, params, detail::targetOf(params));
     // dst cannot alias the Source's own copy, which no caller can reach.
-    run(plan, image, dst, nullptr, &detail::SourceAccess::impl(src));
+    detail::runGather(plan, image, dst, nullptr, &detail::SourceAccess::impl(src));
 }
 
 void remap(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map1, cv::InputArray map2,
            int interpolation, int borderMode, const cv::Scalar& borderValue, const Params& params) {
-    const bool umat = useUMatPath(src_, dst, params);
+    const bool umat = detail::useUMatPath(src_, dst, params);
     cv::Size src_size = src_.size();
     detail::checkSourceShape(src_.empty() ? cv::Size() : src_size, src_.type(), src_.dims());
-    detail::checkRemapInterpolation(interpolation);
-    detail::checkParams(params);
-    detail::checkColourParams(params, src_.type());
-    detail::checkBorder(borderMode, borderValue);
-    const cv::Mat map = detail::packMap(map1, map2);  // on the host: uploaded once per call
-    const detail::Target target = umat ? detail::Target::OpenCVDevice : targetOf(params);
-    detail::GatherPlan plan = detail::planRemapGather(src_size, src_.type(), map, borderMode,
-                                                      borderValue, params, target);
+    const detail::Target target = umat ? detail::Target::OpenCVDevice : detail::targetOf(params);
+    detail::GatherPlan plan = detail::remapGatherCall(
+        src_size, src_.type(), map1, map2, interpolation, borderMode, borderValue, params, target);
     if (umat) {
-        runUMat(plan, src_, dst);
+        detail::runGatherUMat(plan, src_, dst);
         return;
     }
     cv::Mat src = src_.getMat();
-    run(plan, detail::sourceCopyIfAliased(src, dst), dst, nullptr);
+    detail::runGather(plan, detail::sourceCopyIfAliased(src, dst), dst, nullptr);
 }
 
 }  // namespace ewa

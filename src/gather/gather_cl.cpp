@@ -41,20 +41,32 @@ struct GatherKernel {
 // ewa_gather's arguments, by name (kernels/gather.cl).
 enum GatherArg { kArgLevels, kArgDst, kArgMap, kArgCounts, kArgArgs, kArgTable };
 
-GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const DeviceSource& in,
-                           std::vector<cl::Event>* uploads) {
-    GatherKernel g;
+// The map (remap; a placeholder for homographies) and the weight table, uploaded.
+GatherDeviceData uploadData(Context::Impl& ctx, const GatherPlan& plan,
+                            std::vector<cl::Event>* uploads) {
+    GatherDeviceData d;
     if (plan.homography) {
-        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2));
+        d.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2));
     } else {
         size_t map_bytes = plan.map.total() * plan.map.elemSize();
-        g.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
-        ctx.queue.enqueueWriteBuffer(g.map, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
+        d.map = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, map_bytes);
+        ctx.queue.enqueueWriteBuffer(d.map, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
                                      ctx.newEvent(uploads));
+        d.bytes += map_bytes;
     }
     const std::vector<float>& table = plan.filter.table;
-    g.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+    d.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                          table.size() * sizeof(float), const_cast<float*>(table.data()));
+    d.bytes += table.size() * sizeof(float);
+    return d;
+}
+
+GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const DeviceSource& in,
+                           const GatherDeviceData* kept, std::vector<cl::Event>* uploads) {
+    GatherKernel g;
+    GatherDeviceData data = kept ? *kept : uploadData(ctx, plan, uploads);
+    g.map = data.map;
+    g.table = data.table;
     g.kernel = cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options), "ewa_gather");
     g.kernel.setArg(kArgLevels, plan.float_levels > 0 ? in.levels : in.buffer);
     g.kernel.setArg(kArgMap, g.map);
@@ -91,7 +103,7 @@ void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploa
 }
 
 void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::Mat* counts,
-                Source::Impl* prepared) {
+                Source::Impl* prepared, const GatherDeviceData* kept) {
     Context::Impl& ctx = defaultContext();
     cl::CommandQueue& queue = ctx.queue;
     const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
@@ -123,7 +135,7 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     ewa_gather_args args = plan.args;
     args.dst_step = dst.cols * dst.channels();
     args.dst_offset = 0;
-    GatherKernel gather = prepareGather(ctx, plan, in, &uploads);
+    GatherKernel gather = prepareGather(ctx, plan, in, kept, &uploads);
     std::vector<cl::Event> kernels, downloads;
     int bands = 0;
     for (int y0 = 0; y0 < dst.rows; y0 += band_rows, ++bands) {
@@ -173,7 +185,7 @@ void gatherUMatImpl(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) 
     if (plan.float_levels == 0) bindSource(args, in.step_elems, in.offset_elems);
     args.dst_step = static_cast<int>(dst.step / esz);
     args.dst_offset = static_cast<int>(dst.offset / esz);
-    GatherKernel gather = prepareGather(ctx, plan, in, &uploads);
+    GatherKernel gather = prepareGather(ctx, plan, in, nullptr, &uploads);
     std::vector<cl::Event> kernels;
     enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);  // one band: all of dst
     recordTimings(ctx, uploads, pyramid_events, kernels, {}, 1);
@@ -181,9 +193,19 @@ void gatherUMatImpl(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) 
 
 }  // namespace
 
+GatherDeviceData uploadGatherData(const GatherPlan& plan) {
+    GatherDeviceData d;
+    withClErrors([&] {
+        Context::Impl& ctx = defaultContext();
+        d = uploadData(ctx, plan, nullptr);
+        ctx.queue.finish();  // later calls, from any thread, read it without waiting on events
+    });
+    return d;
+}
+
 void gatherOpenCL(const GatherPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Mat* counts,
-                  Source::Impl* prepared) {
-    withClErrors([&] { gatherImpl(plan, src, dst, counts, prepared); });
+                  Source::Impl* prepared, const GatherDeviceData* kept) {
+    withClErrors([&] { gatherImpl(plan, src, dst, counts, prepared, kept); });
 }
 
 void gatherUMat(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) {

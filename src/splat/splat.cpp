@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "api/calls.hpp"
 #include "api/validate.hpp"
 #include "geometry/geometry.hpp"
 #include "reference/reference.hpp"
@@ -11,21 +12,25 @@
 
 namespace ewa {
 
-namespace {
+namespace detail {
 
-void run(const detail::SplatPlan& plan, const cv::Mat& src, cv::OutputArray dst_,
-         cv::OutputArray coverage_) {
-    detail::createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
+void runSplat(const SplatPlan& plan, const cv::Mat& src, cv::OutputArray dst_,
+              cv::OutputArray coverage_, const SplatDeviceGeometry* kept) {
+    createDestination(dst_, plan.dsize, src.type(), plan.border, plan.border_value);
     cv::Mat dst = dst_.getMat();
     cv::Mat coverage;
     cv::Mat* cov = coverage_.needed() ? &coverage : nullptr;
     if (plan.reference) {
-        detail::splatReference(plan, src, dst, cov);
+        splatReference(plan, src, dst, cov);
     } else {
-        detail::splatOpenCL(plan, src, dst, cov);
+        splatOpenCL(plan, src, dst, cov, kept);
     }
     if (cov) coverage.copyTo(coverage_);
 }
+
+}  // namespace detail
+
+namespace {
 
 // map_x, map_y checked against src and each other, interleaved as CV_32FC2.
 cv::Mat forwardMap(cv::InputArray map_x_, cv::InputArray map_y_, cv::Size src_size) {
@@ -60,19 +65,39 @@ cv::Mat forwardMap(cv::InputArray map_x_, cv::InputArray map_y_, cv::Size src_si
 
 }  // namespace
 
+namespace detail {
+
+SplatPlan perspectiveSplatCall(cv::Size src_size, int src_type, cv::InputArray M, cv::Size dsize,
+                               int flags, int borderMode, const cv::Scalar& borderValue,
+                               const Params& params) {
+    checkParams(params);
+    checkSplatParams(params);
+    checkBorder(borderMode, borderValue);
+    const cv::Matx33d fwd = forwardHomography(M, flags, src_size);
+    const cv::Size size = destinationSize(dsize, src_size);
+    return planHomographySplat(src_size, src_type, fwd, size, borderMode, borderValue, params);
+}
+
+SplatPlan mapSplatCall(cv::Size src_size, int src_type, cv::InputArray map_x, cv::InputArray map_y,
+                       cv::Size dsize, const cv::Scalar& borderValue, const Params& params) {
+    checkParams(params);
+    checkSplatParams(params);
+    checkBorder(cv::BORDER_CONSTANT, borderValue);
+    const cv::Mat map = forwardMap(map_x, map_y, src_size);
+    const cv::Size size = destinationSize(dsize, src_size);
+    return planMapSplat(src_size, src_type, map, size, borderValue, params);
+}
+
+}  // namespace detail
+
 void splatPerspective(cv::InputArray src_, cv::OutputArray dst, cv::InputArray M, cv::Size dsize,
                       int flags, int borderMode, const cv::Scalar& borderValue,
                       const Params& params, cv::OutputArray coverage) {
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
-    detail::checkParams(params);
-    detail::checkSplatParams(params);
-    detail::checkBorder(borderMode, borderValue);
-    const cv::Matx33d fwd = detail::forwardHomography(M, flags, src.size());
-    const cv::Size size = detail::destinationSize(dsize, src.size());
-    detail::SplatPlan plan = detail::planHomographySplat(src.size(), src.type(), fwd, size,
-                                                         borderMode, borderValue, params);
-    run(plan, detail::sourceCopyIfAliased(src, dst), dst, coverage);
+    detail::SplatPlan plan = detail::perspectiveSplatCall(src.size(), src.type(), M, dsize, flags,
+                                                          borderMode, borderValue, params);
+    detail::runSplat(plan, detail::sourceCopyIfAliased(src, dst), dst, coverage);
 }
 
 void splat(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map_x, cv::InputArray map_y,
@@ -80,14 +105,9 @@ void splat(cv::InputArray src_, cv::OutputArray dst, cv::InputArray map_x, cv::I
            cv::OutputArray coverage) {
     cv::Mat src = src_.getMat();
     detail::checkSource(src);
-    detail::checkParams(params);
-    detail::checkSplatParams(params);
-    detail::checkBorder(cv::BORDER_CONSTANT, borderValue);
-    const cv::Mat map = forwardMap(map_x, map_y, src.size());
-    const cv::Size size = detail::destinationSize(dsize, src.size());
     detail::SplatPlan plan =
-        detail::planMapSplat(src.size(), src.type(), map, size, borderValue, params);
-    run(plan, detail::sourceCopyIfAliased(src, dst), dst, coverage);
+        detail::mapSplatCall(src.size(), src.type(), map_x, map_y, dsize, borderValue, params);
+    detail::runSplat(plan, detail::sourceCopyIfAliased(src, dst), dst, coverage);
 }
 
 }  // namespace ewa

@@ -97,10 +97,11 @@ int keyBits(size_t num_tiles) {
 
 // The splat's kernels and the buffers they share across the destination's bands.
 struct SplatRun {
+    SplatRun(Context::Impl& c, size_t n) : ctx(c), samples(n) {}
     Context::Impl& ctx;
+    size_t samples;
     cl::Program program, sort;
     cl::Buffer src, footprints, value_index, first_pair, table;
-    size_t samples;
     std::vector<cl::Event> uploads, kernels, downloads;
 };
 
@@ -125,96 +126,35 @@ cl_ulong scanPairs(SplatRun& run, const ewa_splat_args& args, bool count) {
     return pairs;
 }
 
-// Emits, sorts and accumulates the band in args into dst_buf and coverage_buf (which hold
-// the band).
-void splatBand(SplatRun& run, const ewa_splat_args& args, cl_ulong pairs, const cl::Buffer& dst_buf,
-               const cl::Buffer& coverage_buf) {
+// The geometry's first step, for the whole destination: the map and table uploaded, every
+// sample's footprint set up (ewa_splat_setup) and its tiles counted and scanned. Returns the
+// pair count; refuses more than kMaxSplatPairs.
+cl_ulong setUpFootprints(SplatRun& run, const SplatPlan& plan, const ewa_splat_args& args) {
     Context::Impl& ctx = run.ctx;
-    const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
-    const cl_ulong zero = 0;
-    cl::Buffer ranges(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));
-    ctx.queue.enqueueFillBuffer(ranges, zero, 0, num_tiles * sizeof(cl_uint2));
-    cl::Buffer keys, vals;
-    if (pairs > 0) {
-        keys = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
-        vals = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
-        cl::Kernel emit(run.program, "ewa_splat_emit");
-        emit.setArg(0, run.footprints);
-        emit.setArg(1, run.first_pair);
-        emit.setArg(2, keys);
-        emit.setArg(3, vals);
-        emit.setArg(4, static_cast<cl_uint>(run.samples));
-        emit.setArg(5, sizeof(args), &args);
-        enqueue1D(ctx, emit, run.samples, &run.kernels);
-        radixSort(ctx, run.sort, &keys, &vals, pairs, keyBits(num_tiles), &run.kernels);
-        cl::Kernel tile_ranges(run.program, "ewa_splat_tile_ranges");
-        tile_ranges.setArg(0, keys);
-        tile_ranges.setArg(1, static_cast<cl_uint>(pairs));
-        tile_ranges.setArg(2, ranges);
-        enqueue1D(ctx, tile_ranges, pairs, &run.kernels);
-    } else {
-        vals = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_uint));  // never read
-    }
-    cl::Kernel accumulate(run.program, "ewa_splat_accumulate");
-    accumulate.setArg(0, run.src);
-    accumulate.setArg(1, run.footprints);
-    accumulate.setArg(2, run.value_index);
-    accumulate.setArg(3, vals);
-    accumulate.setArg(4, ranges);
-    accumulate.setArg(5, run.table);
-    accumulate.setArg(6, dst_buf);
-    accumulate.setArg(7, coverage_buf);
-    accumulate.setArg(8, sizeof(args), &args);
-    ctx.queue.enqueueNDRangeKernel(accumulate, cl::NullRange,
-                                   cl::NDRange(args.tiles_x, args.tiles_y), cl::NDRange(1, 1),
-                                   nullptr, ctx.newEvent(&run.kernels));
-}
-
-void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::Mat* coverage) {
-    Context::Impl& ctx = defaultContext();
-    cl::CommandQueue& queue = ctx.queue;
-    const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
-    ewa_splat_args args = plan.args;
-    SplatRun run{
-        ctx, {}, {}, {}, {}, {}, {}, {}, static_cast<size_t>(args.ext_rows) * args.ext_cols,
-        {},  {}, {}};
-    const size_t samples = run.samples;
-    const DeviceMemoryLimits& limits = plan.limits;
-    const size_t src_bytes = src.total() * src.elemSize();
     const size_t map_bytes = plan.map.total() * plan.map.elemSize();
-    const size_t offsets_bytes = (samples + 1) * sizeof(cl_ulong);
-    const size_t row_bytes = plan.row_bytes;
-    int band_rows = plan.band_rows;
-
-    // Uploads: the source, the forward map, the weight table.
-    run.src = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
-    queue.enqueueWriteBuffer(run.src, CL_FALSE, 0, src_bytes, src.data, nullptr,
-                             ctx.newEvent(&run.uploads));
     cl::Buffer map_buf(ctx.context, CL_MEM_READ_ONLY, std::max(map_bytes, sizeof(cl_float2)));
     if (!plan.homography) {
-        queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
-                                 ctx.newEvent(&run.uploads));
+        ctx.queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
+                                     ctx.newEvent(&run.uploads));
     }
     const std::vector<float>& table = plan.footprint.table;
     run.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, table.size() * sizeof(cl_float));
-    queue.enqueueWriteBuffer(run.table, CL_FALSE, 0, table.size() * sizeof(cl_float), table.data(),
-                             nullptr, ctx.newEvent(&run.uploads));
-
-    // Footprints, and the whole destination's pair count: kMaxSplatPairs bounds the call's
-    // work whatever the banding.
+    ctx.queue.enqueueWriteBuffer(run.table, CL_FALSE, 0, table.size() * sizeof(cl_float),
+                                 table.data(), nullptr, ctx.newEvent(&run.uploads));
     run.program = ctx.program(ewa_kernel_splat, plan.options);
     run.sort = ctx.program(ewa_kernel_sort, "-cl-std=CL1.2");
-    run.footprints = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_float8));
-    run.value_index = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, samples * sizeof(cl_int));
-    run.first_pair = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, offsets_bytes);
+    run.footprints = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, run.samples * sizeof(cl_float8));
+    run.value_index = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, run.samples * sizeof(cl_int));
+    run.first_pair =
+        cl::Buffer(ctx.context, CL_MEM_READ_WRITE, (run.samples + 1) * sizeof(cl_ulong));
     cl::Kernel setup(run.program, "ewa_splat_setup");
     setup.setArg(0, map_buf);
     setup.setArg(1, run.footprints);
     setup.setArg(2, run.value_index);
     setup.setArg(3, run.first_pair);
-    setup.setArg(4, static_cast<cl_uint>(samples));
+    setup.setArg(4, static_cast<cl_uint>(run.samples));
     setup.setArg(5, sizeof(args), &args);  // the band: all of dst
-    enqueue1D(ctx, setup, samples, &run.kernels);
+    enqueue1D(ctx, setup, run.samples, &run.kernels);
     cl_ulong pairs = scanPairs(run, args, false);
     if (pairs > static_cast<cl_ulong>(kMaxSplatPairs)) {
         CV_Error(cv::Error::StsOutOfRange,
@@ -222,22 +162,135 @@ void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::M
                             "above the limit of %lld: lower Params::max_footprint or dsize",
                             static_cast<unsigned long long>(pairs), kMaxSplatPairs));
     }
+    return pairs;
+}
 
-    // Bands: each with its own pairs (keys and values, twice for the radix sort), halved until
-    // they fit; one band, with the counts above, when everything fits.
-    const size_t pair_bytes = 4 * sizeof(cl_uint);
-    auto fits = [&](int rows, cl_ulong band_pairs) {
-        return plan.whole_bytes + rows * row_bytes + band_pairs * pair_bytes <=
-                   limits.total_bytes &&
-               band_pairs * sizeof(cl_uint) <= limits.buffer_bytes;
-    };
-    if (!fits(dst.rows, pairs) && band_rows >= dst.rows) band_rows = dst.rows / 2;
-    if (band_rows < dst.rows) {
-        band_rows = std::max(EWA_SPLAT_TILE, band_rows / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
+// A band's (footprint, tile) pairs, sorted by tile, and each tile's range of them.
+struct SplatBins {
+    cl::Buffer vals, ranges;
+};
+
+// Bins the band in args: its pairs emitted (first_pair scanned for this band), sorted by
+// tile, and each tile's range found.
+SplatBins binBand(SplatRun& run, const ewa_splat_args& args, cl_ulong pairs) {
+    Context::Impl& ctx = run.ctx;
+    const size_t num_tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
+    const cl_ulong zero = 0;
+    SplatBins bins;
+    bins.ranges = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, num_tiles * sizeof(cl_uint2));
+    ctx.queue.enqueueFillBuffer(bins.ranges, zero, 0, num_tiles * sizeof(cl_uint2));
+    if (pairs == 0) {
+        bins.vals = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_uint));  // never read
+        return bins;
     }
+    cl::Buffer keys(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+    bins.vals = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, pairs * sizeof(cl_uint));
+    cl::Kernel emit(run.program, "ewa_splat_emit");
+    emit.setArg(0, run.footprints);
+    emit.setArg(1, run.first_pair);
+    emit.setArg(2, keys);
+    emit.setArg(3, bins.vals);
+    emit.setArg(4, static_cast<cl_uint>(run.samples));
+    emit.setArg(5, sizeof(args), &args);
+    enqueue1D(ctx, emit, run.samples, &run.kernels);
+    radixSort(ctx, run.sort, &keys, &bins.vals, pairs, keyBits(num_tiles), &run.kernels);
+    cl::Kernel tile_ranges(run.program, "ewa_splat_tile_ranges");
+    tile_ranges.setArg(0, keys);
+    tile_ranges.setArg(1, static_cast<cl_uint>(pairs));
+    tile_ranges.setArg(2, bins.ranges);
+    enqueue1D(ctx, tile_ranges, pairs, &run.kernels);
+    return bins;
+}
+
+// Sums the binned footprints of the band into dst_buf and coverage_buf (ewa_splat_accumulate).
+void accumulateBand(SplatRun& run, const ewa_splat_args& args, const SplatBins& bins,
+                    const cl::Buffer& dst_buf, const cl::Buffer& coverage_buf) {
+    cl::Kernel accumulate(run.program, "ewa_splat_accumulate");
+    accumulate.setArg(0, run.src);
+    accumulate.setArg(1, run.footprints);
+    accumulate.setArg(2, run.value_index);
+    accumulate.setArg(3, bins.vals);
+    accumulate.setArg(4, bins.ranges);
+    accumulate.setArg(5, run.table);
+    accumulate.setArg(6, dst_buf);
+    accumulate.setArg(7, coverage_buf);
+    accumulate.setArg(8, sizeof(args), &args);
+    run.ctx.queue.enqueueNDRangeKernel(accumulate, cl::NullRange,
+                                       cl::NDRange(args.tiles_x, args.tiles_y), cl::NDRange(1, 1),
+                                       nullptr, run.ctx.newEvent(&run.kernels));
+}
+
+void uploadSource(SplatRun& run, const cv::Mat& src) {
+    const size_t src_bytes = src.total() * src.elemSize();
+    run.src = cl::Buffer(run.ctx.context, CL_MEM_READ_ONLY, src_bytes);
+    run.ctx.queue.enqueueWriteBuffer(run.src, CL_FALSE, 0, src_bytes, src.data, nullptr,
+                                     run.ctx.newEvent(&run.uploads));
+}
+
+// The destination as the splat writes it: continuous (staging for a ROI), with TRANSPARENT's
+// current pixels, and the coverage allocated.
+cv::Mat stagedDestination(const SplatPlan& plan, cv::Mat& dst, cv::Mat* coverage) {
     cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
     if (plan.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
     if (coverage) coverage->create(dst.size(), CV_32FC1);
+    return out;
+}
+
+// Runs one band [y0, y0 + rows) through dst_buf: TRANSPARENT's pixels up, the accumulation,
+// the band (and its coverage) down.
+void runBand(SplatRun& run, const ewa_splat_args& args, const SplatBins& bins, cv::Mat& out,
+             cv::Mat* coverage, int y0, int rows, bool transparent, const cl::Buffer& dst_buf,
+             const cl::Buffer& coverage_buf) {
+    cl::CommandQueue& queue = run.ctx.queue;
+    const size_t band_bytes = rows * out.cols * out.elemSize();
+    if (transparent) {
+        queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
+                                 run.ctx.newEvent(&run.uploads));
+    }
+    accumulateBand(run, args, bins, dst_buf, coverage_buf);
+    // Blocking: the next band reuses the buffers.
+    queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
+                            run.ctx.newEvent(&run.downloads));
+    if (coverage) {
+        queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, rows * out.cols * sizeof(cl_float),
+                                coverage->ptr(y0));
+    }
+}
+
+void recordTimings(const SplatRun& run, int bands) {
+    Timings t;
+    t.bands = bands;
+    if (run.ctx.profiling) {
+        t.upload_ms = eventsMs(run.uploads);
+        t.kernel_ms = eventsMs(run.kernels);
+        t.download_ms = eventsMs(run.downloads);
+    }
+    setLastCallTimings(t);
+}
+
+constexpr size_t kPairBytes = 4 * sizeof(cl_uint);  // keys, vals and the sort's copies
+
+// Whether rows of the destination and band_pairs pairs fit beside what stays whole.
+bool bandFits(const SplatPlan& plan, int rows, cl_ulong band_pairs) {
+    return plan.whole_bytes + rows * plan.row_bytes + band_pairs * kPairBytes <=
+               plan.limits.total_bytes &&
+           band_pairs * sizeof(cl_uint) <= plan.limits.buffer_bytes;
+}
+
+void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::Mat* coverage) {
+    const cv::Mat src = src_in.isContinuous() ? src_in : src_in.clone();
+    ewa_splat_args args = plan.args;
+    SplatRun run(defaultContext(), static_cast<size_t>(args.ext_rows) * args.ext_cols);
+    uploadSource(run, src);
+    cl_ulong pairs = setUpFootprints(run, plan, args);
+
+    int band_rows = plan.band_rows;
+    if (!bandFits(plan, dst.rows, pairs) && band_rows >= dst.rows) band_rows = dst.rows / 2;
+    if (band_rows < dst.rows) {
+        band_rows = std::max(EWA_SPLAT_TILE, band_rows / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
+    }
+    cv::Mat out = stagedDestination(plan, dst, coverage);
+    Context::Impl& ctx = run.ctx;
     cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * dst.cols * dst.elemSize());
     cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY,
                             band_rows * dst.cols * sizeof(cl_float));
@@ -247,49 +300,96 @@ void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::M
         if (rows < dst.rows) {
             setSplatBand(args, y0, rows);
             pairs = scanPairs(run, args, true);
-            if (!fits(rows, pairs)) {
+            if (!bandFits(plan, rows, pairs)) {
                 if (rows > EWA_SPLAT_TILE) {  // too many pairs here: halve the band, retry
                     band_rows =
                         std::max(EWA_SPLAT_TILE, rows / 2 / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
                     continue;
                 }
                 std::vector<NamedBytes> need = plan.whole;
-                need.push_back({"one band of rows", rows * row_bytes});
-                need.push_back({"its (footprint, tile) pairs", pairs * pair_bytes});
-                checkDeviceMemory(limits, need);
+                need.push_back({"one band of rows", rows * plan.row_bytes});
+                need.push_back({"its (footprint, tile) pairs", pairs * kPairBytes});
+                checkDeviceMemory(plan.limits, need);
             }
         }
-        const size_t band_bytes = rows * dst.cols * dst.elemSize();
-        if (plan.border == cv::BORDER_TRANSPARENT) {
-            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
-                                     ctx.newEvent(&run.uploads));
-        }
-        splatBand(run, args, pairs, dst_buf, coverage_buf);
-        // Blocking: the next band reuses the buffers.
-        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
-                                ctx.newEvent(&run.downloads));
-        if (coverage) {
-            queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, rows * dst.cols * sizeof(cl_float),
-                                    coverage->ptr(y0));
-        }
+        SplatBins bins = binBand(run, args, pairs);
+        runBand(run, args, bins, out, coverage, y0, rows, plan.border == cv::BORDER_TRANSPARENT,
+                dst_buf, coverage_buf);
         y0 += rows;
         ++bands;
     }
     if (out.data != dst.data) out.copyTo(dst);
-    Timings t;
-    t.bands = bands;
-    if (ctx.profiling) {
-        t.upload_ms = eventsMs(run.uploads);
-        t.kernel_ms = eventsMs(run.kernels);
-        t.download_ms = eventsMs(run.downloads);
-    }
-    setLastCallTimings(t);
+    recordTimings(run, bands);
 }
 
 }  // namespace
 
-void splatOpenCL(const SplatPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Mat* coverage) {
-    withClErrors([&] { splatImpl(plan, src, dst, coverage); });
+struct SplatDeviceGeometry::State {
+    SplatRun run;
+    SplatBins bins;
+};
+
+SplatDeviceGeometry splatGeometryOpenCL(const SplatPlan& plan) {
+    SplatDeviceGeometry g;
+    withClErrors([&] {
+        const ewa_splat_args& args = plan.args;
+        auto state = std::make_shared<SplatDeviceGeometry::State>(SplatDeviceGeometry::State{
+            SplatRun(defaultContext(), static_cast<size_t>(args.ext_rows) * args.ext_cols), {}});
+        SplatRun& run = state->run;
+        const cl_ulong pairs = setUpFootprints(run, plan, args);
+        const int rows = plan.dsize.height;
+        if (!bandFits(plan, rows, pairs)) {
+            std::vector<NamedBytes> need = plan.whole;
+            need.push_back({"the destination", rows * plan.row_bytes});
+            need.push_back({"its (footprint, tile) pairs", pairs * kPairBytes});
+            try {
+                checkDeviceMemory(plan.limits, need);
+            } catch (const cv::Exception& e) {
+                std::string why = e.err.rfind("ewa: ", 0) == 0 ? e.err.substr(5) : e.err;
+                CV_Error(cv::Error::StsNoMem,
+                         "ewa: a splat plan holds the whole destination and all its (footprint, "
+                         "tile) pairs at once: " +
+                             why + "; ewa::splatPerspective runs this warp in bands");
+            }
+        }
+        state->bins = binBand(run, args, pairs);
+        run.ctx.queue.finish();  // applies, from any thread, read it without waiting on events
+        run.first_pair = cl::Buffer();  // the scan's, not needed by the accumulation
+        run.uploads.clear();
+        run.kernels.clear();
+        const size_t tiles = static_cast<size_t>(args.tiles_x) * args.tiles_y;
+        g.bytes = run.samples * (sizeof(cl_float8) + sizeof(cl_int)) + pairs * sizeof(cl_uint) +
+                  tiles * sizeof(cl_uint2) + plan.footprint.table.size() * sizeof(cl_float);
+        g.state = std::move(state);
+    });
+    return g;
+}
+
+void splatOpenCL(const SplatPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Mat* coverage,
+                 const SplatDeviceGeometry* kept) {
+    withClErrors([&] {
+        if (!kept) {
+            splatImpl(plan, src, dst, coverage);
+            return;
+        }
+        // The plan's geometry: only the source goes up and the accumulation runs.
+        const SplatDeviceGeometry::State& state = *kept->state;
+        SplatRun run(state.run.ctx, state.run.samples);
+        run.program = state.run.program;
+        run.footprints = state.run.footprints;
+        run.value_index = state.run.value_index;
+        run.table = state.run.table;
+        const cv::Mat continuous = src.isContinuous() ? src : src.clone();
+        uploadSource(run, continuous);
+        cv::Mat out = stagedDestination(plan, dst, coverage);
+        Context::Impl& ctx = run.ctx;
+        cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, dst.total() * dst.elemSize());
+        cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY, dst.total() * sizeof(cl_float));
+        runBand(run, plan.args, state.bins, out, coverage, 0, dst.rows,
+                plan.border == cv::BORDER_TRANSPARENT, dst_buf, coverage_buf);
+        if (out.data != dst.data) out.copyTo(dst);
+        recordTimings(run, 1);
+    });
 }
 
 }  // namespace detail
