@@ -92,7 +92,8 @@ target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
 # The tool's whole run (runTool), for its executable and the command-line fuzz target.
-add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp)
+add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp src/cli/batch.cpp
+                         src/cli/progress.cpp src/cli/warp_setup.cpp)
 target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes)
 target_compile_options(ewa_cli_tool PRIVATE -Wall -Wextra -Wpedantic)
 

@@ -88,6 +88,19 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     state.counters["pyramid_ms"] = pyramid_ms / state.iterations();
 }
 
+// The same warp through an ewa::WarpPlan built once (outside the timing): per image, what
+// a batch or a video pays.
+void BM_ewa_plan(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    Problem p = makeProblem(scene, dsize, type);
+    ewa::WarpPlan plan = ewa::WarpPlan::perspective(p.src.size(), p.src.type(), p.N, p.dsize,
+                                                    cv::WARP_INVERSE_MAP, p.border);
+    cv::Mat out;
+    plan.apply(p.src, out);
+    checkOutput(state, out, p);
+    for (auto _ : state) plan.apply(p.src, out);
+    setCounters(state, p);
+}
+
 // ewa on cv::UMat in and out (OpenCV's OpenCL context and queue): no host copy, so its time
 // should be the kernel time (BM_ewa's kernel_ms) plus launch overhead.
 void BM_ewa_UMat(benchmark::State& state, int scene, cv::Size dsize, int type) {
@@ -162,6 +175,7 @@ void registerAll() {
                                   "/" + cv::typeToString(type);
                 using Fn = void (*)(benchmark::State&, int, cv::Size, int);
                 const std::pair<const char*, Fn> impls[] = {{"ewa", BM_ewa},
+                                                            {"ewa_plan", BM_ewa_plan},
                                                             {"ewa_UMat", BM_ewa_UMat},
                                                             {"cv_Mat", BM_cv_Mat},
                                                             {"cv_UMat", BM_cv_UMat}};

@@ -84,6 +84,24 @@ void BM_splat(benchmark::State& state, int scene, int side, int type) {
     setCounters(state, p, kernel_ms);
 }
 
+// The same splat through an ewa::WarpPlan built once (outside the timing): footprints and
+// their sorted pairs kept on the device, so each image pays its upload, accumulation and
+// download only.
+void BM_splat_plan(benchmark::State& state, int scene, int side, int type) {
+    Problem p = makeProblem(scene, side, type);
+    ewa::WarpPlan plan = ewa::WarpPlan::splatPerspective(p.src.size(), p.src.type(), p.M,
+                                                         p.dsize, 0, cv::BORDER_REFLECT_101);
+    cv::Mat out;
+    plan.apply(p.src, out);
+    checkOutput(state, out, p);
+    double kernel_ms = 0;
+    for (auto _ : state) {
+        plan.apply(p.src, out);
+        kernel_ms += ewa::lastCallTimings().kernel_ms;
+    }
+    setCounters(state, p, kernel_ms);
+}
+
 void BM_gather(benchmark::State& state, int scene, int side, int type) {
     Problem p = makeProblem(scene, side, type);
     cv::Mat out;
@@ -149,7 +167,10 @@ void registerAll() {
     const int types[] = {CV_8UC1, CV_8UC4};
     using Fn = void (*)(benchmark::State&, int, int, int);
     const std::pair<const char*, Fn> impls[] = {
-        {"splat", BM_splat}, {"gather", BM_gather}, {"cv_Mat", BM_cv_Mat}};
+        {"splat", BM_splat},
+        {"splat_plan", BM_splat_plan},
+        {"gather", BM_gather},
+        {"cv_Mat", BM_cv_Mat}};
     for (int side : sides) {
         for (int type : types) {
             for (int scene = kIdentity; scene <= kPerspective; ++scene) {

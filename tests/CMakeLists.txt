@@ -40,6 +40,9 @@ add_dependencies(cli_formats_test ewa-warp)
 
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
+add_test(NAME batch_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_test.sh $<TARGET_FILE:ewa-warp>)
+set_tests_properties(batch_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
 # Every kernel helper has its C++ twin (src/geometry, src/reference) or is named kernel-only.
 add_test(NAME geometry_twins

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 
 #include "options.hpp"
@@ -232,11 +233,17 @@ bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
 // frame header may follow large EXIF and ICC segments).
 constexpr size_t kHeaderBytes = 1 << 20;
 
-// stderr sent to /dev/null while it lives: libpng and libjpeg print their own warnings,
-// which the tool's one-line messages replace.
+// stderr sent to /dev/null while any of these lives: libpng and libjpeg print their own
+// warnings, which the tool's one-line messages replace. Counted, so that decoding and
+// encoding on two threads at once restore it once, after both; the tool's own messages go to
+// toolStderr(), which this leaves alone.
 class QuietStderr {
   public:
-    QuietStderr() : saved_(::dup(2)) {
+    QuietStderr() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (count_++ > 0) return;
+        toolStderr();  // the copy of the real stderr exists before it is redirected
+        saved_ = ::dup(2);
         int null = ::open("/dev/null", O_WRONLY);
         if (null >= 0) {
             ::dup2(null, 2);
@@ -244,17 +251,23 @@ class QuietStderr {
         }
     }
     ~QuietStderr() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (--count_ > 0) return;
         if (saved_ >= 0) {
             ::dup2(saved_, 2);
             ::close(saved_);
+            saved_ = -1;
         }
     }
     QuietStderr(const QuietStderr&) = delete;
     QuietStderr& operator=(const QuietStderr&) = delete;
 
   private:
-    int saved_;
+    static std::mutex mutex_;
+    static int count_, saved_;
 };
+std::mutex QuietStderr::mutex_;
+int QuietStderr::count_ = 0, QuietStderr::saved_ = -1;
 
 // Temporaries that a signal must remove, in storage a handler may read.
 constexpr int kMaxTemporaries = 8;
@@ -285,6 +298,17 @@ long long g_pixel_budget = kDefaultMaxInputPixels;  // setInputPixelBudget
 }  // namespace
 
 void setInputPixelBudget(long long pixels) { g_pixel_budget = pixels; }
+
+FILE* toolStderr() {
+    static FILE* const stream = [] {
+        const int fd = ::dup(2);
+        FILE* f = fd >= 0 ? ::fdopen(fd, "w") : nullptr;
+        if (!f) return stderr;
+        std::setvbuf(f, nullptr, _IONBF, 0);
+        return f;
+    }();
+    return stream;
+}
 
 cv::Mat readImage(const std::string& path) {
     struct stat st;

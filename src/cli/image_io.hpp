@@ -2,6 +2,7 @@
 // writing all or nothing.
 #pragma once
 
+#include <cstdio>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +12,11 @@ namespace ewa_cli {
 // Largest input decoded by default, in pixels (--max-input-pixels raises it): 2^27, about
 // 134 megapixels (2 GiB as 4-channel float). Checked from the file's header, before decoding.
 constexpr long long kDefaultMaxInputPixels = 1LL << 27;
+
+// The tool's own stderr: a copy of file descriptor 2 made at first use, unbuffered, which
+// the decoders' silencing (while readImage and AtomicWriter::add run, possibly on other
+// threads) does not redirect. Every message of the tool goes here.
+FILE* toolStderr();
 
 // Sets the pixel budget every later readImage enforces. Call once, before the first read.
 void setInputPixelBudget(long long pixels);

@@ -15,8 +15,9 @@
 namespace ewa_cli {
 
 const char* const kUsage =
-    "usage: ewa-warp INPUT OUTPUT (--points \"u1,v1 x1,y1 u2,v2 x2,y2 ...\" | --points-file F |\n"
-    "                              --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\")\n"
+    "usage: ewa-warp (INPUT OUTPUT | INPUT... --out-dir DIR [--format EXT])\n"
+    "                (--points \"u1,v1 x1,y1 u2,v2 x2,y2 ...\" | --points-file F |\n"
+    "                 --matrix \"h00,h01,h02,h10,h11,h12,h20,h21,h22\")\n"
     "                [--size WxH | --fit] [--mode backward|forward] [--coverage FILE]\n"
     "                [--border MODE] [--border-value V[,V,V,V]]\n"
     "                [--filter gaussian|robidoux|lanczos] [--no-anti-ringing]\n"
@@ -73,10 +74,18 @@ const char* const kUsage =
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
     "  --reference           run the C++ double-precision reference instead of OpenCL\n"
     "  --compare FILE        also write ewa | cv::warpPerspective (bilinear) side by side\n"
+    "  --out-dir DIR         warp every INPUT with the same warp, in one process, into the\n"
+    "                        existing folder DIR under its own name; a file that fails is\n"
+    "                        reported on its own line and the others go on (exit status 2\n"
+    "                        if any failed). Progress on stderr (a bar on a terminal, else a\n"
+    "                        line every few seconds; none with --quiet)\n"
+    "  --format EXT          with --out-dir: write EXT files (png, jpg, tif, ...) instead of\n"
+    "                        each input's own format\n"
     "  --time                print the time of each stage\n"
     "  --demo [DIR]          render the built-in ground-plane scene with ewa and with\n"
     "                        cv::warpPerspective (bilinear) into DIR (default .)\n"
-    "Exit status: 0 on success, 2 on any error (nothing is written then).\n";
+    "Exit status: 0 on success, 2 on any error (nothing is written then; with --out-dir,\n"
+    "nothing for the files that failed).\n";
 
 double parseNumber(const std::string& text, const std::string& what) {
     // Decimal only, the whole string: [+-] digits [. digits] [e [+-] digits]. strtod alone
@@ -307,6 +316,15 @@ Options parseOptions(const std::vector<std::string>& args) {
             o.device = value();
         } else if (a == "--compare") {
             o.compare = value();
+        } else if (a == "--out-dir") {
+            o.out_dir = value();
+            if (o.out_dir.empty()) throw UsageError("--out-dir: empty folder name");
+        } else if (a == "--format") {
+            o.format = value();
+            if (!o.format.empty() && o.format[0] == '.') o.format.erase(0, 1);
+            if (o.format.empty() || o.format.find('/') != std::string::npos) {
+                throw UsageError("--format: expected an extension such as png, jpg or tif");
+            }
         } else if (a == "--size") {
             o.size = parseSize(value());
         } else if (a == "--border") {
@@ -357,12 +375,21 @@ Options parseOptions(const std::vector<std::string>& args) {
         if (!positional.empty()) throw UsageError("--demo takes no INPUT/OUTPUT");
         return o;
     }
-    if (positional.size() != 2) {
+    if (!o.out_dir.empty()) {
+        if (positional.empty()) throw UsageError("--out-dir: no INPUT given");
+        if (!o.compare.empty() || !o.coverage.empty()) {
+            throw UsageError("--compare and --coverage take one INPUT and OUTPUT, not --out-dir");
+        }
+        o.inputs = positional;
+    } else if (!o.format.empty()) {
+        throw UsageError("--format: only with --out-dir (OUTPUT's extension picks its format)");
+    } else if (positional.size() != 2) {
         throw UsageError("expected INPUT and OUTPUT, got " + std::to_string(positional.size()) +
                          " file arguments (see --help)");
+    } else {
+        o.input = positional[0];
+        o.output = positional[1];
     }
-    o.input = positional[0];
-    o.output = positional[1];
     if (o.have_matrix == o.have_points) {
         throw UsageError(o.have_matrix ? "give --matrix or point pairs, not both"
                                        : "no warp given: pass --points, --points-file or "

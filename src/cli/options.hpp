@@ -20,6 +20,10 @@ struct Options {
     bool help = false, version = false, demo = false, time = false, quiet = false;
     std::string demo_dir = ".";
     std::string input, output;
+    // --out-dir DIR: every file argument is an INPUT, each written to DIR under its own name
+    // (with --format EXT's extension, if given).
+    std::string out_dir, format;
+    std::vector<std::string> inputs;
     bool have_matrix = false;
     cv::Matx33d matrix;
     // Correspondences (source -> destination), in OpenCV coordinates once parsed.

@@ -14,10 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "batch.hpp"
 #include "demo.hpp"
 #include "ewa/ewa.hpp"
 #include "image_io.hpp"
 #include "options.hpp"
+#include "warp_setup.hpp"
 
 namespace {
 
@@ -26,56 +28,6 @@ using ewa_cli::UsageError;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-const char* estimatorName(ewa::Estimator e) {
-    switch (e) {
-        case ewa::Estimator::LeastSquares:
-            return "least squares";
-        case ewa::Estimator::Ransac:
-            return "RANSAC";
-        case ewa::Estimator::Lmeds:
-            return "LMedS";
-        case ewa::Estimator::Rho:
-            return "RHO";
-        case ewa::Estimator::Magsac:
-            return "MAGSAC";
-    }
-    return "?";
-}
-
-// --fit: the output size that holds the warped source, and M shifted into view. The image
-// of a rectangle under a homography is bounded only when all of it lies on the visible side
-// (all corners' w of one sign); then its bounding box is the corners'.
-cv::Size fitOutput(cv::Matx33d& M, cv::Size src_size) {
-    double xs[4], ys[4], ws[4];
-    const double cu[4] = {-0.5, src_size.width - 0.5, src_size.width - 0.5, -0.5};
-    const double cv_[4] = {-0.5, -0.5, src_size.height - 0.5, src_size.height - 0.5};
-    for (int k = 0; k < 4; ++k) {
-        cv::Vec3d p = M * cv::Vec3d(cu[k], cv_[k], 1);
-        ws[k] = p[2];
-        xs[k] = p[0] / p[2];
-        ys[k] = p[1] / p[2];
-    }
-    for (int k = 1; k < 4; ++k) {
-        if (!(ws[k] * ws[0] > 0)) {
-            throw UsageError(
-                "--fit: the warped image is unbounded (the horizon crosses it); "
-                "give --size instead");
-        }
-    }
-    double x0 = *std::min_element(xs, xs + 4), x1 = *std::max_element(xs, xs + 4);
-    double y0 = *std::min_element(ys, ys + 4), y1 = *std::max_element(ys, ys + 4);
-    double w = std::ceil(x1 - x0), h = std::ceil(y1 - y0);
-    if (!(w <= ewa::kMaxSide && h <= ewa::kMaxSide && w * h <= double(ewa::kMaxPixels))) {
-        throw UsageError(
-            cv::format("--fit: the output would be %.0fx%.0f pixels, above the "
-                       "limit (%d per side, %lld in all)",
-                       w, h, ewa::kMaxSide, ewa::kMaxPixels));
-    }
-    // Pixel centres: the box [x0, x1] of pixel edges starts half a pixel before centre 0.
-    M = cv::Matx33d(1, 0, -x0 - 0.5, 0, 1, -y0 - 0.5, 0, 0, 1) * M;
-    return cv::Size(std::max(1, static_cast<int>(w)), std::max(1, static_cast<int>(h)));
 }
 
 // All or nothing: OUTPUT, and --compare / --coverage beside it, or none of them.
@@ -112,28 +64,13 @@ int runWarp(ewa_cli::Options o) {
     }
 
     t0 = Clock::now();
-    cv::Matx33d M = o.matrix;
-    if (o.have_points) {
-        ewa::HomographyFit fit = ewa::fitHomography(o.points_src, o.points_dst, o.estimate);
-        M = fit.H;
-        if (!o.quiet) {
-            std::printf(
-                "homography from %zu pairs (%s): %d inliers, RMS error %.3g px, "
-                "max %.3g px\n",
-                o.points_src.size(),
-                o.points_src.size() == 4 ? "exact" : estimatorName(o.estimate.estimator),
-                fit.inlier_count, fit.rms_error, fit.max_error);
-        }
-    }
-    cv::Size dsize = o.fit ? fitOutput(M, src.size()) : o.size;
+    cv::Matx33d M = ewa_cli::runHomography(o);
+    cv::Size dsize = ewa_cli::outputSize(o, M, src.size());
     double estimate_ms = msSince(t0);
 
     t0 = Clock::now();
     cv::Mat dst, coverage;
-    // An image with alpha: premultiplied unless asked otherwise (the splat has no such mode).
-    if (!o.alpha_given && !o.forward && src.channels() == 4) {
-        o.params.alpha = ewa::Alpha::Premultiplied;
-    }
+    o.params = ewa_cli::imageParams(o, src.type());
     if (o.forward) {
         if (o.coverage.empty()) {
             ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
@@ -188,24 +125,12 @@ int runTool(const std::vector<std::string>& args) {
         }
         if (!o.device.empty()) setenv("EWA_DEVICE", o.device.c_str(), 1);  // before any OpenCL
         ewa_cli::setInputPixelBudget(o.max_input_pixels);                  // before any read
-        return o.demo ? ewa_cli::runDemo(o) : runWarp(o);
+        if (o.demo) return ewa_cli::runDemo(o);
+        return o.out_dir.empty() ? runWarp(o) : ewa_cli::runBatch(o);
     } catch (const ewa_cli::UsageError& e) {
-        std::fprintf(stderr, "ewa-warp: %s\n", e.what());
-    } catch (const cv::Exception& e) {
-        // One line, even for a build log: OpenCV quotes each line of a multi-line message
-        // with "> ", which goes, and so does the library's own "ewa: ".
-        std::string msg;
-        std::istringstream lines(e.err);
-        for (std::string line; std::getline(lines, line);) {
-            if (line.rfind("> ", 0) == 0) line.erase(0, 2);
-            if (line.empty()) continue;
-            msg += (msg.empty() ? "" : " ") + line;
-        }
-        const std::string prefix = "ewa: ";
-        if (msg.rfind(prefix, 0) == 0) msg.erase(0, prefix.size());
-        std::fprintf(stderr, "ewa-warp: %s\n", msg.c_str());
+        std::fprintf(ewa_cli::toolStderr(), "ewa-warp: %s\n", e.what());
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "ewa-warp: %s\n", e.what());
+        std::fprintf(ewa_cli::toolStderr(), "ewa-warp: %s\n", ewa_cli::oneLine(e).c_str());
     }
     return 2;
 }
