@@ -93,12 +93,29 @@ target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
 # The tool's whole run (runTool), for its executable and the command-line fuzz target.
 add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp src/cli/batch.cpp
-                         src/cli/progress.cpp src/cli/warp_setup.cpp)
-target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes)
+                         src/cli/progress.cpp src/cli/warp_setup.cpp src/cli/video.cpp
+                         src/cli/video_io.cpp)
+target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes ${CMAKE_DL_LIBS})
+# Where an installed ewa-warp finds the video module, from its own folder.
+include(GNUInstallDirs)
+file(RELATIVE_PATH EWA_VIDEOIO_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
+     "/prefix/${CMAKE_INSTALL_LIBDIR}/ewa")
+target_compile_definitions(ewa_cli_tool PRIVATE EWA_VIDEOIO_FROM_BIN="${EWA_VIDEOIO_FROM_BIN}")
+
+# OpenCV's videoio, in a module the tool loads only for videos (src/cli/video_io.hpp); OpenCV's
+# package defines a target for every module it has.
+if(NOT TARGET opencv_videoio)
+    message(FATAL_ERROR "OpenCV's videoio module is missing (libopencv-videoio-dev)")
+endif()
+add_library(ewa_videoio MODULE src/cli/video_module.cpp)
+target_include_directories(ewa_videoio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+target_link_libraries(ewa_videoio PRIVATE opencv_videoio opencv_core)
+target_compile_options(ewa_videoio PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_options(ewa_cli_tool PRIVATE -Wall -Wextra -Wpedantic)
 
 add_executable(ewa-warp src/cli/main.cpp)
 target_link_libraries(ewa-warp PRIVATE ewa_cli_tool)
+add_dependencies(ewa-warp ewa_videoio)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 
 include(GNUInstallDirs)
@@ -106,6 +123,7 @@ install(TARGETS ewa ewa-warp EXPORT ewaTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ewa_videoio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/ewa)
 install(DIRECTORY include/ewa DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT ewaTargets NAMESPACE ewa:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
 include(CMakePackageConfigHelpers)

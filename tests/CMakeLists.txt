@@ -38,6 +38,11 @@ ewa_test(cli/cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
 add_dependencies(cli_formats_test ewa-warp)
 
+ewa_test(cli/video_test)
+target_compile_definitions(video_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
+target_link_libraries(video_test PRIVATE opencv_videoio)
+add_dependencies(video_test ewa-warp)
+
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 add_test(NAME batch_test

@@ -449,10 +449,7 @@ void checkOutputName(const std::string& path) {
     }
 }
 
-void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
-    if (!cv::haveImageWriter(path)) {
-        throw UsageError("cannot write '" + path + "': no image encoder for its extension");
-    }
+std::string AtomicWriter::reserve(const std::string& path) {
     checkOutputName(path);
     // A short name beside the target, with its extension (which picks the encoder).
     const fs::path target(path);
@@ -481,7 +478,14 @@ void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
     std::vector<std::string> temporaries;
     for (const Pending& p : pending_) temporaries.push_back(p.temporary);
     registerTemporaries(temporaries);
+    return pending_.back().temporary;
+}
 
+void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
+    if (!cv::haveImageWriter(path)) {
+        throw UsageError("cannot write '" + path + "': no image encoder for its extension");
+    }
+    const std::string temporary = reserve(path);
     std::vector<int> params;
     const std::string lower = lowerExtension(path);
     if (lower == ".tif" || lower == ".tiff") {
@@ -490,7 +494,7 @@ void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
     bool ok = false;
     try {
         QuietStderr quiet;
-        ok = cv::imwrite(pending_.back().temporary, img, params);
+        ok = cv::imwrite(temporary, img, params);
     } catch (const cv::Exception&) {
         ok = false;
     }

@@ -64,6 +64,9 @@ class AtomicWriter {
 
     // Throws UsageError ("cannot write 'path': ...") when it cannot be encoded or written.
     void add(const std::string& path, const cv::Mat& img);
+    // The temporary file (beside path, with its extension) that commit() renames to path,
+    // for a caller that writes it itself (a video); removed like add()'s on failure.
+    std::string reserve(const std::string& path);
     void commit();
 
   private:

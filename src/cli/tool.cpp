@@ -19,6 +19,8 @@
 #include "ewa/ewa.hpp"
 #include "image_io.hpp"
 #include "options.hpp"
+#include "video.hpp"
+#include "video_io.hpp"
 #include "warp_setup.hpp"
 
 namespace {
@@ -126,7 +128,11 @@ int runTool(const std::vector<std::string>& args) {
         if (!o.device.empty()) setenv("EWA_DEVICE", o.device.c_str(), 1);  // before any OpenCL
         ewa_cli::setInputPixelBudget(o.max_input_pixels);                  // before any read
         if (o.demo) return ewa_cli::runDemo(o);
-        return o.out_dir.empty() ? runWarp(o) : ewa_cli::runBatch(o);
+        if (!o.out_dir.empty()) return ewa_cli::runBatch(o);
+        if (ewa_cli::isVideoPath(o.input) || ewa_cli::isVideoPath(o.output)) {
+            return ewa_cli::runVideo(o);
+        }
+        return runWarp(o);
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(ewa_cli::toolStderr(), "ewa-warp: %s\n", e.what());
     } catch (const std::exception& e) {

@@ -12,3 +12,14 @@ cmake -S "$SRC/tests/install/consumer" -B "$WORK/build" -DCMAKE_PREFIX_PATH="$WO
     -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$WORK/build" -j2 >/dev/null
 "$WORK/build/consumer"
+# The installed tool finds its video module (a file that is no video reaches the decoder).
+printf 'junk' >"$WORK/bad.mp4"
+if "$WORK/prefix/bin/ewa-warp" "$WORK/bad.mp4" "$WORK/o.mp4" --matrix 1,0,0,0,1,0,0,0,1 \
+    2>"$WORK/err.txt"; then
+    echo "installed ewa-warp took a bad video"
+    exit 1
+fi
+grep -q "not a video OpenCV's FFmpeg back-end can decode" "$WORK/err.txt" || {
+    echo "installed ewa-warp: $(cat "$WORK/err.txt")"
+    exit 1
+}
