@@ -66,6 +66,7 @@ add_library(ewa
     src/plan/warp_plan.cpp
     src/reference/gather_reference.cpp
     src/reference/splat_reference.cpp
+    src/runtime/binary_cache.cpp
     src/runtime/build_options.cpp
     src/runtime/cl_runtime.cpp
     src/splat/splat.cpp

@@ -7,6 +7,7 @@
 set -euo pipefail
 BUILD="${1:-build}"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
 if ! convert -version 2>/dev/null | grep -q ImageMagick; then
     echo "ImageMagick is not installed (apt-get install imagemagick); nothing to compare"
     exit 0

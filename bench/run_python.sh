@@ -6,4 +6,5 @@ set -euo pipefail
 BUILD="${1:-build}"
 shift || true
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
 "$BUILD/venv/bin/python" "$(dirname "$0")/python_overhead.py" "$BUILD/tests/ewa_py_oracle" "$@"

@@ -8,6 +8,7 @@ set -euo pipefail
 BUILD="${1:-build}"
 shift || true
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
 export OPENCV_OPENCL_DEVICE="${OPENCV_OPENCL_DEVICE:-:CPU:}"
 OUT="$(mktemp)"
 "$BUILD/bench/ewa_gather_bench" --benchmark_format=csv "$@" >"$OUT" 2>/dev/null

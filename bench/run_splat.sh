@@ -10,6 +10,7 @@ BUILD="${1:-build}"
 shift || true
 HERE="$(cd "$(dirname "$0")" && pwd)"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
 OUT="$(mktemp)"
 trap 'rm -f "$OUT"' EXIT
 "$BUILD/bench/ewa_splat_bench" --benchmark_format=csv "$@" >"$OUT" 2>/dev/null

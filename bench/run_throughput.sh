@@ -9,6 +9,7 @@
 set -euo pipefail
 BUILD="${1:-build}"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
 DIR="$(mktemp -d)"
 trap 'rm -rf "$DIR"' EXIT
 for threads in 1 2; do

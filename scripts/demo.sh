@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 export POCL_CACHE_DIR="$PWD/build/pocl_cache"
+export EWA_KERNEL_CACHE="$PWD/build/ewa_kernel_cache"
 OUT="${1:-demo}"
 ./build/ewa-warp --demo "$OUT"
 bash scripts/python.sh

@@ -19,6 +19,7 @@ TARGETS=("$@")
 cmake --build build-fuzz -j2 --target "${TARGETS[@]}"
 # Kernel builds: the test build's cache when there is one (same sources, same options).
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl_cache}"
+export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$PWD/build/ewa_kernel_cache}"
 mkdir -p "$POCL_CACHE_DIR"
 # intercept_tls_get_addr=0: see scripts/sanitize.sh (LeakSanitizer's tracer crash at exit).
 export ASAN_OPTIONS="detect_leaks=1:intercept_tls_get_addr=0"

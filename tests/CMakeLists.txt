@@ -3,8 +3,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# PoCL compiles kernels at first use; a build-local cache makes later runs fast.
-set(EWA_TEST_ENV "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl_cache")
+# PoCL compiles kernels at first use: its cache and ewa's program binaries, build-local, make
+# later runs fast.
+set(EWA_TEST_ENV "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl_cache"
+                 "EWA_KERNEL_CACHE=${CMAKE_BINARY_DIR}/ewa_kernel_cache")
 
 add_library(ewa_test_support STATIC support/test_util.cpp)
 target_link_libraries(ewa_test_support PUBLIC ewa ewa_scenes GTest::gtest)
@@ -48,6 +50,11 @@ set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 add_test(NAME batch_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_test.sh $<TARGET_FILE:ewa-warp>)
 set_tests_properties(batch_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
+
+add_test(NAME binary_cache_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runtime/binary_cache_test.sh
+                 $<TARGET_FILE:ewa-warp>)
+set_tests_properties(binary_cache_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 
 # Every kernel helper has its C++ twin (src/geometry, src/reference) or is named kernel-only.
 add_test(NAME geometry_twins

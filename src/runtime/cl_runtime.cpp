@@ -1,5 +1,7 @@
 #include "runtime/cl_runtime.hpp"
 
+#include "runtime/binary_cache.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -239,15 +241,7 @@ cl::Program Context::Impl::program(const char* source, const std::string& option
     auto key = std::make_pair(source, options);
     auto it = programs_.find(key);
     if (it != programs_.end()) return it->second;
-    cl::Program program(context, std::string(source));
-    try {
-        program.build(std::vector<cl::Device>{device}, options.c_str());
-    } catch (const cl::Error& e) {
-        std::string log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
-        CV_Error(cv::Error::OpenCLApiCallError,
-                 cv::format("ewa: clBuildProgram failed: %s (%d)\noptions: %s\nbuild log:\n%s",
-                            detail::clErrorName(e.err()), e.err(), options.c_str(), log.c_str()));
-    }
+    cl::Program program = detail::buildCachedProgram(context, device, source, options);
     programs_.emplace(key, program);
     return program;
 }

@@ -8,6 +8,7 @@ import subprocess
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 # PoCL compiles kernels at first use; the build's cache makes later runs fast.
 os.environ.setdefault("POCL_CACHE_DIR", str(ROOT / "build" / "pocl_cache"))
+os.environ.setdefault("EWA_KERNEL_CACHE", str(ROOT / "build" / "ewa_kernel_cache"))
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
