@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A FRAMES-frame (default 300) 1280x720 video through ewa-warp: a plane seen in perspective
-# (the demo's photo scrolling across it), decoded, warped and encoded in one process. Prints
+# A FRAMES-frame (default 300) 1280x720 video through ewa-warp (the demo's photo scrolling),
+# decoded, warped in perspective and encoded in one process. Prints
 # the frames per second and the share of each frame's time spent outside the warp (decoding
 # and encoding run on their own threads, overlapped with the warp). The input is made with
 # Debian's python3-opencv (MPEG-4 part 2, as the tool writes .mp4).
@@ -24,8 +24,9 @@ for i in range(int(sys.argv[3])):
 w.release()
 PY
 lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print "CPU: " $2}'
-# A road seen from above and ahead: strong minification towards the top.
-M="1.0,0.8,-200,0,2.2,-300,0,0.0028,1"
+# A frame seen at an angle (a moderate perspective, as in rectification); MATRIX overrides,
+# e.g. MATRIX=1.0,0.8,-200,0,2.2,-300,0,0.0028,1 for a road running to near the horizon.
+M="${MATRIX:-0.9,0.15,40,-0.05,0.95,30,0.0002,0.0003,1}"
 "$BUILD/ewa-warp" "$WORK/in.mp4" "$WORK/out.mp4" --matrix "$M" --size 1280x720 --time --quiet |
     tee "$WORK/time.txt"
 python3 - "$WORK/time.txt" <<'PY'
