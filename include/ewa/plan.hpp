@@ -21,7 +21,7 @@ namespace ewa {
 //   splat       every footprint and its (footprint, tile) pairs, sorted by tile, on the
 //               device: apply() only uploads the image, accumulates and downloads.
 // The gather's per-pixel set-up (map, Jacobian, ellipse, level) is recomputed by each apply:
-// on PoCL it costs less than storing it would cost to read back (docs/design.md, section 8).
+// on PoCL it costs about what storing it would cost to read back (docs/design.md, section 6).
 //
 // apply() gives the bits the one-shot call gives on the same arguments. It may run from
 // several threads at once (each call has its own buffers; the plan's are read-only). A plan

@@ -1,6 +1,6 @@
 // Video files for ewa-warp, through OpenCV's videoio in a module of its own
 // (libewa_videoio.so), which the tool loads only for a video: an image run never pays for
-// loading videoio and its codec libraries (docs/reliability.md, "Start-up").
+// loading videoio and its codec libraries (docs/design.md, section 6).
 #pragma once
 
 #include <memory>

@@ -11,8 +11,10 @@
 #include <optional>
 
 #include "arrays.hpp"
+#include "convert.hpp"
 #include "errors.hpp"
 #include "params.hpp"
+#include "plan.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -20,62 +22,6 @@ using namespace nb::literals;
 namespace ewa_python {
 
 namespace {
-
-// cv2's Scalar conversion: a number v is (v, 0, 0, 0), a sequence of up to 4 numbers fills
-// the first entries.
-cv::Scalar scalarOf(nb::handle value, const char* name) {
-    cv::Scalar s;
-    if (PyFloat_Check(value.ptr()) || PyLong_Check(value.ptr())) {
-        s[0] = nb::cast<double>(value);
-        return s;
-    }
-    if (!PySequence_Check(value.ptr()) || PyUnicode_Check(value.ptr())) {
-        CV_Error(cv::Error::StsBadArg,
-                 cv::format("ewa: %s must be a number or a sequence of up to 4 numbers", name));
-    }
-    nb::sequence seq = nb::borrow<nb::sequence>(value);
-    size_t n = nb::len(seq);
-    if (n > 4) {
-        CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s has %zu entries; at most 4", name, n));
-    }
-    for (size_t i = 0; i < n; ++i) {
-        double v;
-        if (!nb::try_cast(seq[i], v)) {
-            CV_Error(cv::Error::StsBadArg,
-                     cv::format("ewa: %s entry %zu is not a number", name, i));
-        }
-        s[static_cast<int>(i)] = v;
-    }
-    return s;
-}
-
-// dsize as cv2 takes it: (width, height); None is (0, 0), the source's size.
-cv::Size sizeOf(const std::optional<std::pair<int, int>>& dsize) {
-    return dsize ? cv::Size(dsize->first, dsize->second) : cv::Size();
-}
-
-const ewa::Params& paramsOr(const std::optional<ewa::Params>& params) {
-    static const ewa::Params defaults;
-    return params ? *params : defaults;
-}
-
-// The destination a call writes: into the given array (returned as it is), or a new Mat.
-struct Destination {
-    nb::object given;
-    cv::Mat mat;
-
-    Destination(nb::handle dst, const char* name, cv::Size size, int type) {
-        if (dst.is_none()) return;
-        given = nb::borrow(dst);
-        mat = matIntoArray(dst, name, size, type);
-    }
-    nb::object result() {
-        if (given.is_valid()) return given;
-        return arrayFromMat(mat);
-    }
-};
-
-cv::Size outputSize(cv::Size dsize, cv::Size src_size) { return dsize.empty() ? src_size : dsize; }
 
 // warpPerspective on an array, or on a prepared Source (array unused).
 nb::object warpPerspectiveOn(const ewa::Source* prepared, const cv::Mat& array, nb::handle M_,
@@ -247,6 +193,7 @@ NB_MODULE(_ewa, m) {
     bindErrors(m);
     bindParams(m);
     bindConstants(m);
+    bindPlan(m);
 
     nb::class_<ewa::Source>(m, "Source",
                             "An image prepared once for many warps: its device copy and "

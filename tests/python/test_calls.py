@@ -224,3 +224,44 @@ def test_constants_are_cv2s():
                  "BORDER_WRAP", "BORDER_TRANSPARENT", "WARP_INVERSE_MAP", "INTER_LINEAR",
                  "INTER_CUBIC", "INTER_AREA", "RANSAC", "LMEDS", "RHO", "USAC_MAGSAC"]:
         assert getattr(ewa, name) == getattr(cv2, name), name
+
+
+def test_warp_plan_gives_the_calls_bits():
+    src = image((48, 64, 4), np.uint8)
+    plan = ewa.WarpPlan.perspective(src.shape, src.dtype, TILT, (40, 30),
+                                    borderMode=cv2.BORDER_WRAP)
+    assert plan.dsize == (40, 30) and not plan.isSplat
+    want = ewa.warpPerspective(src, TILT, (40, 30), borderMode=cv2.BORDER_WRAP)
+    for frame in [src, src.copy()]:
+        np.testing.assert_array_equal(plan.apply(frame), want)
+    out = np.zeros_like(want)
+    assert plan.apply(src, dst=out) is out
+    np.testing.assert_array_equal(out, want)
+
+    splat = ewa.WarpPlan.splatPerspective(src.shape, "uint8", TILT, (40, 30))
+    assert splat.isSplat and splat.memoryBytes > 0
+    dst, coverage = splat.apply(src)
+    want_dst, want_cov = ewa.splatPerspective(src, TILT, (40, 30))
+    np.testing.assert_array_equal(dst, want_dst)
+    np.testing.assert_array_equal(coverage, want_cov)
+
+    gray = image((48, 64), np.float32)
+    yy, xx = np.mgrid[0:30, 0:40].astype(np.float32)
+    mx, my = xx * 1.5, yy * 1.5
+    remap = ewa.WarpPlan.remap(gray.shape, np.float32, mx, my, cv2.INTER_LINEAR)
+    np.testing.assert_array_equal(remap.apply(gray),
+                                  ewa.remap(gray, mx, my, cv2.INTER_LINEAR))
+
+
+def test_warp_plan_refuses_other_images_and_bad_shapes():
+    plan = ewa.WarpPlan.perspective((48, 64, 3), np.uint8, TILT)
+    with pytest.raises(ewa.ArgumentError, match="the plan is for 64x48"):
+        plan.apply(image((48, 65, 3), np.uint8))
+    with pytest.raises(ewa.ArgumentError, match="coverage is for splat plans"):
+        plan.apply(image((48, 64, 3), np.uint8), coverage=np.zeros((48, 64), np.float32))
+    with pytest.raises(ewa.FormatError, match="dtype float64"):
+        ewa.WarpPlan.perspective((48, 64), np.float64, TILT)
+    with pytest.raises(ewa.ArgumentError, match="srcShape"):
+        ewa.WarpPlan.perspective((48,), np.uint8, TILT)
+    with pytest.raises(ewa.ArgumentError, match="singular"):
+        ewa.WarpPlan.perspective((48, 64), np.uint8, np.zeros((3, 3)))

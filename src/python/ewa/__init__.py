@@ -41,6 +41,7 @@ from ._ewa import (
     Source,
     USAC_MAGSAC,
     WARP_INVERSE_MAP,
+    WarpPlan,
     __version__,
     deviceName,
     fitHomography,
