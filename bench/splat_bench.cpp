@@ -89,8 +89,8 @@ void BM_splat(benchmark::State& state, int scene, int side, int type) {
 // download only.
 void BM_splat_plan(benchmark::State& state, int scene, int side, int type) {
     Problem p = makeProblem(scene, side, type);
-    ewa::WarpPlan plan = ewa::WarpPlan::splatPerspective(p.src.size(), p.src.type(), p.M,
-                                                         p.dsize, 0, cv::BORDER_REFLECT_101);
+    ewa::WarpPlan plan = ewa::WarpPlan::splatPerspective(p.src.size(), p.src.type(), p.M, p.dsize,
+                                                         0, cv::BORDER_REFLECT_101);
     cv::Mat out;
     plan.apply(p.src, out);
     checkOutput(state, out, p);
@@ -166,11 +166,10 @@ void registerAll() {
     const int sides[] = {1024, 4096};
     const int types[] = {CV_8UC1, CV_8UC4};
     using Fn = void (*)(benchmark::State&, int, int, int);
-    const std::pair<const char*, Fn> impls[] = {
-        {"splat", BM_splat},
-        {"splat_plan", BM_splat_plan},
-        {"gather", BM_gather},
-        {"cv_Mat", BM_cv_Mat}};
+    const std::pair<const char*, Fn> impls[] = {{"splat", BM_splat},
+                                                {"splat_plan", BM_splat_plan},
+                                                {"gather", BM_gather},
+                                                {"cv_Mat", BM_cv_Mat}};
     for (int side : sides) {
         for (int type : types) {
             for (int scene = kIdentity; scene <= kPerspective; ++scene) {

@@ -1,7 +1,5 @@
 #include "runtime/cl_runtime.hpp"
 
-#include "runtime/binary_cache.hpp"
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +9,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/ocl.hpp>
 #include <vector>
+
+#include "runtime/binary_cache.hpp"
 
 namespace ewa {
 namespace detail {

@@ -5,16 +5,7 @@
 # usage: batch_test.sh PATH/TO/ewa-warp
 set -u
 BIN="$1"
-WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
-check() {  # check NAME COMMAND...: the command must succeed
-    local name="$1"; shift
-    if "$@"; then ok; else bad "$name"; fi
-}
+source "$(dirname "$0")/../support/checks.sh"
 
 "$BIN" --demo "$WORK/demo" --quiet || { echo "FAIL: demo"; exit 1; }
 mkdir -p "$WORK/in" "$WORK/out"
@@ -118,5 +109,4 @@ check "batch: bar ends at 12/12" grep -q '\[#*\] 12/12 files, [0-9.]* files/s' "
 on_terminal "$BIN" "${files[@]}" --out-dir "$WORK/out" --matrix "$PERSP" --quiet >"$WORK/tty.txt"
 check "batch: --quiet on a terminal" [ ! -s "$WORK/tty.txt" ]
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish

@@ -5,14 +5,7 @@
 # usage: binary_cache_test.sh PATH/TO/ewa-warp
 set -u
 BIN="$1"
-WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-check() {
-    local name="$1"; shift
-    if "$@"; then pass=$((pass + 1)); else echo "FAIL: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/../support/checks.sh"
 "$BIN" --demo "$WORK/demo" --quiet || { echo "FAIL: demo"; exit 1; }
 IN="$WORK/demo/demo_page_photo.png"
 M="0.8,0.1,40,-0.05,0.9,30,0.0002,0.0004,1"
@@ -41,5 +34,4 @@ check "default folder: \$HOME/.cache/ewa" [ -n "$(ls "$WORK/home/.cache/ewa" 2>/
 EWA_KERNEL_CACHE="$WORK/first.png/cache" run "$WORK/sixth.png"
 check "an unusable cache is skipped" cmp -s "$WORK/first.png" "$WORK/sixth.png"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish
