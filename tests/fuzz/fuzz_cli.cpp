@@ -1,7 +1,8 @@
 // libFuzzer target: ewa-warp's whole command line (ewa_cli::runTool), run in a sandbox folder
 // holding a few small input files (8-bit colour, RGBA, 16-bit grey, float, a point file, half
 // a JPEG). The input is the argument list, one argument per line. Every run must end with
-// exit status 0 or 2, leave no temporary file behind and, when it fails, write nothing; a
+// exit status 0 or 2, leave no temporary file behind and, when it fails, write nothing (a
+// batch, --out-dir, writes the files that did not fail: there, only the first two hold); a
 // crash, a hang, a leak, an escaping exception or another status is a finding.
 //
 // Kept out, so that one input costs milliseconds: paths outside the sandbox ('/' becomes
@@ -110,8 +111,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         }
     }
     if (args.size() == 1 && args[0].empty()) args.clear();
+    bool batch = false;
     try {
-        if (!cheap(ewa_cli::parseOptions(args))) return 0;
+        const ewa_cli::Options o = ewa_cli::parseOptions(args);
+        if (!cheap(o)) return 0;
+        batch = !o.out_dir.empty();
     } catch (const ewa_cli::UsageError&) {
         // Refused while parsing: runTool must say so and exit 2.
     }
@@ -125,7 +129,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         // A temporary left behind: the writer's ".ewa-XXXXXX.ext", not a file the user named.
         if (name.rfind(".ewa-", 0) == 0 && !named.count(name)) __builtin_trap();
     }
-    if (status != 0) {  // a failed run writes nothing and changes nothing
+    if (status != 0 && !batch) {  // a failed run writes nothing and changes nothing
         if (after != before) __builtin_trap();
         for (const auto& [name, bytes] : inputs()) {
             std::vector<uchar> now(fs::file_size(name));
