@@ -78,7 +78,9 @@ target_include_directories(ewa PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
 target_include_directories(ewa PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(ewa PUBLIC ${OpenCV_LIBS} PRIVATE OpenCL::OpenCL)
+# The library needs no image files: its users (the Python module among them) do not load
+# imgcodecs and the ~120 libraries Debian's build of it brings.
+target_link_libraries(ewa PUBLIC opencv_core opencv_imgproc opencv_calib3d PRIVATE OpenCL::OpenCL)
 target_compile_options(ewa PRIVATE -Wall -Wextra -Wpedantic)
 
 # Procedural scenes for the demo, tests and benchmarks (not part of the installed library).
@@ -88,7 +90,7 @@ target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/sce
 
 # The CLI's option parsing and image files, also linked by the fuzz targets.
 add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp)
-target_link_libraries(ewa_cli_options PUBLIC ewa)
+target_link_libraries(ewa_cli_options PUBLIC ewa opencv_imgcodecs)
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
 
