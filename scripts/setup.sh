@@ -12,6 +12,7 @@ PACKAGES=(
     libopencv-dev
     libgtest-dev libgmock-dev libbenchmark-dev
     python3-dev python3-venv python3-numpy python3-opencv python3-pytest ninja-build
+    python3-dask python3-distributed python3-zarr
     "$@"
 )
 

@@ -129,7 +129,32 @@ void bindParams(nb::module_& m) {
         .def_rw("backend", &ewa::Params::backend,
                 "Backend.OpenCL (default) or Backend.Reference (the C++ double-precision "
                 "reference).")
-        .def("__repr__", &repr);
+        .def("__repr__", &repr)
+        // Pickling (dask ships Params to its workers): every field, in the constructor's order.
+        .def("__getstate__",
+             [](const ewa::Params& p) {
+                 return nb::make_tuple(p.sigma_r, p.sigma_h, p.cutoff, p.pyramid, p.max_anisotropy,
+                                       p.min_coverage, p.max_footprint, p.device_memory_budget,
+                                       p.filter, p.anti_ringing, p.alpha, p.linear_light,
+                                       p.backend);
+             })
+        .def("__setstate__", [](ewa::Params& p, nb::tuple t) {
+            if (nb::len(t) != 13) throw nb::value_error("ewa: a Params state has 13 fields");
+            new (&p) ewa::Params();
+            p.sigma_r = nb::cast<double>(t[0]);
+            p.sigma_h = nb::cast<double>(t[1]);
+            p.cutoff = nb::cast<double>(t[2]);
+            p.pyramid = nb::cast<bool>(t[3]);
+            p.max_anisotropy = nb::cast<double>(t[4]);
+            p.min_coverage = nb::cast<double>(t[5]);
+            p.max_footprint = nb::cast<double>(t[6]);
+            p.device_memory_budget = nb::cast<size_t>(t[7]);
+            p.filter = nb::cast<ewa::Filter>(t[8]);
+            p.anti_ringing = nb::cast<bool>(t[9]);
+            p.alpha = nb::cast<ewa::Alpha>(t[10]);
+            p.linear_light = nb::cast<bool>(t[11]);
+            p.backend = nb::cast<ewa::Backend>(t[12]);
+        });
 }
 
 void bindConstants(nb::module_& m) {

@@ -1,0 +1,197 @@
+"""ewa on Dask: warps of rasters larger than one machine's memory, as lazy dask arrays.
+
+    import dask.array as da, ewa.dask
+    src = da.from_zarr("mosaic.zarr")                   # HxW or HxWxC
+    out = ewa.dask.warpPerspective(src, M, (20000, 20000), chunks=2048)
+    out.to_zarr("warped.zarr")                          # each task reads only its window
+
+Each output chunk is one task. The client inverse-maps a grid of the chunk's pixels (in
+float64, as the library plans), takes the source box they reach, widens it by the filter's
+support and by what the pyramid levels the chunk uses draw on (a level-L texel depends on
+source texels 2^(L+1) - 2 away), aligns its origin to the coarsest of those levels (so the
+levels ewa builds from the window are the whole image's levels there), and gives the task
+that window and the matrix translated to it. Chunks that see only the border (CONSTANT,
+TRANSPARENT) read nothing. Results equal one ewa.warpPerspective of the whole image within
+1 LSB for 8-bit (float rounding of the translated matrix); docs/python.md, "Dask".
+
+What reads the whole source along an axis (correct, not scalable): a chunk with the horizon
+inside it, and under WRAP, REFLECT or REFLECT_101 a chunk whose footprint crosses the
+image's edge (the kernels fold positions by the image's own size).
+"""
+
+import math
+
+import numpy as np
+
+import ewa
+
+__all__ = ["warpPerspective"]
+
+# Destination points sampled per axis of a chunk (corners included): a homography's
+# Jacobian varies smoothly away from its horizon, so a grid this fine bounds the chunk's
+# ellipses; the margins below absorb what lies between the samples.
+_GRID = 9
+# Levels added above the coarsest one the samples ask for (the blend reads L + 1; the
+# library's own planning adds the same margin).
+_LEVEL_MARGIN = 2
+# Texels added to every window side beyond the computed reach.
+_SLACK = 4
+# As ewa_gather's horizon test: p2 must exceed this share of the terms that make it.
+_HORIZON_EPS = 1e-6
+
+
+def _inverse(M, flags):
+    M = np.asarray(M, dtype=np.float64)
+    if M.shape != (3, 3) or not np.all(np.isfinite(M)):
+        raise ewa.ArgumentError("ewa: M must be a finite 3x3 matrix")
+    if flags & ewa.WARP_INVERSE_MAP:
+        return M
+    try:
+        return np.linalg.inv(M)
+    except np.linalg.LinAlgError:
+        raise ewa.ArgumentError("ewa: M is singular") from None
+
+
+def _chunk_bounds(chunks, size):
+    bounds, start = [], 0
+    for c in chunks:
+        bounds.append((start, start + c))
+        start += c
+    assert start == size
+    return bounds
+
+
+def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
+    """The source box a chunk's task reads: (xs, xe, ys, ye), or None when the chunk sees only
+    the border value."""
+    xs_ = np.linspace(x0, x1 - 1, _GRID)
+    ys_ = np.linspace(y0, y1 - 1, _GRID)
+    X, Y = np.meshgrid(xs_, ys_)
+    p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
+    p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
+    p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
+    scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
+    visible = p2 > 10 * _HORIZON_EPS * scale
+    whole = (0, src_w, 0, src_h)
+    if not np.all(visible):
+        if not np.any(visible) and border in (ewa.BORDER_CONSTANT, ewa.BORDER_TRANSPARENT):
+            # Beyond the horizon everywhere: the border value (CONSTANT) or untouched.
+            return None if np.all(p2 <= 0) else whole
+        return whole  # the horizon inside the chunk: every level may be needed
+    u, v = p0 / p2, p1 / p2
+    # The Jacobian du/dx of the projective map, and V = s2 K K^T + t2 I (the Gaussian's; the
+    # sharper filters' ellipses are no larger than their support times it).
+    K00, K01 = (N[0, 0] - u * N[2, 0]) / p2, (N[0, 1] - u * N[2, 1]) / p2
+    K10, K11 = (N[1, 0] - v * N[2, 0]) / p2, (N[1, 1] - v * N[2, 1]) / p2
+    s2, t2 = params.sigma_h ** 2, params.sigma_r ** 2
+    V00 = s2 * (K00 * K00 + K01 * K01) + t2
+    V11 = s2 * (K10 * K10 + K11 * K11) + t2
+    V01 = s2 * (K00 * K10 + K01 * K11)
+    mean, d = 0.5 * (V00 + V11), np.sqrt(0.25 * (V00 - V11) ** 2 + V01 ** 2)
+    lmax, lmin = mean + d, np.maximum(mean - d, 1e-300)
+    lmin = np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+    support = {ewa.Filter.Gaussian: params.cutoff, ewa.Filter.Robidoux: 2.0,
+               ewa.Filter.Lanczos: 3.2383}[params.filter]
+    # The sharper filters clamp K's singular values up to 1: their ellipse is at least a texel.
+    reach = support * np.sqrt(np.maximum(lmax, 1.0)).max() + 2.0
+    level = 0
+    if params.pyramid:
+        level = max(0, math.ceil(float(np.max(0.5 * np.log2(lmin / 0.5))))) + _LEVEL_MARGIN
+    step = 1 << level
+    margin = reach + 3 * step + _SLACK
+    xs, xe = math.floor(u.min() - margin), math.ceil(u.max() + margin) + 1
+    ys, ye = math.floor(v.min() - margin), math.ceil(v.max() + margin) + 1
+    outside = xe <= 0 or ye <= 0 or xs >= src_w or ys >= src_h
+    if outside and border in (ewa.BORDER_CONSTANT, ewa.BORDER_TRANSPARENT):
+        return None
+    # Footprints beyond an edge read that edge's texels (REPLICATE) or the border value: the
+    # window keeps the edge and as much of the image as the levels there draw on.
+    keep = math.ceil(margin)
+    xs, xe = min(xs, src_w - keep), max(xe, keep)
+    ys, ye = min(ys, src_h - keep), max(ye, keep)
+    periodic = border in (ewa.BORDER_WRAP, ewa.BORDER_REFLECT, ewa.BORDER_REFLECT_101)
+    if periodic and (xs < 0 or xe > src_w):
+        xs, xe = 0, src_w
+    if periodic and (ys < 0 or ye > src_h):
+        ys, ye = 0, src_h
+    # The origin on the coarsest level's grid; at least two of its texels each way, so the
+    # window's pyramid is as deep as the chunk needs.
+    xs, ys = max(0, xs // step * step), max(0, ys // step * step)
+    xe, ye = min(src_w, max(xe, xs + 2 * step)), min(src_h, max(ye, ys + 2 * step))
+    return xs, xe, ys, ye
+
+
+def _warp_block(window, N_block, size, flags, border, value, params, dtype, channels):
+    if window is None:
+        shape = (size[1], size[0]) + ((channels,) if channels > 1 else ())
+        fill = [0.0] * 4 if border == ewa.BORDER_TRANSPARENT else value
+        out = np.empty(shape, dtype)
+        # As the kernels store the border value: rounded and saturated to the type.
+        info = np.iinfo(dtype) if np.issubdtype(dtype, np.integer) else None
+        fill = np.array(fill[:channels] if channels > 1 else fill[0], dtype=np.float64)
+        if info is not None:
+            fill = np.clip(np.rint(fill), info.min, info.max)
+        out[...] = fill
+        return out
+    dst = None
+    if border == ewa.BORDER_TRANSPARENT:
+        shape = (size[1], size[0]) + ((channels,) if channels > 1 else ())
+        dst = np.zeros(shape, dtype)
+    return ewa.warpPerspective(np.ascontiguousarray(window), N_block, size, dst=dst,
+                               flags=flags, borderMode=border, borderValue=value, params=params)
+
+
+def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_CONSTANT,
+                    borderValue=0, params=None):
+    """ewa.warpPerspective of a dask array (HxW or HxWxC), as a lazy dask array of dsize =
+    (width, height), chunked by `chunks` (an int, a (rows, cols) pair, or dask's chunk
+    tuples along the two image axes; channels stay whole). Each output chunk's task reads
+    only its source window. TRANSPARENT pixels that see nothing are 0 (there is no
+    destination to keep). See the module's docstring."""
+    import dask
+    import dask.array as da
+
+    if not isinstance(arr, da.Array):
+        arr = da.from_array(np.asarray(arr))
+    if arr.ndim not in (2, 3):
+        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    params = params if params is not None else ewa.Params()
+    src_h, src_w = arr.shape[:2]
+    channels = arr.shape[2] if arr.ndim == 3 else 1
+    width, height = (src_w, src_h) if dsize is None else (int(dsize[0]), int(dsize[1]))
+    if width <= 0 or height <= 0:
+        raise ewa.ArgumentError(f"ewa: dsize {width}x{height} is empty")
+    N = _inverse(M, flags)
+    if np.isscalar(borderValue):
+        value = [float(borderValue), 0.0, 0.0, 0.0]
+    else:
+        value = [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue))
+    if arr.ndim == 3:
+        arr = arr.rechunk({2: -1})
+    out_chunks = da.core.normalize_chunks(
+        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+    # The whole call's checks (matrix, border, params, dtype), once, on the client.
+    ewa.WarpPlan.perspective(arr.shape, arr.dtype, N, (width, height), ewa.WARP_INVERSE_MAP,
+                             borderMode, value, params)
+    rows = []
+    for y0, y1 in _chunk_bounds(out_chunks[0], height):
+        row = []
+        for x0, x1 in _chunk_bounds(out_chunks[1], width):
+            box = _window(N, x0, x1, y0, y1, src_w, src_h, borderMode, params)
+            window = None
+            N_block = None
+            if box is not None:
+                xs, xe, ys, ye = box
+                window = arr[ys:ye, xs:xe]
+                # Destination pixel (x0 + x, y0 + y) reads source (xs + u, ys + v).
+                to_window = np.array([[1, 0, -xs], [0, 1, -ys], [0, 0, 1]], np.float64)
+                from_chunk = np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1]], np.float64)
+                N_block = to_window @ N @ from_chunk
+            task = dask.delayed(_warp_block, pure=True)(
+                window, N_block, (x1 - x0, y1 - y0), ewa.WARP_INVERSE_MAP, borderMode, value,
+                params, arr.dtype, channels)
+            shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
+            block = da.from_delayed(task, shape, dtype=arr.dtype)
+            row.append([block] if arr.ndim == 3 else block)  # one list level per axis
+        rows.append(row)
+    return da.block(rows)

@@ -1,0 +1,144 @@
+"""ewa.dask.warpPerspective on a real dask.distributed LocalCluster (two worker processes on the
+loopback interface) and on the threaded scheduler: the one-call warp of the whole image
+within 1 LSB (8-bit) or 1e-4 relative (float), for every border mode, a strong minification,
+a perspective and a horizon inside the output; chunks read only their windows."""
+
+import dask.array as da
+import distributed
+import numpy as np
+import pytest
+
+import ewa
+import ewa.dask
+
+BORDERS = [ewa.BORDER_CONSTANT, ewa.BORDER_REPLICATE, ewa.BORDER_REFLECT,
+           ewa.BORDER_REFLECT_101, ewa.BORDER_WRAP, ewa.BORDER_TRANSPARENT]
+CASES = {
+    # Source -> destination; the last, a plane seen to its horizon (row 100 of the output).
+    "minify": (np.array([[0.3, 0.05, 10], [0.02, 0.35, 5], [1e-5, 2e-5, 1]]), (300, 220)),
+    "perspective": (np.array([[0.8, 0.1, 40], [-0.05, 0.9, 30], [0.0008, 0.0012, 1]]),
+                    (500, 400)),
+    "horizon": (np.linalg.inv(np.array([[64, 0, -64 * 399.5], [0, 0, 64 * 640],
+                                        [0, 1, -100.0]])), (800, 500)),
+}
+
+
+def scene(channels=3, dtype=np.uint8):
+    rng = np.random.default_rng(0)
+    yy, xx = np.mgrid[0:600, 0:800]
+    grey = ((xx // 7 + yy // 7) % 2) * 200 + rng.integers(0, 40, (600, 800))
+    img = np.dstack([grey, grey[::-1], grey[:, ::-1]])[..., :channels].astype(np.float64)
+    img = img[..., 0] if channels == 1 else img
+    return (img / 255).astype(dtype) if dtype == np.float32 else img.astype(dtype)
+
+
+def whole(img, M, dsize, border):
+    dst = None
+    if border == ewa.BORDER_TRANSPARENT:
+        dst = np.zeros((dsize[1], dsize[0]) + img.shape[2:], img.dtype)
+    return ewa.warpPerspective(img, M, dsize, dst=dst, borderMode=border,
+                               borderValue=(9, 80, 200))
+
+
+def boundary(M, dsize, shape):
+    """Pixels whose source point lies within 1e-3 texels of the image's area: TRANSPARENT's
+    in-or-out test, which float rounding of the translated matrix may decide either way."""
+    N = np.linalg.inv(M)
+    yy, xx = np.mgrid[0:dsize[1], 0:dsize[0]]
+    p = N @ np.stack([xx.ravel(), yy.ravel(), np.ones(xx.size)])
+    u, v = p[0] / p[2], p[1] / p[2]
+    near = lambda a, e: np.abs(a - e) < 1e-3
+    h, w = shape[:2]
+    return (near(u, -0.5) | near(u, w - 0.5) | near(v, -0.5) | near(v, h - 0.5)).reshape(
+        dsize[1], dsize[0])
+
+
+def assert_close(got, want, M, dsize, border):
+    if border == ewa.BORDER_TRANSPARENT:
+        skip = boundary(M, dsize, want.shape)
+        got, want = got.copy(), want.copy()
+        got[skip] = 0
+        want[skip] = 0
+    if want.dtype == np.uint8:
+        assert np.abs(got.astype(int) - want).max() <= 1
+    else:
+        np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4 * np.abs(want).max())
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.mark.parametrize("case", CASES)
+@pytest.mark.parametrize("border", BORDERS)
+def test_cluster_equals_one_call(client, case, border):
+    img = scene()
+    M, dsize = CASES[case]
+    src = da.from_array(img, chunks=(256, 256, 3))
+    future = client.compute(ewa.dask.warpPerspective(src, M, dsize, chunks=128,
+                                                     borderMode=border, borderValue=(9, 80, 200)))
+    got = future.result()
+    assert got.shape == (dsize[1], dsize[0], 3) and got.dtype == np.uint8
+    assert_close(got, whole(img, M, dsize, border), M, dsize, border)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_threads_equal_one_call_float(case):
+    img = scene(1, np.float32)
+    M, dsize = CASES[case]
+    src = da.from_array(img, chunks=(200, 300))
+    for border in [ewa.BORDER_CONSTANT, ewa.BORDER_WRAP]:
+        got = ewa.dask.warpPerspective(src, M, dsize, chunks=(100, 150), borderMode=border,
+                                       borderValue=0.25).compute(scheduler="threads")
+        want = ewa.warpPerspective(img, M, dsize, borderMode=border, borderValue=0.25)
+        assert_close(got, want, M, dsize, border)
+
+
+def test_chunks_read_only_their_windows(monkeypatch):
+    img = scene()
+    windows = []
+    warp_block = ewa.dask._warp_block
+
+    def recording(window, *args):
+        windows.append(None if window is None else window.shape)
+        return warp_block(window, *args)
+
+    monkeypatch.setattr(ewa.dask, "_warp_block", recording)
+    src = da.from_array(img, chunks=(100, 100, 3))
+    M, dsize = CASES["minify"]
+    out = ewa.dask.warpPerspective(src, M, dsize, chunks=64, borderValue=(9, 80, 200))
+    got = out.compute(scheduler="synchronous")
+    assert_close(got, whole(img, M, dsize, ewa.BORDER_CONSTANT), M, dsize, ewa.BORDER_CONSTANT)
+    # 0.3x: a 64x64 chunk draws on ~213x183 source texels, widened by the filter and the
+    # pyramid's reach: each task holds a small part of the source, none all of it.
+    assert len(windows) == len(out.chunks[0]) * len(out.chunks[1])
+    areas = [w[0] * w[1] for w in windows if w is not None]
+    assert max(areas) < 0.3 * img.shape[0] * img.shape[1], max(areas)
+
+
+def test_chunks_outside_the_source_read_nothing():
+    def unreadable(block):
+        raise AssertionError("the source was read")
+
+    src = da.zeros((600, 800, 3), dtype=np.uint8, chunks=(200, 200, 3)).map_blocks(
+        unreadable, dtype=np.uint8)
+    M = np.array([[1, 0, 5000], [0, 1, 5000], [0, 0, 1.0]])  # the image lands far away
+    got = ewa.dask.warpPerspective(src, M, (256, 192), chunks=64, borderValue=(9, 80, 200))
+    got = got.compute(scheduler="threads")
+    assert (got == np.array([9, 80, 200], np.uint8)).all()
+
+
+def test_errors_are_the_calls():
+    src = da.from_array(scene(), chunks=256)
+    with pytest.raises(ewa.ArgumentError, match="singular"):
+        ewa.dask.warpPerspective(src, np.zeros((3, 3)), (100, 100))
+    with pytest.raises(ewa.FormatError, match="dtype float64"):
+        ewa.dask.warpPerspective(src.astype(np.float64), np.eye(3), (100, 100))
+    with pytest.raises(ewa.ArgumentError, match="empty"):
+        ewa.dask.warpPerspective(src, np.eye(3), (0, 100))
