@@ -142,3 +142,16 @@ def test_errors_are_the_calls():
         ewa.dask.warpPerspective(src.astype(np.float64), np.eye(3), (100, 100))
     with pytest.raises(ewa.ArgumentError, match="empty"):
         ewa.dask.warpPerspective(src, np.eye(3), (0, 100))
+
+
+def test_rasters_beyond_one_calls_limits():
+    # A destination 40000 pixels wide: one call refuses it (32767 a side at most); each
+    # task's chunk is within the limit.
+    src = da.full((8, 80000), 7, dtype=np.uint8, chunks=(8, 8192))
+    with pytest.raises(ewa.ArgumentError, match="dsize 40000x8 is above the limit"):
+        ewa.warpPerspective(np.full((8, 80000), 7, np.uint8), np.eye(3), (40000, 8))
+    M = np.array([[0.5, 0, 0], [0, 1, 0], [0, 0, 1.0]])
+    out = ewa.dask.warpPerspective(src, M, (40000, 8), chunks=(8, 4096),
+                                   borderMode=ewa.BORDER_REPLICATE)
+    got = out.compute(scheduler="threads")
+    assert got.shape == (8, 40000) and (got == 7).all()

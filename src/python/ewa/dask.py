@@ -170,9 +170,11 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
         arr = arr.rechunk({2: -1})
     out_chunks = da.core.normalize_chunks(
         chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
-    # The whole call's checks (matrix, border, params, dtype), once, on the client.
-    ewa.WarpPlan.perspective(arr.shape, arr.dtype, N, (width, height), ewa.WARP_INVERSE_MAP,
-                             borderMode, value, params)
+    # The call's checks (matrix, border, params, dtype), once, on the client, for one chunk:
+    # the size limits are each task's (its window and its chunk), not the whole raster's.
+    probe = (min(src_h, 256), min(src_w, 256)) + tuple(arr.shape[2:])
+    ewa.WarpPlan.perspective(probe, arr.dtype, N, (min(width, 256), min(height, 256)),
+                             ewa.WARP_INVERSE_MAP, borderMode, value, params)
     rows = []
     for y0, y1 in _chunk_bounds(out_chunks[0], height):
         row = []
