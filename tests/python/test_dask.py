@@ -155,3 +155,43 @@ def test_rasters_beyond_one_calls_limits():
                                    borderMode=ewa.BORDER_REPLICATE)
     got = out.compute(scheduler="threads")
     assert got.shape == (8, 40000) and (got == 7).all()
+
+
+def maps():
+    Y, X = np.mgrid[0:400, 0:500].astype(np.float32)
+    mx = (X * 1.4 + 30 * np.sin(Y / 40) - 20).astype(np.float32)
+    my = (Y * 1.3 + 0.001 * X * Y + 10).astype(np.float32)
+    mx[50:60, 70:90] = np.nan  # no source there: the border value
+    return mx, my
+
+
+@pytest.mark.parametrize("border", BORDERS)
+def test_remap_on_the_cluster_equals_one_call(client, border):
+    img = scene()
+    mx, my = maps()
+    dst = np.zeros((400, 500, 3), np.uint8) if border == ewa.BORDER_TRANSPARENT else None
+    want = ewa.remap(img, mx, my, ewa.INTER_LINEAR, dst=dst, borderMode=border,
+                     borderValue=(9, 80, 200))
+    src = da.from_array(img, chunks=(256, 256, 3))
+    out = ewa.dask.remap(src, da.from_array(mx, chunks=128), da.from_array(my, chunks=128),
+                         ewa.INTER_LINEAR, chunks=100, borderMode=border,
+                         borderValue=(9, 80, 200))
+    future = client.compute(out)
+    got = future.result()
+    # Translating positions by whole texels is exact in float32: the same bits here.
+    assert np.abs(got.astype(int) - want).max() <= 1
+
+
+def test_remap_one_map_and_threads():
+    img = scene(1, np.float32)
+    mx, my = maps()
+    packed = np.dstack([mx, my])
+    want = ewa.remap(img, packed, None, ewa.INTER_LINEAR, borderMode=ewa.BORDER_REFLECT_101)
+    got = ewa.dask.remap(da.from_array(img, chunks=200), da.from_array(packed, chunks=(90, 90, 2)),
+                         None, ewa.INTER_LINEAR, chunks=(80, 120),
+                         borderMode=ewa.BORDER_REFLECT_101).compute(scheduler="threads")
+    np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-5)
+    with pytest.raises(ewa.FormatError, match="float32"):
+        ewa.dask.remap(da.from_array(img), mx.astype(np.float64), my, ewa.INTER_LINEAR)
+    with pytest.raises(ewa.ArgumentError, match="interpolation"):
+        ewa.dask.remap(da.from_array(img), mx, my, 0)

@@ -1,4 +1,5 @@
-"""ewa on Dask: warps of rasters larger than one machine's memory, as lazy dask arrays.
+"""ewa on Dask: warps of rasters larger than one machine's memory, as lazy dask arrays
+(warpPerspective, and remap with dask maps).
 
     import dask.array as da, ewa.dask
     src = da.from_zarr("mosaic.zarr")                   # HxW or HxWxC
@@ -25,7 +26,7 @@ import numpy as np
 
 import ewa
 
-__all__ = ["warpPerspective"]
+__all__ = ["remap", "warpPerspective"]
 
 # Destination points sampled per axis of a chunk (corners included): a homography's
 # Jacobian varies smoothly away from its horizon, so a grid this fine bounds the chunk's
@@ -61,28 +62,10 @@ def _chunk_bounds(chunks, size):
     return bounds
 
 
-def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
-    """The source box a chunk's task reads: (xs, xe, ys, ye), or None when the chunk sees only
-    the border value."""
-    xs_ = np.linspace(x0, x1 - 1, _GRID)
-    ys_ = np.linspace(y0, y1 - 1, _GRID)
-    X, Y = np.meshgrid(xs_, ys_)
-    p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
-    p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
-    p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
-    scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
-    visible = p2 > 10 * _HORIZON_EPS * scale
-    whole = (0, src_w, 0, src_h)
-    if not np.all(visible):
-        if not np.any(visible) and border in (ewa.BORDER_CONSTANT, ewa.BORDER_TRANSPARENT):
-            # Beyond the horizon everywhere: the border value (CONSTANT) or untouched.
-            return None if np.all(p2 <= 0) else whole
-        return whole  # the horizon inside the chunk: every level may be needed
-    u, v = p0 / p2, p1 / p2
-    # The Jacobian du/dx of the projective map, and V = s2 K K^T + t2 I (the Gaussian's; the
-    # sharper filters' ellipses are no larger than their support times it).
-    K00, K01 = (N[0, 0] - u * N[2, 0]) / p2, (N[0, 1] - u * N[2, 1]) / p2
-    K10, K11 = (N[1, 0] - v * N[2, 0]) / p2, (N[1, 1] - v * N[2, 1]) / p2
+def _reach_and_step(K00, K01, K10, K11, params):
+    """From the Jacobians du/dx of a chunk's samples: how far (source texels) a sample's
+    filter reaches, and the grid step 2^L of the coarsest level the chunk uses (L: the
+    samples' coarsest level plus the planning margin)."""
     s2, t2 = params.sigma_h ** 2, params.sigma_r ** 2
     V00 = s2 * (K00 * K00 + K01 * K01) + t2
     V11 = s2 * (K10 * K10 + K11 * K11) + t2
@@ -93,11 +76,17 @@ def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
     support = {ewa.Filter.Gaussian: params.cutoff, ewa.Filter.Robidoux: 2.0,
                ewa.Filter.Lanczos: 3.2383}[params.filter]
     # The sharper filters clamp K's singular values up to 1: their ellipse is at least a texel.
-    reach = support * np.sqrt(np.maximum(lmax, 1.0)).max() + 2.0
+    reach = support * float(np.sqrt(np.maximum(lmax, 1.0)).max()) + 2.0
     level = 0
     if params.pyramid:
         level = max(0, math.ceil(float(np.max(0.5 * np.log2(lmin / 0.5))))) + _LEVEL_MARGIN
-    step = 1 << level
+    return reach, 1 << level
+
+
+def _box(u, v, reach, step, src_w, src_h, border):
+    """The source box (xs, xe, ys, ye) holding every position u, v's filter and the levels it
+    draws on, aligned to step; None when it lies wholly beyond the image and the border mode
+    makes that the border value."""
     margin = reach + 3 * step + _SLACK
     xs, xe = math.floor(u.min() - margin), math.ceil(u.max() + margin) + 1
     ys, ye = math.floor(v.min() - margin), math.ceil(v.max() + margin) + 1
@@ -119,6 +108,32 @@ def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
     xs, ys = max(0, xs // step * step), max(0, ys // step * step)
     xe, ye = min(src_w, max(xe, xs + 2 * step)), min(src_h, max(ye, ys + 2 * step))
     return xs, xe, ys, ye
+
+
+def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
+    """The source box a homography chunk's task reads: (xs, xe, ys, ye), or None when the
+    chunk sees only the border value."""
+    xs_ = np.linspace(x0, x1 - 1, _GRID)
+    ys_ = np.linspace(y0, y1 - 1, _GRID)
+    X, Y = np.meshgrid(xs_, ys_)
+    p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
+    p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
+    p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
+    scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
+    visible = p2 > 10 * _HORIZON_EPS * scale
+    whole = (0, src_w, 0, src_h)
+    if not np.all(visible):
+        if not np.any(visible) and border in (ewa.BORDER_CONSTANT, ewa.BORDER_TRANSPARENT):
+            # Beyond the horizon everywhere: the border value (CONSTANT) or untouched.
+            return None if np.all(p2 <= 0) else whole
+        return whole  # the horizon inside the chunk: every level may be needed
+    u, v = p0 / p2, p1 / p2
+    # The Jacobian du/dx of the projective map (the sharper filters' ellipses are no larger
+    # than their support times the Gaussian's).
+    K00, K01 = (N[0, 0] - u * N[2, 0]) / p2, (N[0, 1] - u * N[2, 1]) / p2
+    K10, K11 = (N[1, 0] - v * N[2, 0]) / p2, (N[1, 1] - v * N[2, 1]) / p2
+    reach, step = _reach_and_step(K00, K01, K10, K11, params)
+    return _box(u, v, reach, step, src_w, src_h, border)
 
 
 def _warp_block(window, N_block, size, flags, border, value, params, dtype, channels):
@@ -196,4 +211,111 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
             block = da.from_delayed(task, shape, dtype=arr.dtype)
             row.append([block] if arr.ndim == 3 else block)  # one list level per axis
         rows.append(row)
+    return da.block(rows)
+
+
+def _map_box(mx, my, src_w, src_h, border, params):
+    """The source box of a remap chunk (its maps with a one-pixel halo), from the maps'
+    positions and central differences; None when no entry is valid or all lie beyond the
+    image under CONSTANT or TRANSPARENT."""
+    valid = np.isfinite(mx) & np.isfinite(my) & (np.abs(mx) < 2 ** 24) & (np.abs(my) < 2 ** 24)
+    if not valid.any():
+        return None
+    gx = [np.gradient(m.astype(np.float64), axis=1) if m.shape[1] > 1 else np.zeros(m.shape)
+          for m in (mx, my)]
+    gy = [np.gradient(m.astype(np.float64), axis=0) if m.shape[0] > 1 else np.zeros(m.shape)
+          for m in (mx, my)]
+    K = [np.nan_to_num(g[valid], nan=0.0, posinf=0.0, neginf=0.0) for g in
+         (gx[0], gy[0], gx[1], gy[1])]
+    # One-sided differences next to an edge or a missing entry can be twice the central
+    # ones: bound the Jacobian by twice what the gradient shows.
+    reach, step = _reach_and_step(*(2 * k for k in K), params)
+    return _box(mx[valid].astype(np.float64), my[valid].astype(np.float64), reach, step, src_w,
+                src_h, border)
+
+
+def _remap_block(window, mx, my, box, crop, interpolation, border, value, params, dtype,
+                 channels):
+    if box is None:
+        h, w = mx.shape
+        return _warp_block(None, None, (w, h), 0, border, value, params, dtype,
+                           channels)[crop]
+    xs, _, ys, _ = box
+    # Positions in the window's texels: subtracting whole numbers is exact in float32.
+    mxw = (mx - np.float32(xs)).astype(np.float32)
+    myw = (my - np.float32(ys)).astype(np.float32)
+    dst = None
+    if border == ewa.BORDER_TRANSPARENT:
+        dst = np.zeros(mx.shape + ((channels,) if channels > 1 else ()), dtype)
+    out = ewa.remap(np.ascontiguousarray(window), mxw, myw, interpolation, dst=dst,
+                    borderMode=border, borderValue=value, params=params)
+    return out[crop]
+
+
+def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CONSTANT,
+          borderValue=0, params=None):
+    """ewa.remap of a dask array by dask (or numpy) maps, as a lazy dask array of the maps'
+    size: map1 HxWx2 with map2 None, or map1 and map2 HxW (float32). Each output chunk's task
+    reads its maps with a one-pixel halo (so the central differences at its edges are the
+    whole map's) and the source window their positions and ellipses reach. The maps are read
+    twice: once on the workers to find every chunk's window (a small summary comes back to
+    the client), once by the warp."""
+    import dask
+    import dask.array as da
+
+    if not isinstance(arr, da.Array):
+        arr = da.from_array(np.asarray(arr))
+    if arr.ndim not in (2, 3):
+        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    as_dask = lambda m: m if isinstance(m, da.Array) else da.from_array(np.asarray(m))
+    map1 = as_dask(map1)
+    if map2 is None:
+        if map1.ndim != 3 or map1.shape[2] != 2:
+            raise ewa.FormatError("ewa: a single map must be HxWx2 (CV_32FC2)")
+        mx, my = map1[..., 0], map1[..., 1]
+    else:
+        mx, my = map1, as_dask(map2)
+        if mx.shape != my.shape or mx.ndim != 2:
+            raise ewa.ArgumentError(f"ewa: map1 {mx.shape} and map2 {my.shape} must be the "
+                                    "same HxW")
+    if mx.dtype != np.float32 or my.dtype != np.float32:
+        raise ewa.FormatError("ewa: the maps must be float32")
+    params = params if params is not None else ewa.Params()
+    src_h, src_w = arr.shape[:2]
+    channels = arr.shape[2] if arr.ndim == 3 else 1
+    height, width = mx.shape
+    value = ([float(borderValue), 0.0, 0.0, 0.0] if np.isscalar(borderValue) else
+             [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue)))
+    if arr.ndim == 3:
+        arr = arr.rechunk({2: -1})
+    # The call's checks, once, on the client, for one chunk's size.
+    probe = (min(src_h, 256), min(src_w, 256)) + tuple(arr.shape[2:])
+    small = np.zeros((min(height, 8), min(width, 8)), np.float32)
+    ewa.WarpPlan.remap(probe, arr.dtype, small, small, interpolation, borderMode, value, params)
+    out_chunks = da.core.normalize_chunks(
+        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+    blocks = []
+    for y0, y1 in _chunk_bounds(out_chunks[0], height):
+        for x0, x1 in _chunk_bounds(out_chunks[1], width):
+            hy0, hy1, hx0, hx1 = max(0, y0 - 1), min(height, y1 + 1), max(0, x0 - 1), min(
+                width, x1 + 1)
+            crop = (slice(y0 - hy0, y0 - hy0 + (y1 - y0)), slice(x0 - hx0, x0 - hx0 + (x1 - x0)))
+            blocks.append(((y0, y1, x0, x1), mx[hy0:hy1, hx0:hx1], my[hy0:hy1, hx0:hx1], crop))
+    # First pass: each chunk's source box, computed where the maps are.
+    boxes = dask.compute(*[dask.delayed(_map_box)(bx, by, src_w, src_h, borderMode, params)
+                           for _, bx, by, _ in blocks])
+    rows, row, last_y = [], [], None
+    for ((y0, y1, x0, x1), bx, by, crop), box in zip(blocks, boxes):
+        if last_y is not None and y0 != last_y:
+            rows.append(row)
+            row = []
+        last_y = y0
+        window = None if box is None else arr[box[2]:box[3], box[0]:box[1]]
+        task = dask.delayed(_remap_block, pure=True)(window, bx, by, box, crop, interpolation,
+                                                     borderMode, value, params, arr.dtype,
+                                                     channels)
+        shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
+        block = da.from_delayed(task, shape, dtype=arr.dtype)
+        row.append([block] if arr.ndim == 3 else block)
+    rows.append(row)
     return da.block(rows)
