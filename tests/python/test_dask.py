@@ -195,3 +195,51 @@ def test_remap_one_map_and_threads():
         ewa.dask.remap(da.from_array(img), mx.astype(np.float64), my, ewa.INTER_LINEAR)
     with pytest.raises(ewa.ArgumentError, match="interpolation"):
         ewa.dask.remap(da.from_array(img), mx, my, 0)
+
+
+def swath(side=300):
+    """bench/pyresample_swath.py's swath: rows that fan out and bow onto a side x side grid."""
+    r, c = np.mgrid[0:side, 0:side].astype(np.float64)
+    s, t = (c - 0.5 * side) / side, r / side
+    fan = 0.8 + 0.4 * t
+    mx = (side * (0.5 + 0.45 * fan * s)).astype(np.float32)
+    my = (side * (0.05 + 0.9 * t + 0.08 * (4 * s * s - 1))).astype(np.float32)
+    mx[100:104, 50:60] = np.nan  # no samples there
+    return mx, my
+
+
+def assert_splat_close(got, want, coverage):
+    # Pixels whose coverage lies at min_coverage may be gated either way by float sums.
+    skip = np.abs(coverage - 0.5) < 1e-4
+    tol = 1 if np.issubdtype(want.dtype, np.integer) else 1e-4 * max(1.0, np.abs(want).max())
+    got, want = got.astype(np.float64), want.astype(np.float64)
+    got[skip], want[skip] = 0, 0
+    assert np.abs(got - want).max() <= tol
+
+
+@pytest.mark.parametrize("channels", [1, 3, 4])
+def test_splat_on_the_cluster_equals_one_call(client, channels):
+    mx, my = swath()
+    src = scene(min(channels, 3))[:300, :300]
+    if channels == 4:
+        src = np.dstack([src, src[..., :1]])
+    want, coverage = ewa.splat(src, mx, my, (300, 300), borderValue=7)
+    rows = (64, -1) + ((-1,) if channels > 1 else ())
+    out = ewa.dask.splat(da.from_array(src, chunks=rows), da.from_array(mx, chunks=(64, -1)),
+                         da.from_array(my, chunks=(64, -1)), (300, 300), chunks=100,
+                         borderValue=7)
+    future = client.compute(out)
+    assert_splat_close(future.result(), want, coverage)
+
+
+def test_splat_float_threads_and_errors():
+    mx, my = swath()
+    src = scene(1, np.float32)[:300, :300]
+    want, coverage = ewa.splat(src, mx, my, (320, 280))
+    got = ewa.dask.splat(da.from_array(src, chunks=(50, -1)), mx, my, (320, 280),
+                         chunks=(90, 110)).compute(scheduler="threads")
+    assert_splat_close(got, want, coverage)
+    with pytest.raises(ewa.ArgumentError, match="arr's size"):
+        ewa.dask.splat(da.from_array(src), mx[:10], my, (100, 100))
+    with pytest.raises(ewa.FormatError, match="float32"):
+        ewa.dask.splat(da.from_array(src), mx.astype(np.float64), my, (100, 100))

@@ -1,5 +1,5 @@
 """ewa on Dask: warps of rasters larger than one machine's memory, as lazy dask arrays
-(warpPerspective, and remap with dask maps).
+(warpPerspective, remap with dask maps, and the forward splat of swaths onto a grid).
 
     import dask.array as da, ewa.dask
     src = da.from_zarr("mosaic.zarr")                   # HxW or HxWxC
@@ -26,7 +26,7 @@ import numpy as np
 
 import ewa
 
-__all__ = ["remap", "warpPerspective"]
+__all__ = ["remap", "splat", "warpPerspective"]
 
 # Destination points sampled per axis of a chunk (corners included): a homography's
 # Jacobian varies smoothly away from its horizon, so a grid this fine bounds the chunk's
@@ -319,3 +319,170 @@ def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CON
         row.append([block] if arr.ndim == 3 else block)
     rows.append(row)
     return da.block(rows)
+
+
+def _splat_extent(mx, my, params):
+    """The destination box (x0, x1, y0, y1) a swath chunk's footprints reach, or None when it
+    has no valid position."""
+    valid = np.isfinite(mx) & np.isfinite(my) & (np.abs(mx) < 2 ** 24) & (np.abs(my) < 2 ** 24)
+    if not valid.any():
+        return None
+    # Footprints are skipped past max_footprint: no footprint reaches further than half of it.
+    r = 0.5 * params.max_footprint + 2
+    x, y = mx[valid], my[valid]
+    return (math.floor(x.min() - r), math.ceil(x.max() + r) + 1, math.floor(y.min() - r),
+            math.ceil(y.max() + r) + 1)
+
+
+def _splat_sums(src, mx, my, rows, box, params):
+    """The value and weight sums of the swath rows `rows` (of this chunk, which carries a
+    halo of neighbour rows so that the map's central differences are the whole map's) over
+    the destination box: as float32 (H, W, C) and (H, W). The halo's samples are splatted
+    with value 0 and an indicator 0, the chunk's with their values and indicator 1; one
+    normalised splat gives sum(w f) / sum(w) and sum(w) per pixel, from which both sums
+    follow."""
+    x0, x1, y0, y1 = box
+    src = src.astype(np.float32)
+    channels = 1 if src.ndim == 2 else src.shape[2]
+    own = np.zeros(src.shape[:2], np.float32)
+    own[rows] = 1
+    planes = [src] if src.ndim == 2 else [src[..., c] for c in range(channels)]
+    planes = [np.where(own > 0, p, 0).astype(np.float32) for p in planes] + [own]
+    p = ewa.Params(sigma_r=params.sigma_r, sigma_h=params.sigma_h, cutoff=params.cutoff,
+                   max_footprint=params.max_footprint, min_coverage=1e-6,
+                   device_memory_budget=params.device_memory_budget, backend=params.backend)
+    mxw, myw = (mx - np.float32(x0)).astype(np.float32), (my - np.float32(y0)).astype(np.float32)
+    value_sums = []
+    for first in range(0, len(planes), 4):  # at most 4 channels a splat
+        group = planes[first:first + 4]
+        if len(group) == 2:
+            group = group + [np.zeros_like(own)]  # the library takes 1, 3 or 4 channels
+        stack = group[0] if len(group) == 1 else np.dstack(group)
+        dst, coverage = ewa.splat(np.ascontiguousarray(stack), mxw, myw, (x1 - x0, y1 - y0),
+                                  params=p)
+        dst = dst[..., None] if dst.ndim == 2 else dst
+        value_sums.append(dst.astype(np.float64) * coverage[..., None])
+    sums = np.concatenate(value_sums, axis=2)[..., :channels + 1]
+    return sums[..., :channels].astype(np.float32), sums[..., channels].astype(np.float32)
+
+
+def _crop_sums(pieces, box, x0, x1, y0, y1, channels):
+    """The part of one swath chunk's sums over output chunk [y0, y1) x [x0, x1)."""
+    value, weight = pieces
+    bx0, _, by0, _ = box
+    out_v = np.zeros((y1 - y0, x1 - x0, channels), np.float32)
+    out_w = np.zeros((y1 - y0, x1 - x0), np.float32)
+    ix0, ix1 = max(x0, bx0), min(x1, bx0 + weight.shape[1])
+    iy0, iy1 = max(y0, by0), min(y1, by0 + weight.shape[0])
+    if ix0 < ix1 and iy0 < iy1:
+        out_v[iy0 - y0:iy1 - y0, ix0 - x0:ix1 - x0] = value[iy0 - by0:iy1 - by0,
+                                                            ix0 - bx0:ix1 - bx0]
+        out_w[iy0 - y0:iy1 - y0, ix0 - x0:ix1 - x0] = weight[iy0 - by0:iy1 - by0,
+                                                             ix0 - bx0:ix1 - bx0]
+    return out_v, out_w
+
+
+def _add(a, b):
+    return a[0] + b[0], a[1] + b[1]
+
+
+def _tree(items, combine):
+    """Pairwise reduction of delayed items: log2(n) levels, no task holding them all."""
+    import dask
+
+    while len(items) > 1:
+        items = [dask.delayed(combine)(items[i], items[i + 1]) if i + 1 < len(items)
+                 else items[i] for i in range(0, len(items), 2)]
+    return items[0]
+
+
+def _normalise(sums, value, min_coverage, dtype, channels):
+    """sum(w f) / sum(w), the border value where the coverage is below min_coverage, rounded
+    and saturated as the kernels store (for integer types)."""
+    v, w = sums
+    out = np.empty(v.shape, np.float64)
+    good = w >= min_coverage
+    out[good] = v[good].astype(np.float64) / w[good, None]
+    out[~good] = np.asarray(value[:channels], np.float64)
+    if np.issubdtype(dtype, np.integer):
+        info = np.iinfo(dtype)
+        out = np.clip(np.rint(out), info.min, info.max)
+    out = out.astype(dtype)
+    return out[..., 0] if channels == 1 else out
+
+
+def splat(arr, map_x, map_y, dsize, chunks=2048, borderValue=0, params=None):
+    """ewa.splat of a dask array (a swath: HxW or HxWxC) by dask maps map_x, map_y (float32,
+    arr's HxW: each sample's destination position) onto a dsize = (width, height) grid, as a
+    lazy dask array chunked by `chunks`, in pyresample's manner: each swath chunk (the rows
+    of arr's chunks, with one neighbour row each side so that the maps' central differences
+    are the whole map's) gives partial sums of weight and value for the output chunks its
+    footprints reach; a tree reduction adds them per output chunk; the sums are normalised at
+    the end. No task holds the whole output. Equal to one ewa.splat within 1 LSB (8-bit) or
+    1e-4 relative (float), but for pixels whose coverage lies within 1e-4 of min_coverage."""
+    import dask
+    import dask.array as da
+
+    if not isinstance(arr, da.Array):
+        arr = da.from_array(np.asarray(arr))
+    as_dask = lambda m: m if isinstance(m, da.Array) else da.from_array(np.asarray(m))
+    map_x, map_y = as_dask(map_x), as_dask(map_y)
+    if arr.ndim not in (2, 3):
+        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    if map_x.shape != arr.shape[:2] or map_y.shape != arr.shape[:2]:
+        raise ewa.ArgumentError(f"ewa: map_x {map_x.shape} and map_y {map_y.shape} must have "
+                                f"arr's size {arr.shape[:2]}")
+    if map_x.dtype != np.float32 or map_y.dtype != np.float32:
+        raise ewa.FormatError("ewa: map_x and map_y must be float32")
+    params = params if params is not None else ewa.Params()
+    if params.filter != ewa.Filter.Gaussian or params.linear_light or \
+            params.alpha != ewa.Alpha.Independent:
+        raise ewa.ArgumentError("ewa: the splat's footprint is the Gaussian, with independent "
+                                "channels in the source's own values")
+    channels = arr.shape[2] if arr.ndim == 3 else 1
+    width, height = int(dsize[0]), int(dsize[1])
+    value = ([float(borderValue), 0.0, 0.0, 0.0] if np.isscalar(borderValue) else
+             [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue)))
+    # The call's checks on the client, for a small piece.
+    small = np.zeros((2, 2), np.float32)
+    probe = np.zeros((2, 2) + tuple(arr.shape[2:]), arr.dtype)
+    ewa.WarpPlan.splat(probe.shape, arr.dtype, small, small, (min(width, 64), min(height, 64)),
+                       value, params)
+    out_chunks = da.core.normalize_chunks(
+        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+    n_rows = arr.shape[0]
+    # Swath chunks: arr's row chunks, whole rows (a row's neighbours across columns are there).
+    pieces = []
+    for r0, r1 in _chunk_bounds(arr.chunks[0], n_rows):
+        h0, h1 = max(0, r0 - 1), min(n_rows, r1 + 1)
+        rows = slice(r0 - h0, r1 - h0)
+        pieces.append((arr[h0:h1], map_x[h0:h1], map_y[h0:h1], rows))
+    boxes = dask.compute(*[dask.delayed(_splat_extent)(mx, my, params)
+                           for _, mx, my, _ in pieces])
+    # Only the grid matters: each box clipped to it (samples beyond still reach into it).
+    boxes = [None if b is None or b[0] >= width or b[1] <= 0 or b[2] >= height or b[3] <= 0
+             else (max(b[0], 0), min(b[1], width), max(b[2], 0), min(b[3], height))
+             for b in boxes]
+    sums = [None if box is None else
+            dask.delayed(_splat_sums, pure=True)(src, mx, my, rows, box, params)
+            for (src, mx, my, rows), box in zip(pieces, boxes)]
+    rows_out = []
+    for y0, y1 in _chunk_bounds(out_chunks[0], height):
+        row = []
+        for x0, x1 in _chunk_bounds(out_chunks[1], width):
+            parts = [dask.delayed(_crop_sums)(s, box, x0, x1, y0, y1, channels)
+                     for s, box in zip(sums, boxes)
+                     if box is not None and box[0] < x1 and box[1] > x0 and box[2] < y1 and
+                     box[3] > y0]
+            if parts:
+                total = _tree(parts, _add)
+            else:
+                total = dask.delayed((np.zeros((y1 - y0, x1 - x0, channels), np.float32),
+                                      np.zeros((y1 - y0, x1 - x0), np.float32)))
+            task = dask.delayed(_normalise)(total, value, params.min_coverage, arr.dtype,
+                                            channels)
+            shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
+            block = da.from_delayed(task, shape, dtype=arr.dtype)
+            row.append([block] if arr.ndim == 3 else block)
+        rows_out.append(row)
+    return da.block(rows_out)
