@@ -86,6 +86,10 @@ def test_cluster_equals_one_call(client, case, border):
     got = future.result()
     assert got.shape == (dsize[1], dsize[0], 3) and got.dtype == np.uint8
     assert_close(got, whole(img, M, dsize, border), M, dsize, border)
+    # The threaded scheduler: the same tasks, the same bits.
+    threads = ewa.dask.warpPerspective(src, M, dsize, chunks=128, borderMode=border,
+                                       borderValue=(9, 80, 200)).compute(scheduler="threads")
+    np.testing.assert_array_equal(threads, got)
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -180,6 +184,7 @@ def test_remap_on_the_cluster_equals_one_call(client, border):
     got = future.result()
     # Translating positions by whole texels is exact in float32: the same bits here.
     assert np.abs(got.astype(int) - want).max() <= 1
+    np.testing.assert_array_equal(out.compute(scheduler="threads"), got)
 
 
 def test_remap_one_map_and_threads():
@@ -229,7 +234,9 @@ def test_splat_on_the_cluster_equals_one_call(client, channels):
                          da.from_array(my, chunks=(64, -1)), (300, 300), chunks=100,
                          borderValue=7)
     future = client.compute(out)
-    assert_splat_close(future.result(), want, coverage)
+    got = future.result()
+    assert_splat_close(got, want, coverage)
+    np.testing.assert_array_equal(out.compute(scheduler="threads"), got)
 
 
 def test_splat_float_threads_and_errors():
