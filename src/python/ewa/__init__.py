@@ -14,6 +14,9 @@ lays them out; C-contiguous arrays and row slices are read in place, other layou
 cv2's constants (cv2.BORDER_*, cv2.WARP_INVERSE_MAP, cv2.INTER_*, cv2.RANSAC, ...) are taken
 as they are; the same names are also here. Calls release the GIL while they run.
 
+Many images of one shape: ewa.WarpPlan. Rasters beyond memory, on Dask: ewa.dask
+(warpPerspective, remap, splat; `import ewa.dask`, which needs dask).
+
 Errors: every error is an ewa.error carrying the library's message and OpenCV's error code
 (`code`): ewa.ArgumentError (also a ValueError) for bad values and sizes, ewa.FormatError
 (also a TypeError) for unsupported dtypes, channel counts and argument types, ewa.DeviceError
