@@ -1,6 +1,7 @@
 // ewa::Context: the OpenCL platform, device, queue and program cache that calls run on.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -20,6 +21,12 @@ struct Timings {
     int bands = 0;           // gather: destination bands launched (1 unless device memory is tight)
 };
 Timings lastCallTimings();
+
+// Progress of the calling thread's later calls (a bar for one large image): the OpenCL gather
+// and splat then produce the destination in at least `bands` bands of rows (the same bits as
+// one launch) and call fn(rows_done, rows_total) after each. An empty fn turns it off.
+// (A splat WarpPlan's apply runs as one band, reported once.)
+void setCallProgress(std::function<void(int rows_done, int rows_total)> fn, int bands = 16);
 
 class Context {
   public:

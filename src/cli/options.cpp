@@ -82,6 +82,8 @@ const char* const kUsage =
     "  --format EXT          with --out-dir: write EXT files (png, jpg, tif, ...) instead of\n"
     "                        each input's own format\n"
     "  --time                print the time of each stage\n"
+    "  --quiet               print nothing but errors (no progress: batches, videos and\n"
+    "                        outputs of 4 Mpx or more show it on stderr otherwise)\n"
     "  --demo [DIR]          render the built-in ground-plane scene with ewa and with\n"
     "                        cv::warpPerspective (bilinear) into DIR (default .)\n"
     "Exit status: 0 on success, 2 on any error (nothing is written then; with --out-dir,\n"

@@ -68,8 +68,10 @@ void Progress::report(bool final) {
     std::fflush(err_);
 }
 
-void Progress::step() {
-    ++done_;
+void Progress::step() { update(done_ + 1); }
+
+void Progress::update(long long done) {
+    done_ = done;
     const double since = seconds(Clock::now() - last_);
     if (since >= (tty_ ? kBarSeconds : kLineSeconds)) {
         last_ = Clock::now();

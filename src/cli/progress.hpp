@@ -16,6 +16,8 @@ class Progress {
 
     // One more item done (failed or not).
     void step();
+    // `done` items done in all (a count that jumps: rows of a band).
+    void update(long long done);
     // A line of its own (an item's error), printed without breaking the bar.
     void message(const std::string& line);
     // The last report: what was done, in how long, at what rate.

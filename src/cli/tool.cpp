@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +20,7 @@
 #include "ewa/ewa.hpp"
 #include "image_io.hpp"
 #include "options.hpp"
+#include "progress.hpp"
 #include "video.hpp"
 #include "video_io.hpp"
 #include "warp_setup.hpp"
@@ -27,6 +29,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using ewa_cli::UsageError;
+
+// Outputs from this many pixels on show their progress, in this many bands of rows.
+constexpr double kProgressPixels = 4e6;
+constexpr int kProgressBands = 32;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -73,6 +79,13 @@ int runWarp(ewa_cli::Options o) {
     t0 = Clock::now();
     cv::Mat dst, coverage;
     o.params = ewa_cli::imageParams(o, src.type());
+    // A large output shows its rows' progress (the library then works in bands: same bits).
+    const cv::Size out_size = dsize.empty() ? src.size() : dsize;
+    std::unique_ptr<ewa_cli::Progress> rows;
+    if (!o.quiet && static_cast<double>(out_size.area()) >= kProgressPixels) {
+        rows = std::make_unique<ewa_cli::Progress>("rows", out_size.height, false);
+        ewa::setCallProgress([&rows](int done, int) { rows->update(done); }, kProgressBands);
+    }
     if (o.forward) {
         if (o.coverage.empty()) {
             ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
@@ -85,6 +98,10 @@ int runWarp(ewa_cli::Options o) {
     }
     double warp_ms = msSince(t0);
     ewa::Timings stages = ewa::lastCallTimings();
+    if (rows) {
+        ewa::setCallProgress({});
+        rows->finish();
+    }
 
     cv::Mat side;
     if (!o.compare.empty()) {

@@ -124,7 +124,8 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
 
     // dst: continuous staging when dst is a ROI; TRANSPARENT needs its current pixels.
     const bool count = counts != nullptr;
-    const int band_rows = plan.band_rows;
+    const CallProgress& progress = callProgress();
+    const int band_rows = progress.bandRows(plan.band_rows, dst.rows);
     const size_t row_bytes = dst.cols * dst.elemSize();
     cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
     if (plan.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
@@ -154,6 +155,7 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
             queue.enqueueReadBuffer(count_buf, CL_TRUE, 0,
                                     args.band_rows * dst.cols * sizeof(cl_int), counts->ptr(y0));
         }
+        progress.report(y0 + args.band_rows, dst.rows);
     }
     recordTimings(ctx, uploads, pyramid_events, kernels, downloads, bands);
     if (out.data != dst.data) out.copyTo(dst);

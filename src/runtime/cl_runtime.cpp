@@ -89,6 +89,17 @@ double eventsMs(const std::vector<cl::Event>& events) {
 
 void setLastCallTimings(const Timings& t) { t_last_timings = t; }
 
+thread_local CallProgress t_progress;
+
+const CallProgress& callProgress() { return t_progress; }
+
+int CallProgress::bandRows(int planned, int rows, int multiple) const {
+    if (!fn || bands <= 1) return planned;
+    int want = (rows + bands - 1) / bands;
+    want = (want + multiple - 1) / multiple * multiple;
+    return std::max(multiple, std::min(planned, want));
+}
+
 DeviceMemoryLimits deviceMemoryLimits(const Context::Impl& ctx, size_t budget_bytes) {
     DeviceMemoryLimits limits;
     limits.total_bytes = ctx.device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
@@ -146,6 +157,11 @@ void rethrowClError(const cl::Error& e) {
 }  // namespace detail
 
 Timings lastCallTimings() { return detail::t_last_timings; }
+
+void setCallProgress(std::function<void(int, int)> fn, int bands) {
+    detail::t_progress.fn = std::move(fn);
+    detail::t_progress.bands = std::max(1, bands);
+}
 
 namespace {
 

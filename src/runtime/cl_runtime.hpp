@@ -5,6 +5,7 @@
 #define CL_HPP_MINIMUM_OPENCL_VERSION 120
 #define CL_HPP_ENABLE_EXCEPTIONS
 #include <CL/opencl.hpp>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -85,6 +86,18 @@ void checkDeviceMemory(const DeviceMemoryLimits& limits, const std::vector<Named
 
 // Sets what ewa::lastCallTimings returns on the calling thread.
 void setLastCallTimings(const Timings& t);
+
+// The calling thread's progress report (ewa::setCallProgress): rows per band for a
+// destination of `rows` (at most `planned`), and the report after a band.
+struct CallProgress {
+    std::function<void(int, int)> fn;
+    int bands = 1;
+    int bandRows(int planned, int rows, int multiple = 1) const;
+    void report(int done, int total) const {
+        if (fn) fn(done, total);
+    }
+};
+const CallProgress& callProgress();
 
 // "CL_INVALID_VALUE" for -30, and so on; "unknown OpenCL error" otherwise.
 const char* clErrorName(cl_int code);

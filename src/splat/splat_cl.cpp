@@ -284,7 +284,8 @@ void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::M
     uploadSource(run, src);
     cl_ulong pairs = setUpFootprints(run, plan, args);
 
-    int band_rows = plan.band_rows;
+    const CallProgress& progress = callProgress();
+    int band_rows = progress.bandRows(plan.band_rows, dst.rows, EWA_SPLAT_TILE);
     if (!bandFits(plan, dst.rows, pairs) && band_rows >= dst.rows) band_rows = dst.rows / 2;
     if (band_rows < dst.rows) {
         band_rows = std::max(EWA_SPLAT_TILE, band_rows / EWA_SPLAT_TILE * EWA_SPLAT_TILE);
@@ -317,6 +318,7 @@ void splatImpl(const SplatPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv::M
                 dst_buf, coverage_buf);
         y0 += rows;
         ++bands;
+        progress.report(y0, dst.rows);
     }
     if (out.data != dst.data) out.copyTo(dst);
     recordTimings(run, bands);
@@ -387,6 +389,7 @@ void splatOpenCL(const SplatPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Ma
         cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY, dst.total() * sizeof(cl_float));
         runBand(run, plan.args, state.bins, out, coverage, 0, dst.rows,
                 plan.border == cv::BORDER_TRANSPARENT, dst_buf, coverage_buf);
+        callProgress().report(dst.rows, dst.rows);
         if (out.data != dst.data) out.copyTo(dst);
         recordTimings(run, 1);
     });

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ewa-warp INPUT... --out-dir DIR: every file through one warp in one process, each output
 # the same bytes as a one-file run, failures reported one line each while the others go on,
-# progress on stderr unless --quiet (a bar on a terminal).
+# progress on stderr unless --quiet (a bar on a terminal); and one large image's progress.
 # usage: batch_test.sh PATH/TO/ewa-warp
 set -u
 BIN="$1"
@@ -108,5 +108,14 @@ check "batch: bar on a terminal" grep -q $'\r\033\[K\[#*\.*\] [0-9]*/12 files' "
 check "batch: bar ends at 12/12" grep -q '\[#*\] 12/12 files, [0-9.]* files/s' "$WORK/tty.txt"
 on_terminal "$BIN" "${files[@]}" --out-dir "$WORK/out" --matrix "$PERSP" --quiet >"$WORK/tty.txt"
 check "batch: --quiet on a terminal" [ ! -s "$WORK/tty.txt" ]
+
+# One large image (4 Mpx or more out): its rows' progress, the same bytes as without it.
+"$BIN" "$WORK/in/page.png" "$WORK/big.png" --matrix "$PERSP" --size 2100x2100 \
+    >/dev/null 2>"$WORK/big.txt"
+check "large image: progress's last line" grep -q "ewa-warp: 2100 rows in" "$WORK/big.txt"
+"$BIN" "$WORK/in/page.png" "$WORK/big_quiet.png" --matrix "$PERSP" --size 2100x2100 --quiet \
+    2>"$WORK/big.txt"
+check "large image: nothing with --quiet" [ ! -s "$WORK/big.txt" ]
+check "large image: progress changes no byte" cmp -s "$WORK/big.png" "$WORK/big_quiet.png"
 
 finish
