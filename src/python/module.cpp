@@ -114,20 +114,27 @@ nb::tuple splat(nb::handle src_, nb::handle map_x_, nb::handle map_y_,
 
 // Point pairs as cv2 takes them: Nx2 or Nx1x2, any numeric dtype, or nested sequences.
 std::vector<cv::Point2d> pointsOf(nb::handle obj, const char* name) {
+    nb::module_ np = nb::module_::import_("numpy");
     nb::object a;
     try {
-        a = nb::module_::import_("numpy").attr("asarray")(obj, "dtype"_a = "float64");
+        a = np.attr("asarray")(obj);
     } catch (const nb::python_error&) {
+        a = nb::object();
+    }
+    // Real numbers only: numpy would drop a complex number's imaginary part without a word.
+    const std::string kind =
+        a.is_valid() ? nb::cast<std::string>(a.attr("dtype").attr("kind")) : std::string();
+    if (kind != "i" && kind != "u" && kind != "f") {
         CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s must be an Nx2 array of numbers", name));
     }
-    nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> pts;
-    nb::object flat = a.attr("reshape")(-1, 2);
     const size_t ndim = nb::cast<size_t>(a.attr("ndim"));
     nb::tuple shape = nb::cast<nb::tuple>(a.attr("shape"));
     bool layout = (ndim == 2 || (ndim == 3 && nb::cast<size_t>(shape[1]) == 1)) &&
                   nb::cast<size_t>(shape[ndim - 1]) == 2;
+    nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu> pts;
     if (!layout ||
-        !nb::try_cast(nb::module_::import_("numpy").attr("ascontiguousarray")(flat), pts)) {
+        !nb::try_cast(np.attr("ascontiguousarray")(a.attr("reshape")(-1, 2), "dtype"_a = "float64"),
+                      pts)) {
         CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s must be Nx2 or Nx1x2", name));
     }
     std::vector<cv::Point2d> out(pts.shape(0));

@@ -32,8 +32,14 @@ std::pair<cv::Size, int> shapeAndType(nb::handle shape_, nb::handle dtype_) {
     if (!ints || h < 0 || w < 0 || c < 1 || c > CV_CN_MAX) {
         CV_Error(cv::Error::StsBadArg, "ewa: srcShape must hold non-negative whole numbers");
     }
-    const std::string name =
-        nb::cast<std::string>(nb::module_::import_("numpy").attr("dtype")(dtype_).attr("name"));
+    std::string name;
+    try {
+        name =
+            nb::cast<std::string>(nb::module_::import_("numpy").attr("dtype")(dtype_).attr("name"));
+    } catch (const nb::python_error&) {
+        CV_Error(cv::Error::StsUnsupportedFormat,
+                 "ewa: dtype must name a numpy dtype: uint8, uint16 or float32");
+    }
     int depth = name == "uint8"     ? CV_8U
                 : name == "uint16"  ? CV_16U
                 : name == "float32" ? CV_32F

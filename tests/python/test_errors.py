@@ -162,3 +162,15 @@ def test_no_such_device_is_a_device_error():
     assert run.returncode == 0, run.stderr
     assert run.stdout.startswith("DeviceError True ewa:"), run.stdout
     assert "no-such" in run.stdout
+
+
+@pytest.mark.parametrize("points", [np.eye(3), 1.5, np.zeros((5, 5, 5)), np.ones((4, 2), complex),
+                                    np.ones((4, 2), bool), [[1, 2], [3]]])
+def test_fit_homography_refuses_what_is_no_point_list(points):
+    square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    refused(ewa.ArgumentError, "Nx2", ewa.fitHomography, points, square)
+
+
+@pytest.mark.parametrize("dtype", ["x", 1.5, np.zeros(3), np.float64, "complex64"])
+def test_warp_plan_refuses_bad_dtypes(dtype):
+    refused(ewa.FormatError, "dtype", ewa.WarpPlan.perspective, (8, 8), dtype, np.eye(3))
