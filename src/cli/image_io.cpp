@@ -233,42 +233,6 @@ bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
 // frame header may follow large EXIF and ICC segments).
 constexpr size_t kHeaderBytes = 1 << 20;
 
-// stderr sent to /dev/null while any of these lives: libpng and libjpeg print their own
-// warnings, which the tool's one-line messages replace. Counted, so that decoding and
-// encoding on two threads at once restore it once, after both; the tool's own messages go to
-// toolStderr(), which this leaves alone.
-class QuietStderr {
-  public:
-    QuietStderr() {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (count_++ > 0) return;
-        toolStderr();  // the copy of the real stderr exists before it is redirected
-        saved_ = ::dup(2);
-        int null = ::open("/dev/null", O_WRONLY);
-        if (null >= 0) {
-            ::dup2(null, 2);
-            ::close(null);
-        }
-    }
-    ~QuietStderr() {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (--count_ > 0) return;
-        if (saved_ >= 0) {
-            ::dup2(saved_, 2);
-            ::close(saved_);
-            saved_ = -1;
-        }
-    }
-    QuietStderr(const QuietStderr&) = delete;
-    QuietStderr& operator=(const QuietStderr&) = delete;
-
-  private:
-    static std::mutex mutex_;
-    static int count_, saved_;
-};
-std::mutex QuietStderr::mutex_;
-int QuietStderr::count_ = 0, QuietStderr::saved_ = -1;
-
 // Temporaries that a signal must remove, in storage a handler may read.
 constexpr int kMaxTemporaries = 8;
 char g_temporaries[kMaxTemporaries][4096];
@@ -298,6 +262,31 @@ long long g_pixel_budget = kDefaultMaxInputPixels;  // setInputPixelBudget
 }  // namespace
 
 void setInputPixelBudget(long long pixels) { g_pixel_budget = pixels; }
+
+std::mutex QuietStderr::mutex_;
+int QuietStderr::count_ = 0, QuietStderr::saved_ = -1;
+
+QuietStderr::QuietStderr() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (count_++ > 0) return;
+    toolStderr();  // the copy of the real stderr exists before it is redirected
+    saved_ = ::dup(2);
+    int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+        ::dup2(null, 2);
+        ::close(null);
+    }
+}
+
+QuietStderr::~QuietStderr() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--count_ > 0) return;
+    if (saved_ >= 0) {
+        ::dup2(saved_, 2);
+        ::close(saved_);
+        saved_ = -1;
+    }
+}
 
 FILE* toolStderr() {
     static FILE* const stream = [] {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdio>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -17,6 +18,22 @@ constexpr long long kDefaultMaxInputPixels = 1LL << 27;
 // the decoders' silencing (while readImage and AtomicWriter::add run, possibly on other
 // threads) does not redirect. Every message of the tool goes here.
 FILE* toolStderr();
+
+// stderr (file descriptor 2) sent to /dev/null while any of these lives: libpng, libjpeg and
+// FFmpeg print their own warnings, which the tool's one-line messages replace. Counted, so
+// that decoders and encoders on several threads restore it once, after the last; the tool's
+// own messages go to toolStderr(), which this leaves alone.
+class QuietStderr {
+  public:
+    QuietStderr();
+    ~QuietStderr();
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+  private:
+    static std::mutex mutex_;
+    static int count_, saved_;
+};
 
 // Sets the pixel budget every later readImage enforces. Call once, before the first read.
 void setInputPixelBudget(long long pixels);

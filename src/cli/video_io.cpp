@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 
+#include "image_io.hpp"
 #include "options.hpp"
 
 namespace ewa_cli {
@@ -84,7 +85,12 @@ std::unique_ptr<VideoReader> openVideoReader(const std::string& path) {
     if (!S_ISREG(st.st_mode)) {
         throw UsageError("cannot read video '" + path + "': not a regular file");
     }
-    std::unique_ptr<VideoReader> reader(module().open_reader(path.c_str()));
+    const Module& m = module();
+    std::unique_ptr<VideoReader> reader;
+    {
+        QuietStderr quiet;  // FFmpeg's and OpenCV's own messages: ours replaces them
+        reader.reset(m.open_reader(path.c_str()));
+    }
     if (!reader) {
         throw UsageError("cannot read video '" + path +
                          "': not a video OpenCV's FFmpeg back-end can decode");
@@ -101,8 +107,12 @@ std::unique_ptr<VideoWriter> openVideoWriter(const std::string& path, const std:
     const char* c = codec->second;
     const int fourcc = (c[0] & 255) | ((c[1] & 255) << 8) | ((c[2] & 255) << 16) |
                        ((c[3] & 255) << 24);  // cv::VideoWriter::fourcc, without videoio
-    std::unique_ptr<VideoWriter> writer(
-        module().open_writer(path.c_str(), fourcc, fps, size.width, size.height, color));
+    const Module& m = module();
+    std::unique_ptr<VideoWriter> writer;
+    {
+        QuietStderr quiet;
+        writer.reset(m.open_writer(path.c_str(), fourcc, fps, size.width, size.height, color));
+    }
     if (!writer) {
         throw UsageError("cannot write '" + named + "': no " + std::string(c) +
                          " encoder for it here");
