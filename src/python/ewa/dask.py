@@ -20,6 +20,7 @@ inside it, and under WRAP, REFLECT or REFLECT_101 a chunk whose footprint crosse
 image's edge (the kernels fold positions by the image's own size).
 """
 
+import copy
 import math
 
 import numpy as np
@@ -60,6 +61,71 @@ def _chunk_bounds(chunks, size):
         start += c
     assert start == size
     return bounds
+
+
+def _as_dask(a):
+    import dask.array as da
+
+    return a if isinstance(a, da.Array) else da.from_array(np.asarray(a))
+
+
+def _image(arr):
+    """arr as a dask array of HxW or HxWxC, its channels in one chunk."""
+    arr = _as_dask(arr)
+    if arr.ndim not in (2, 3):
+        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    return arr.rechunk({2: -1}) if arr.ndim == 3 else arr
+
+
+def _value4(borderValue):
+    """borderValue as cv2 reads it: a number v is (v, 0, 0, 0)."""
+    if np.isscalar(borderValue):
+        return [float(borderValue), 0.0, 0.0, 0.0]
+    return [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue))
+
+
+def _checking(params):
+    """params for the client's checks of a call: the same checks, on the C++ reference, so
+    the client creates no OpenCL context."""
+    checked = copy.copy(params)
+    checked.backend = ewa.Backend.Reference
+    return checked
+
+
+def _output_chunks(chunks, height, width):
+    import dask.array as da
+
+    return da.core.normalize_chunks(
+        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+
+
+def _block(task, y0, y1, x0, x1, channels, dtype):
+    """A delayed output chunk as a dask array, nested one list level per axis for da.block."""
+    import dask.array as da
+
+    shape = (y1 - y0, x1 - x0) + ((channels,) if channels > 1 else ())
+    block = da.from_delayed(task, shape, dtype=dtype)
+    return [block] if channels > 1 else block
+
+
+def _valid_positions(mx, my):
+    """Where a map holds a position (finite, within 2^24 texels, as the kernels take it)."""
+    return np.isfinite(mx) & np.isfinite(my) & (np.abs(mx) < 2 ** 24) & (np.abs(my) < 2 ** 24)
+
+
+def _stored(values, dtype):
+    """Values as the kernels store them: rounded and saturated for integer types."""
+    if np.issubdtype(dtype, np.integer):
+        info = np.iinfo(dtype)
+        values = np.clip(np.rint(values), info.min, info.max)
+    return values.astype(dtype)
+
+
+def _destination(shape_hw, channels, dtype, border):
+    """The destination a task writes: zeros under TRANSPARENT (nothing to keep), else None."""
+    if border != ewa.BORDER_TRANSPARENT:
+        return None
+    return np.zeros(tuple(shape_hw) + ((channels,) if channels > 1 else ()), dtype)
 
 
 def _reach_and_step(K00, K01, K10, K11, params):
@@ -140,19 +206,10 @@ def _warp_block(window, N_block, size, flags, border, value, params, dtype, chan
     if window is None:
         shape = (size[1], size[0]) + ((channels,) if channels > 1 else ())
         fill = [0.0] * 4 if border == ewa.BORDER_TRANSPARENT else value
-        out = np.empty(shape, dtype)
-        # As the kernels store the border value: rounded and saturated to the type.
-        info = np.iinfo(dtype) if np.issubdtype(dtype, np.integer) else None
         fill = np.array(fill[:channels] if channels > 1 else fill[0], dtype=np.float64)
-        if info is not None:
-            fill = np.clip(np.rint(fill), info.min, info.max)
-        out[...] = fill
-        return out
-    dst = None
-    if border == ewa.BORDER_TRANSPARENT:
-        shape = (size[1], size[0]) + ((channels,) if channels > 1 else ())
-        dst = np.zeros(shape, dtype)
-    return ewa.warpPerspective(np.ascontiguousarray(window), N_block, size, dst=dst,
+        return _stored(np.broadcast_to(fill, shape), dtype)
+    return ewa.warpPerspective(np.ascontiguousarray(window), N_block, size,
+                               dst=_destination((size[1], size[0]), channels, dtype, border),
                                flags=flags, borderMode=border, borderValue=value, params=params)
 
 
@@ -166,10 +223,7 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
     import dask
     import dask.array as da
 
-    if not isinstance(arr, da.Array):
-        arr = da.from_array(np.asarray(arr))
-    if arr.ndim not in (2, 3):
-        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    arr = _image(arr)
     params = params if params is not None else ewa.Params()
     src_h, src_w = arr.shape[:2]
     channels = arr.shape[2] if arr.ndim == 3 else 1
@@ -177,19 +231,13 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
     if width <= 0 or height <= 0:
         raise ewa.ArgumentError(f"ewa: dsize {width}x{height} is empty")
     N = _inverse(M, flags)
-    if np.isscalar(borderValue):
-        value = [float(borderValue), 0.0, 0.0, 0.0]
-    else:
-        value = [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue))
-    if arr.ndim == 3:
-        arr = arr.rechunk({2: -1})
-    out_chunks = da.core.normalize_chunks(
-        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+    value = _value4(borderValue)
+    out_chunks = _output_chunks(chunks, height, width)
     # The call's checks (matrix, border, params, dtype), once, on the client, for one chunk:
     # the size limits are each task's (its window and its chunk), not the whole raster's.
     probe = (min(src_h, 256), min(src_w, 256)) + tuple(arr.shape[2:])
     ewa.WarpPlan.perspective(probe, arr.dtype, N, (min(width, 256), min(height, 256)),
-                             ewa.WARP_INVERSE_MAP, borderMode, value, params)
+                             ewa.WARP_INVERSE_MAP, borderMode, value, _checking(params))
     rows = []
     for y0, y1 in _chunk_bounds(out_chunks[0], height):
         row = []
@@ -207,9 +255,7 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
             task = dask.delayed(_warp_block, pure=True)(
                 window, N_block, (x1 - x0, y1 - y0), ewa.WARP_INVERSE_MAP, borderMode, value,
                 params, arr.dtype, channels)
-            shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
-            block = da.from_delayed(task, shape, dtype=arr.dtype)
-            row.append([block] if arr.ndim == 3 else block)  # one list level per axis
+            row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
         rows.append(row)
     return da.block(rows)
 
@@ -218,7 +264,7 @@ def _map_box(mx, my, src_w, src_h, border, params):
     """The source box of a remap chunk (its maps with a one-pixel halo), from the maps'
     positions and central differences; None when no entry is valid or all lie beyond the
     image under CONSTANT or TRANSPARENT."""
-    valid = np.isfinite(mx) & np.isfinite(my) & (np.abs(mx) < 2 ** 24) & (np.abs(my) < 2 ** 24)
+    valid = _valid_positions(mx, my)
     if not valid.any():
         return None
     gx = [np.gradient(m.astype(np.float64), axis=1) if m.shape[1] > 1 else np.zeros(m.shape)
@@ -244,9 +290,7 @@ def _remap_block(window, mx, my, box, crop, interpolation, border, value, params
     # Positions in the window's texels: subtracting whole numbers is exact in float32.
     mxw = (mx - np.float32(xs)).astype(np.float32)
     myw = (my - np.float32(ys)).astype(np.float32)
-    dst = None
-    if border == ewa.BORDER_TRANSPARENT:
-        dst = np.zeros(mx.shape + ((channels,) if channels > 1 else ()), dtype)
+    dst = _destination(mx.shape, channels, dtype, border)
     out = ewa.remap(np.ascontiguousarray(window), mxw, myw, interpolation, dst=dst,
                     borderMode=border, borderValue=value, params=params)
     return out[crop]
@@ -263,18 +307,14 @@ def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CON
     import dask
     import dask.array as da
 
-    if not isinstance(arr, da.Array):
-        arr = da.from_array(np.asarray(arr))
-    if arr.ndim not in (2, 3):
-        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
-    as_dask = lambda m: m if isinstance(m, da.Array) else da.from_array(np.asarray(m))
-    map1 = as_dask(map1)
+    arr = _image(arr)
+    map1 = _as_dask(map1)
     if map2 is None:
         if map1.ndim != 3 or map1.shape[2] != 2:
             raise ewa.FormatError("ewa: a single map must be HxWx2 (CV_32FC2)")
         mx, my = map1[..., 0], map1[..., 1]
     else:
-        mx, my = map1, as_dask(map2)
+        mx, my = map1, _as_dask(map2)
         if mx.shape != my.shape or mx.ndim != 2:
             raise ewa.ArgumentError(f"ewa: map1 {mx.shape} and map2 {my.shape} must be the "
                                     "same HxW")
@@ -284,16 +324,13 @@ def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CON
     src_h, src_w = arr.shape[:2]
     channels = arr.shape[2] if arr.ndim == 3 else 1
     height, width = mx.shape
-    value = ([float(borderValue), 0.0, 0.0, 0.0] if np.isscalar(borderValue) else
-             [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue)))
-    if arr.ndim == 3:
-        arr = arr.rechunk({2: -1})
+    value = _value4(borderValue)
     # The call's checks, once, on the client, for one chunk's size.
     probe = (min(src_h, 256), min(src_w, 256)) + tuple(arr.shape[2:])
     small = np.zeros((min(height, 8), min(width, 8)), np.float32)
-    ewa.WarpPlan.remap(probe, arr.dtype, small, small, interpolation, borderMode, value, params)
-    out_chunks = da.core.normalize_chunks(
-        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+    ewa.WarpPlan.remap(probe, arr.dtype, small, small, interpolation, borderMode, value,
+                       _checking(params))
+    out_chunks = _output_chunks(chunks, height, width)
     blocks = []
     for y0, y1 in _chunk_bounds(out_chunks[0], height):
         for x0, x1 in _chunk_bounds(out_chunks[1], width):
@@ -314,9 +351,7 @@ def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CON
         task = dask.delayed(_remap_block, pure=True)(window, bx, by, box, crop, interpolation,
                                                      borderMode, value, params, arr.dtype,
                                                      channels)
-        shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
-        block = da.from_delayed(task, shape, dtype=arr.dtype)
-        row.append([block] if arr.ndim == 3 else block)
+        row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
     rows.append(row)
     return da.block(rows)
 
@@ -324,7 +359,7 @@ def remap(arr, map1, map2, interpolation, chunks=2048, borderMode=ewa.BORDER_CON
 def _splat_extent(mx, my, params):
     """The destination box (x0, x1, y0, y1) a swath chunk's footprints reach, or None when it
     has no valid position."""
-    valid = np.isfinite(mx) & np.isfinite(my) & (np.abs(mx) < 2 ** 24) & (np.abs(my) < 2 ** 24)
+    valid = _valid_positions(mx, my)
     if not valid.any():
         return None
     # Footprints are skipped past max_footprint: no footprint reaches further than half of it.
@@ -404,10 +439,7 @@ def _normalise(sums, value, min_coverage, dtype, channels):
     good = w >= min_coverage
     out[good] = v[good].astype(np.float64) / w[good, None]
     out[~good] = np.asarray(value[:channels], np.float64)
-    if np.issubdtype(dtype, np.integer):
-        info = np.iinfo(dtype)
-        out = np.clip(np.rint(out), info.min, info.max)
-    out = out.astype(dtype)
+    out = _stored(out, dtype)
     return out[..., 0] if channels == 1 else out
 
 
@@ -423,12 +455,8 @@ def splat(arr, map_x, map_y, dsize, chunks=2048, borderValue=0, params=None):
     import dask
     import dask.array as da
 
-    if not isinstance(arr, da.Array):
-        arr = da.from_array(np.asarray(arr))
-    as_dask = lambda m: m if isinstance(m, da.Array) else da.from_array(np.asarray(m))
-    map_x, map_y = as_dask(map_x), as_dask(map_y)
-    if arr.ndim not in (2, 3):
-        raise ewa.ArgumentError(f"ewa: arr must be HxW or HxWxC, got {arr.ndim} dimensions")
+    arr = _image(arr)
+    map_x, map_y = _as_dask(map_x), _as_dask(map_y)
     if map_x.shape != arr.shape[:2] or map_y.shape != arr.shape[:2]:
         raise ewa.ArgumentError(f"ewa: map_x {map_x.shape} and map_y {map_y.shape} must have "
                                 f"arr's size {arr.shape[:2]}")
@@ -441,15 +469,13 @@ def splat(arr, map_x, map_y, dsize, chunks=2048, borderValue=0, params=None):
                                 "channels in the source's own values")
     channels = arr.shape[2] if arr.ndim == 3 else 1
     width, height = int(dsize[0]), int(dsize[1])
-    value = ([float(borderValue), 0.0, 0.0, 0.0] if np.isscalar(borderValue) else
-             [float(b) for b in borderValue] + [0.0] * (4 - len(borderValue)))
+    value = _value4(borderValue)
     # The call's checks on the client, for a small piece.
     small = np.zeros((2, 2), np.float32)
     probe = np.zeros((2, 2) + tuple(arr.shape[2:]), arr.dtype)
     ewa.WarpPlan.splat(probe.shape, arr.dtype, small, small, (min(width, 64), min(height, 64)),
-                       value, params)
-    out_chunks = da.core.normalize_chunks(
-        chunks if not isinstance(chunks, int) else (chunks, chunks), (height, width))
+                       value, _checking(params))
+    out_chunks = _output_chunks(chunks, height, width)
     n_rows = arr.shape[0]
     # Swath chunks: arr's row chunks, whole rows (a row's neighbours across columns are there).
     pieces = []
@@ -481,8 +507,6 @@ def splat(arr, map_x, map_y, dsize, chunks=2048, borderValue=0, params=None):
                                       np.zeros((y1 - y0, x1 - x0), np.float32)))
             task = dask.delayed(_normalise)(total, value, params.min_coverage, arr.dtype,
                                             channels)
-            shape = (y1 - y0, x1 - x0) + ((channels,) if arr.ndim == 3 else ())
-            block = da.from_delayed(task, shape, dtype=arr.dtype)
-            row.append([block] if arr.ndim == 3 else block)
+            row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
         rows_out.append(row)
     return da.block(rows_out)
