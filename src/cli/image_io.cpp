@@ -21,8 +21,6 @@
 
 namespace ewa_cli {
 
-namespace {
-
 namespace fs = std::filesystem;
 
 std::string lowerExtension(const std::string& path) {
@@ -30,6 +28,8 @@ std::string lowerExtension(const std::string& path) {
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return ext;
 }
+
+namespace {
 
 // What a format keeps: its depths (CV_8U, CV_16U, CV_32F as bits 1, 2, 4) and channel
 // counts (1, 3, 4 as bits 1, 2, 4).

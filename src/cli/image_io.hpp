@@ -35,6 +35,9 @@ class QuietStderr {
     static int count_, saved_;
 };
 
+// path's extension, lower-cased, with its dot ("x.PNG": ".png"; none: "").
+std::string lowerExtension(const std::string& path);
+
 // Sets the pixel budget every later readImage enforces. Call once, before the first read.
 void setInputPixelBudget(long long pixels);
 

@@ -5,8 +5,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <algorithm>
-#include <cctype>
 #include <climits>
 #include <cstring>
 #include <filesystem>
@@ -29,12 +27,6 @@ struct Module {
     OpenReader open_reader = nullptr;
     OpenWriter open_writer = nullptr;
 };
-
-std::string lowerExtension(const std::string& path) {
-    std::string ext = fs::path(path).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
-}
 
 // FourCC of the codec written for each container.
 const std::map<std::string, const char*>& codecs() {
