@@ -16,21 +16,15 @@ WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 "$BUILD/ewa-warp" --demo "$WORK" --quiet
 IN="$WORK/demo_checkerboard.png"
-# The demo's plane: u = 64 (x - 639.5) / (y - 216), v = 65536 / (y - 216); four destination
-# points of the cropped view (rows 220.. of the full one) and their source points.
-pairs() {  # $1: offset added to every coordinate (0.5 for ImageMagick), $2: crop offset
-    awk -v o="$1" -v top="$2" 'BEGIN { n = split("100 300 1180 300 1180 700 100 700", a, " ");
-        for (k = 0; k < 4; k++) { x = a[2*k+1]; y = a[2*k+2]; w = y - 216;
-            printf "%.6f,%.6f %.6f,%.6f  ", 64*(x-639.5)/w + o, 65536/w + o, x + o, y - top + o } }'
-}
+source "$(dirname "$0")/plane_view.sh"
 now() { date +%s.%N; }
 # One warm-up run (kernel build into the PoCL cache), then the timed one.
-"$BUILD/ewa-warp" "$IN" "$WORK/ewa.png" --points "$(pairs 0 220)" --size 1280x500 --border wrap --quiet
+"$BUILD/ewa-warp" "$IN" "$WORK/ewa.png" --points "$(plane_pairs 0 220)" --size 1280x500 --border wrap --quiet
 t0=$(now)
-"$BUILD/ewa-warp" "$IN" "$WORK/ewa.png" --points "$(pairs 0 220)" --size 1280x500 --border wrap --quiet
+"$BUILD/ewa-warp" "$IN" "$WORK/ewa.png" --points "$(plane_pairs 0 220)" --size 1280x500 --border wrap --quiet
 t1=$(now)
 convert "$IN" -virtual-pixel tile -define distort:viewport=1280x500+0+220 \
-    -distort Perspective "$(pairs 0.5 0)" "$WORK/magick.png"
+    -distort Perspective "$(plane_pairs 0.5 0)" "$WORK/magick.png"
 t2=$(now)
 python3 - "$t0" "$t1" "$t2" <<'PY'
 import sys

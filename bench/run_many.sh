@@ -69,15 +69,11 @@ echo "3. 100 such images in one process: ewa-warp $(echo "$e * 1000" | bc -l | c
     "$(echo "$m / $e" | bc -l | cut -c1-5)x faster"
 
 # Part 4: the ground plane (the demo's plane, cropped below its horizon as in run_magick.sh).
-pairs() {  # $1: offset added to every coordinate (0.5 for ImageMagick), $2: crop offset
-    awk -v o="$1" -v top="$2" 'BEGIN { n = split("100 300 1180 300 1180 700 100 700", a, " ");
-        for (k = 0; k < 4; k++) { x = a[2*k+1]; y = a[2*k+2]; w = y - 216;
-            printf "%.6f,%.6f %.6f,%.6f  ", 64*(x-639.5)/w + o, 65536/w + o, x + o, y - top + o } }'
-}
+source "$(dirname "$0")/plane_view.sh"
 mkdir -p "$WORK/plane" "$WORK/out_p"
 for i in $(seq -w 1 100); do cp "$WORK/demo/demo_checkerboard.png" "$WORK/plane/p$i.png"; done
 t0=$(now)
-"$TOOL" "$WORK"/plane/*.png --out-dir "$WORK/out_p" --points "$(pairs 0 220)" --size 1280x500 \
+"$TOOL" "$WORK"/plane/*.png --out-dir "$WORK/out_p" --points "$(plane_pairs 0 220)" --size 1280x500 \
     --border wrap --quiet
 t1=$(now)
 e=$(echo "($t1 - $t0) / 100" | bc -l)
@@ -87,7 +83,7 @@ if [ -n "${SKIP_PLANE:-}" ]; then
 fi
 t2=$(now)
 convert "$WORK/demo/demo_checkerboard.png" -virtual-pixel tile \
-    -define distort:viewport=1280x500+0+220 -distort Perspective "$(pairs 0.5 0)" "$WORK/mp.png"
+    -define distort:viewport=1280x500+0+220 -distort Perspective "$(plane_pairs 0.5 0)" "$WORK/mp.png"
 t3=$(now)
 m=$(echo "$t3 - $t2" | bc -l)
 echo "4. ground plane, 100 images in one process: ewa-warp $(echo "$e * 1000" | bc -l | cut -c1-6) ms" \

@@ -4,13 +4,7 @@
 # usage: cli_test.sh PATH/TO/ewa-warp
 set -u
 BIN="$1"
-WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
-pass=0
-fail=0
-
-ok() { pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+source "$(dirname "$0")/../support/checks.sh"
 
 is_png() { [ "$(head -c 8 "$1" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
 
@@ -293,5 +287,4 @@ expect_error "alpha on rgb" "4-channel" "$O" "$IN" "$O" --matrix "$ID" --alpha p
 expect_error "forward filter" "Gaussian" "$O" "$IN" "$O" --matrix "$ID" --mode forward --filter robidoux
 expect_error "forward linear" "for the gather" "$O" "$IN" "$O" --matrix "$ID" --mode forward --linear
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish
