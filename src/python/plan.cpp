@@ -51,6 +51,18 @@ std::pair<cv::Size, int> shapeAndType(nb::handle shape_, nb::handle dtype_) {
     return {cv::Size(w, h), CV_MAKETYPE(depth, c)};
 }
 
+// warpPerspective's or splatPerspective's plan (make), from Python's arguments.
+using HomographyPlanFn = ewa::WarpPlan (*)(cv::Size, int, cv::InputArray, cv::Size, int, int,
+                                           const cv::Scalar&, const ewa::Params&);
+template <HomographyPlanFn make>
+ewa::WarpPlan homographyPlan(nb::handle srcShape, nb::handle dtype, nb::handle M,
+                             std::optional<std::pair<int, int>> dsize, int flags, int borderMode,
+                             nb::handle borderValue, std::optional<ewa::Params> params) {
+    auto [size, type] = shapeAndType(srcShape, dtype);
+    return make(size, type, matFromArray(M, "M", Depths::Matrix), sizeOf(dsize), flags, borderMode,
+                scalarOf(borderValue, "borderValue"), paramsOr(params));
+}
+
 nb::object apply(const ewa::WarpPlan& plan, nb::handle src_, nb::handle dst_,
                  nb::handle coverage_) {
     cv::Mat src = matFromArray(src_, "src", Depths::Image);
@@ -84,19 +96,10 @@ void bindPlan(nb::module_& m) {
         "source's shape and dtype in place of the source); apply() gives the bits the call "
         "gives. Splat plans keep their footprints and sorted pairs on the device. apply() "
         "may run from several threads at once.")
-        .def_static(
-            "perspective",
-            [](nb::handle srcShape, nb::handle dtype, nb::handle M,
-               std::optional<std::pair<int, int>> dsize, int flags, int borderMode,
-               nb::handle borderValue, std::optional<ewa::Params> params) {
-                auto [size, type] = shapeAndType(srcShape, dtype);
-                return ewa::WarpPlan::perspective(
-                    size, type, matFromArray(M, "M", Depths::Matrix), sizeOf(dsize), flags,
-                    borderMode, scalarOf(borderValue, "borderValue"), paramsOr(params));
-            },
-            "srcShape"_a, "dtype"_a, "M"_a, "dsize"_a = nb::none(), "flags"_a = 0,
-            "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
-            "params"_a = nb::none(), "warpPerspective's plan.")
+        .def_static("perspective", &homographyPlan<&ewa::WarpPlan::perspective>, "srcShape"_a,
+                    "dtype"_a, "M"_a, "dsize"_a = nb::none(), "flags"_a = 0,
+                    "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+                    "params"_a = nb::none(), "warpPerspective's plan.")
         .def_static(
             "remap",
             [](nb::handle srcShape, nb::handle dtype, nb::handle map1, nb::handle map2,
@@ -111,19 +114,10 @@ void bindPlan(nb::module_& m) {
             "srcShape"_a, "dtype"_a, "map1"_a, "map2"_a.none(), "interpolation"_a,
             "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
             "params"_a = nb::none(), "remap's plan (the map is uploaded once).")
-        .def_static(
-            "splatPerspective",
-            [](nb::handle srcShape, nb::handle dtype, nb::handle M,
-               std::optional<std::pair<int, int>> dsize, int flags, int borderMode,
-               nb::handle borderValue, std::optional<ewa::Params> params) {
-                auto [size, type] = shapeAndType(srcShape, dtype);
-                return ewa::WarpPlan::splatPerspective(
-                    size, type, matFromArray(M, "M", Depths::Matrix), sizeOf(dsize), flags,
-                    borderMode, scalarOf(borderValue, "borderValue"), paramsOr(params));
-            },
-            "srcShape"_a, "dtype"_a, "M"_a, "dsize"_a = nb::none(), "flags"_a = 0,
-            "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
-            "params"_a = nb::none(), "splatPerspective's plan.")
+        .def_static("splatPerspective", &homographyPlan<&ewa::WarpPlan::splatPerspective>,
+                    "srcShape"_a, "dtype"_a, "M"_a, "dsize"_a = nb::none(), "flags"_a = 0,
+                    "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
+                    "params"_a = nb::none(), "splatPerspective's plan.")
         .def_static(
             "splat",
             [](nb::handle srcShape, nb::handle dtype, nb::handle map_x, nb::handle map_y,
