@@ -4,7 +4,7 @@
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
 // and, for ewa_store, DST_T and CONVERT_DST, CONVERT_DST3, CONVERT_DST4 (destination type, its
-// saturating conversions from float, float3, float4).
+// saturating conversions from float, float3, float4), DST_MAX for integer destinations (their largest value).
 // The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
 // The wider type of the folded projective map: double where the device has it.
@@ -235,14 +235,32 @@ inline float ewa_table_weight(__global const float* table, float table_scale, in
 // ---- End of the geometry. ----
 
 #ifdef DST_T
+#ifdef DST_MAX
+#define EWA_WHOLE(f) convert_int(f)
+#define EWA_WHOLE3(f) convert_int3(f)
+#define EWA_WHOLE4(f) convert_int4(f)
+#else
+#define EWA_WHOLE(f) (f)
+#define EWA_WHOLE3(f) (f)
+#define EWA_WHOLE4(f) (f)
+#endif
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
     // The channels converted and stored together (the same saturating rounding as one by one).
+    // Integer destinations: clamped into [0, DST_MAX] (NaN to 0), rounded to nearest, ties to
+    // even, by adding and subtracting 1.5 * 2^23 (exact below 2^22, in the default rounding
+    // mode), and converted as whole numbers through int: the same results as the _sat_rte
+    // conversions from float, which PoCL (like its rint) emulates in about twenty instructions
+    // per vector.
+#ifdef DST_MAX
+    f = fmin(fmax(f, 0.f), DST_MAX);
+    f = (f + 12582912.f) - 12582912.f;
+#endif
 #if CN == 4
-    vstore4(CONVERT_DST4(f), 0, dst + idx);
+    vstore4(CONVERT_DST4(EWA_WHOLE4(f)), 0, dst + idx);
 #elif CN == 3
-    vstore3(CONVERT_DST3(f.xyz), 0, dst + idx);
+    vstore3(CONVERT_DST3(EWA_WHOLE3(f.xyz)), 0, dst + idx);
 #else
-    dst[idx] = CONVERT_DST(f.x);
+    dst[idx] = CONVERT_DST(EWA_WHOLE(f.x));
 #endif
 }
 #endif

@@ -10,7 +10,7 @@ namespace detail {
 std::string elementTypeName(int depth);
 
 // The kernels' saturating conversion from float (n = 1) or floatn to that type (float: none,
-// "").
+// ""), applied to whole numbers (the kernels round first where DST_ROUND is defined).
 std::string convertName(int depth, int n);
 
 // SRC_T (the element type read), DST_T and CONVERT_DST (CONVERT_DST3, CONVERT_DST4 for
