@@ -59,6 +59,7 @@ add_library(ewa
     src/gather/gather.cpp
     src/gather/gather_cl.cpp
     src/gather/gather_plan.cpp
+    src/gather/levels.cpp
     src/gather/pyramid.cpp
     src/gather/source.cpp
     src/geometry/geometry.cpp

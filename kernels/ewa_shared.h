@@ -83,6 +83,9 @@ typedef struct {
     int band_rows;  /* rows of this launch; dst and texel_counts hold the band only */
     int map_step;   /* remap: step of the float2 map, in float2 elements */
     int num_levels; /* 1 for the exact filter */
+    /* The finest level stored (0 but for ewa::warpPerspectiveFromLevel): a pixel whose level
+     * choice needs a finer one keeps the destination's value. */
+    int first_level;
     int src_rows;   /* the source's size (level 0 without margins) */
     int src_cols;
     int level_rows[EWA_MAX_LEVELS]; /* stored sizes, margins included */

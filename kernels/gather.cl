@@ -514,10 +514,12 @@ inline bool ewa_blend_levels(bool has_fine, float4 fine, bool has_coarse, float4
 
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
 // anisotropy clamp, level choice, the two neighbouring levels blended. Writes *result and
-// returns true, or returns false when no texel had weight.
+// returns true, or returns false when no texel had weight; sets *finer, and reads nothing,
+// when the level choice needs a level below args->first_level.
 inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_args* args, float2 u,
                                float V00, float V01, float V11, float detV, float4 border,
-                               __global const float* table, float4* result, int* texels) {
+                               __global const float* table, float4* result, int* texels,
+                               bool* finer) {
     float lmax = ewa_max_eigenvalue(V00, V01, V11);
     float lmin = detV / lmax;
     // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias), keeping the major
@@ -533,6 +535,8 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
     float level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
     int L0 = min((int)floor(level), top);
     float t = L0 < top ? level - (float)L0 : 0.f;
+    *finer = L0 < args->first_level;
+    if (*finer) return false;
     if (L0 == top && level > (float)top) {
         // Past the top level: shrink the ellipse to the size level `top` would have
         // at its finest use; there is no coarser average to fetch.
@@ -610,8 +614,10 @@ inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
     float4 result = border;
     bool hit = false;
 #if PYRAMID
-    hit = have &&
-          ewa_sample_pyramid(levels, args, u, V00, V01, V11, detV, border, table, &result, &texels);
+    bool finer = false;
+    hit = have && ewa_sample_pyramid(levels, args, u, V00, V01, V11, detV, border, table, &result,
+                                     &texels, &finer);
+    if (finer) return;  // a level that is not stored: dst keeps its pixel
 #else
     hit = have && ewa_half_extent(args->cutoff2, V00) < EWA_COORD_LIMIT &&
           ewa_half_extent(args->cutoff2, V11) < EWA_COORD_LIMIT &&
@@ -790,6 +796,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     for (int l = 0; l < n; ++l) {
         int texels = 0;
         bool done = false;
+        if (oks[l] && Ls[l] < args->first_level) continue;  // as ewa_sample_pyramid's *finer
         if (oks[l] && !fitss[l]) {
             // Set up, but wider than the window: each level by the general path
             // (ewa_sample_pyramid's blend, without its set-up).

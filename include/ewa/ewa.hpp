@@ -44,6 +44,7 @@
 #include "ewa/context.hpp"
 #include "ewa/gather.hpp"
 #include "ewa/homography.hpp"
+#include "ewa/levels.hpp"
 #include "ewa/params.hpp"
 #include "ewa/plan.hpp"
 #include "ewa/source.hpp"

@@ -34,6 +34,15 @@ bool finite(double x) { return std::isfinite(x); }
 
 }  // namespace
 
+void checkImageSides(cv::Size size, const char* name) {
+    if (size.width <= 0 || size.height <= 0 || size.height > kMaxSourceSide ||
+        size.width > kMaxSourceSide) {
+        CV_Error(cv::Error::StsBadSize, cv::format("ewa: %s %dx%d is empty or too large (at most "
+                                                   "%d per side)",
+                                                   name, size.width, size.height, kMaxSourceSide));
+    }
+}
+
 void checkSourceShape(cv::Size size, int type, int dims) {
     if (size.area() == 0) CV_Error(cv::Error::StsBadArg, "ewa: src is empty");
     int depth = CV_MAT_DEPTH(type);

@@ -13,6 +13,8 @@ namespace detail {
 // Checks src and params; throws cv::Exception naming the problem.
 void checkSource(const cv::Mat& src);
 void checkSourceShape(cv::Size size, int type, int dims);
+// An image's sides (named `name`): positive and within the kernels' coordinate limit.
+void checkImageSides(cv::Size size, const char* name);
 void checkParams(const Params& p);
 // The gather's colour options against the source type: premultiplied alpha needs 4 channels,
 // linear light an 8- or 16-bit source.

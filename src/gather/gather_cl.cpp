@@ -112,7 +112,9 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     std::vector<cl::Event> uploads, pyramid_events;
     DeviceSource in;
     in.step_elems = src.cols * src.channels();
-    if (prepared) {
+    if (plan.first_level > 0) {  // src is that level, as stored
+        in.levels = buildPyramidFromLevel(ctx, plan, src, &uploads, &pyramid_events);
+    } else if (prepared) {
         in.buffer = prepared->deviceImage(ctx, &uploads);
         if (plan.float_levels > 0) in.levels = prepared->pyramid(ctx, plan, &pyramid_events).levels;
     } else {
@@ -122,13 +124,15 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     }
     ensureLevels(ctx, plan, in, &pyramid_events);
 
-    // dst: continuous staging when dst is a ROI; TRANSPARENT needs its current pixels.
+    // dst: continuous staging when dst is a ROI; TRANSPARENT, and a plan from a level on,
+    // need its current pixels.
+    const bool keep = plan.border == cv::BORDER_TRANSPARENT || plan.first_level > 0;
     const bool count = counts != nullptr;
     const CallProgress& progress = callProgress();
     const int band_rows = progress.bandRows(plan.band_rows, dst.rows);
     const size_t row_bytes = dst.cols * dst.elemSize();
     cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
-    if (plan.border == cv::BORDER_TRANSPARENT && out.data != dst.data) dst.copyTo(out);
+    if (keep && out.data != dst.data) dst.copyTo(out);
     if (count) counts->create(dst.size(), CV_32SC1);
     cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
@@ -143,7 +147,7 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
         args.dst_y0 = y0;
         args.band_rows = std::min(band_rows, dst.rows - y0);
         const size_t band_bytes = args.band_rows * row_bytes;
-        if (plan.border == cv::BORDER_TRANSPARENT) {
+        if (keep) {
             queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
                                      ctx.newEvent(&uploads));
         }

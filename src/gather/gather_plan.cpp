@@ -162,11 +162,13 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
     const int cn = CV_MAT_CN(plan.src_type);
     if (plan.float_levels > 0) {
         args.num_levels = static_cast<int>(plan.layout.sizes.size());
-        for (int L = 0; L < args.num_levels; ++L) {
+        args.first_level = plan.first_level;
+        const size_t base = plan.layout.offsets[plan.first_level];  // where the buffer starts
+        for (int L = plan.first_level; L < args.num_levels; ++L) {
             args.level_rows[L] = plan.layout.sizes[L].height;
             args.level_cols[L] = plan.layout.sizes[L].width;
             args.level_step[L] = plan.layout.sizes[L].width * cn;
-            args.level_offset[L] = static_cast<int>(plan.layout.offsets[L]);
+            args.level_offset[L] = static_cast<int>(plan.layout.offsets[L] - base);
             args.level_origin[L] = plan.layout.origins[L];
         }
     } else {
@@ -183,8 +185,13 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
 int bandRows(const GatherPlan& plan, size_t budget_bytes) {
     Context::Impl& ctx = defaultContext();
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
-    const size_t src_bytes = static_cast<size_t>(plan.src_size.area()) * elem;
-    const size_t levels_bytes = plan.layout.total_floats * sizeof(float);
+    // From a level on (startAtLevel), the source is not on the device, nor the finer levels.
+    const size_t src_bytes =
+        plan.first_level > 0 ? 0 : static_cast<size_t>(plan.src_size.area()) * elem;
+    const size_t levels_bytes =
+        plan.layout.sizes.empty()
+            ? 0
+            : (plan.layout.total_floats - plan.layout.offsets[plan.first_level]) * sizeof(float);
     const size_t map_bytes = plan.map.total() * plan.map.elemSize();
     const size_t row_bytes = plan.dsize.width * elem;
     const size_t count_bytes = plan.count_texels ? plan.dsize.width * sizeof(cl_int) : 0;
@@ -245,6 +252,14 @@ GatherPlan planRemapGather(cv::Size src_size, int src_type, const cv::Mat& map, 
     plan.map = map;
     decide(plan, params);
     return plan;
+}
+
+void startAtLevel(GatherPlan& plan, int level, size_t device_memory_budget) {
+    CV_Assert(plan.pyramid && level >= 1 && level < plan.float_levels);
+    plan.first_level = level;
+    plan.args = gatherArgs(plan);
+    plan.band_rows =
+        plan.target == Target::Device ? bandRows(plan, device_memory_budget) : plan.dsize.height;
 }
 
 int fullPyramidDepth(cv::Size size) {

@@ -61,6 +61,9 @@ struct GatherPlan : CallShape {
     // space needs converting, 0 when it reads the source as it is.
     int float_levels = 0;
     PyramidLayout layout;  // of the float levels (empty when float_levels == 0)
+    // The finest level the kernel reads (ewa::warpPerspectiveFromLevel; 0 otherwise): the
+    // levels below it are not stored, and a pixel that needs one keeps dst's value.
+    int first_level = 0;
 
     bool count_texels = false;    // debug: texels visited per pixel (gatherTexelCounts)
     std::string gather_options;   // build options of kernels/gather.cl
@@ -79,6 +82,11 @@ GatherPlan planHomographyGather(cv::Size src_size, int src_type, const cv::Matx3
                                 const Params& params, Target target, bool count_texels = false);
 GatherPlan planRemapGather(cv::Size src_size, int src_type, const cv::Mat& map, int border,
                            const cv::Scalar& border_value, const Params& params, Target target);
+
+// Makes a pyramid plan read its levels from `level` on (level >= 1, below num_levels), as
+// buildPyramidFromLevel stores them; re-derives the kernel's arguments and (Target::Device)
+// the bands for device_memory_budget.
+void startAtLevel(GatherPlan& plan, int level, size_t device_memory_budget);
 
 // Number of levels of the full pyramid of a source of that size (down to 1x1).
 int fullPyramidDepth(cv::Size src_size);

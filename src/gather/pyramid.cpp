@@ -26,10 +26,43 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int bor
     return layout;
 }
 
+namespace {
+
+// Levels from + 1 to the layout's last, each from the one below, in `levels` (which holds the
+// layout's level L at offsets[L] - base floats).
+void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPlan& plan,
+                  const cl::Buffer& levels, const PyramidLayout& layout, size_t from, size_t base,
+                  std::vector<cl::Event>* events) {
+    const int cn = CV_MAT_CN(plan.src_type);
+    ewa_pyr_args args{};
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
+    for (size_t L = from + 1; L < layout.sizes.size(); ++L) {
+        cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
+        args.src_rows = s.height;
+        args.src_cols = s.width;
+        args.src_step = s.width * cn;
+        args.src_offset = static_cast<int>(layout.offsets[L - 1] - base);
+        args.dst_rows = d.height;
+        args.dst_cols = d.width;
+        args.dst_step = d.width * cn;
+        args.dst_offset = static_cast<int>(layout.offsets[L] - base);
+        args.src_origin = layout.origins[L - 1];
+        args.dst_origin = layout.origins[L];
+        cl::Kernel down(program, "ewa_pyr_down");
+        down.setArg(0, levels);
+        down.setArg(1, levels);
+        down.setArg(2, sizeof(args), &args);
+        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
+                                       cl::NullRange, nullptr, ctx.newEvent(events));
+    }
+}
+
+}  // namespace
+
 cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Buffer& src_buf,
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
                         std::vector<cl::Event>* events) {
-    const int cn = CV_MAT_CN(plan.src_type), depth = CV_MAT_DEPTH(plan.src_type);
+    const int depth = CV_MAT_DEPTH(plan.src_type);
     cl::Program program = ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
     cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, layout.total_floats * sizeof(float));
 
@@ -48,28 +81,21 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
     convert.setArg(6, decode_buf);
     ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
                                    cl::NullRange, nullptr, ctx.newEvent(events));
+    reduceLevels(ctx, program, plan, levels, layout, 0, 0, events);
+    return levels;
+}
 
-    ewa_pyr_args args{};
-    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
-    for (size_t L = 1; L < layout.sizes.size(); ++L) {
-        cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
-        args.src_rows = s.height;
-        args.src_cols = s.width;
-        args.src_step = s.width * cn;
-        args.src_offset = static_cast<int>(layout.offsets[L - 1]);
-        args.dst_rows = d.height;
-        args.dst_cols = d.width;
-        args.dst_step = d.width * cn;
-        args.dst_offset = static_cast<int>(layout.offsets[L]);
-        args.src_origin = layout.origins[L - 1];
-        args.dst_origin = layout.origins[L];
-        cl::Kernel down(program, "ewa_pyr_down");
-        down.setArg(0, levels);
-        down.setArg(1, levels);
-        down.setArg(2, sizeof(args), &args);
-        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
-                                       cl::NullRange, nullptr, ctx.newEvent(events));
-    }
+cl::Buffer buildPyramidFromLevel(Context::Impl& ctx, const GatherPlan& plan, const cv::Mat& level,
+                                 std::vector<cl::Event>* uploads, std::vector<cl::Event>* events) {
+    const PyramidLayout& layout = plan.layout;
+    const size_t first = static_cast<size_t>(plan.first_level);
+    const size_t base = layout.offsets[first];
+    cl::Program program = ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
+    cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, (layout.total_floats - base) * sizeof(float));
+    const cv::Mat stored = level.isContinuous() ? level : level.clone();
+    ctx.queue.enqueueWriteBuffer(levels, CL_FALSE, 0, stored.total() * stored.elemSize(),
+                                 stored.data, nullptr, ctx.newEvent(uploads));
+    reduceLevels(ctx, program, plan, levels, layout, first, base, events);
     return levels;
 }
 

@@ -37,5 +37,12 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
                         size_t src_step_elems, size_t src_offset_elems, const PyramidLayout& layout,
                         std::vector<cl::Event>* events);
 
+// The levels a plan that starts at plan.first_level reads (ewa::warpPerspectiveFromLevel):
+// `level` (that level as stored, CV_32FC(channels), continuous or not) uploaded, the coarser
+// ones built from it, in a buffer that holds level L at plan.layout.offsets[L] less
+// offsets[first_level]; appends one event per upload and per kernel.
+cl::Buffer buildPyramidFromLevel(Context::Impl& ctx, const GatherPlan& plan, const cv::Mat& level,
+                                 std::vector<cl::Event>* uploads, std::vector<cl::Event>* events);
+
 }  // namespace detail
 }  // namespace ewa

@@ -1,0 +1,120 @@
+// An image warped in pieces: its pyramid's levels from windows, warps from one level on.
+#include "ewa/levels.hpp"
+
+#include "api/calls.hpp"
+#include "api/validate.hpp"
+#include "gather/gather_cl.hpp"
+#include "gather/pyramid.hpp"
+
+namespace ewa {
+namespace detail {
+namespace {
+
+// What both calls need of params: the pyramid, on ewa's OpenCL context.
+void checkLevelParams(const Params& params, const char* call) {
+    if (!params.pyramid) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: %s needs Params::pyramid (the levels are the pyramid's)", call));
+    }
+    if (params.backend != Backend::OpenCL) {
+        CV_Error(cv::Error::StsBadArg, cv::format("ewa: %s runs on the OpenCL backend only", call));
+    }
+}
+
+}  // namespace
+}  // namespace detail
+
+int pyramidLevelMargin(int level, int borderMode) {
+    return level >= 1 && borderMode == cv::BORDER_CONSTANT ? detail::kPyramidMargin : 0;
+}
+
+cv::Size pyramidLevelSize(cv::Size image_size, int level, int borderMode) {
+    detail::checkImageSides(image_size, "image_size");
+    if (level < 0 || level >= detail::fullPyramidDepth(image_size)) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: level %d: the pyramid of a %dx%d image has levels 0 to %d", level,
+                            image_size.width, image_size.height,
+                            detail::fullPyramidDepth(image_size) - 1));
+    }
+    const int m = pyramidLevelMargin(level, borderMode);
+    const int w = static_cast<int>((static_cast<int64_t>(image_size.width) - 1) >> level) + 1;
+    const int h = static_cast<int>((static_cast<int64_t>(image_size.height) - 1) >> level) + 1;
+    return cv::Size(w + 2 * m, h + 2 * m);
+}
+
+cv::Mat pyramidLevel(cv::InputArray image_, int level, int borderMode,
+                     const cv::Scalar& borderValue, const Params& params) {
+    cv::Mat image = image_.getMat();
+    detail::checkSource(image);
+    detail::checkParams(params);
+    detail::checkColourParams(params, image.type());
+    detail::checkBorder(borderMode, borderValue);
+    detail::checkLevelParams(params, "pyramidLevel");
+    const cv::Size size = pyramidLevelSize(image.size(), level, borderMode);
+    // The plan of a warp of this image (for its colour space, border and kernels' options)
+    // and the layout of its levels 0 to `level`.
+    detail::GatherPlan plan =
+        detail::planHomographyGather(image.size(), image.type(), cv::Matx33d::eye(), cv::Size(1, 1),
+                                     borderMode, borderValue, params, detail::Target::Device);
+    const int cn = image.channels();
+    const detail::PyramidLayout layout =
+        detail::pyramidLayout(image.size(), cn, level + 1, borderMode);
+    CV_Assert(layout.sizes[level] == size);
+    cv::Mat out(size, CV_32FC(cn));
+    detail::withClErrors([&] {
+        Context::Impl& ctx = detail::defaultContext();
+        const cv::Mat src = image.isContinuous() ? image : image.clone();
+        const size_t bytes = src.total() * src.elemSize();
+        cl::Buffer buf(ctx.context, CL_MEM_READ_ONLY, bytes);
+        ctx.queue.enqueueWriteBuffer(buf, CL_FALSE, 0, bytes, src.data);
+        cl::Buffer levels = detail::buildPyramid(ctx, plan, buf, src.cols * cn, 0, layout, nullptr);
+        ctx.queue.enqueueReadBuffer(levels, CL_TRUE, layout.offsets[level] * sizeof(float),
+                                    out.total() * out.elemSize(), out.data);
+    });
+    return out;
+}
+
+void warpPerspectiveFromLevel(cv::InputArray level_image, int level, cv::Size image_size,
+                              int image_type, cv::InputOutputArray dst_, cv::InputArray M,
+                              int flags, int borderMode, const cv::Scalar& borderValue,
+                              const Params& params) {
+    detail::checkSourceShape(cv::Size(1, 1), image_type, 2);  // the type alone
+    detail::checkImageSides(image_size, "image_size");
+    if (dst_.empty() || dst_.type() != image_type || dst_.dims() != 2) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: warpPerspectiveFromLevel's dst must be an allocated 2D image "
+                            "of image_type %s (it keeps the pixels that need finer levels)",
+                            cv::typeToString(image_type).c_str()));
+    }
+    detail::checkLevelParams(params, "warpPerspectiveFromLevel");
+    detail::GatherPlan plan =
+        detail::perspectiveGatherCall(image_size, image_type, M, dst_.size(), flags, borderMode,
+                                      borderValue, params, detail::Target::Device);
+    if (level < 1 || level >= plan.float_levels) {
+        CV_Error(cv::Error::StsOutOfRange,
+                 cv::format("ewa: level %d: this warp reads levels 0 to %d of the image's "
+                            "pyramid, and a warp from a level starts at 1 or above (level 0 is "
+                            "the image: use warpPerspective)",
+                            level, plan.num_levels - 1));
+    }
+    cv::Mat stored = level_image.getMat();
+    const int cn = CV_MAT_CN(image_type);
+    if (stored.type() != CV_32FC(cn) || stored.size() != plan.layout.sizes[level]) {
+        CV_Error(cv::Error::StsBadSize,
+                 cv::format("ewa: level_image is %dx%d %s; level %d of a %dx%d image is stored "
+                            "as %dx%d CV_32FC%d (pyramidLevelSize, pyramidLevel)",
+                            stored.cols, stored.rows, cv::typeToString(stored.type()).c_str(),
+                            level, image_size.width, image_size.height,
+                            plan.layout.sizes[level].width, plan.layout.sizes[level].height, cn));
+    }
+    // Float levels hold the working space's values: finite, as a float source must be.
+    if (!cv::checkRange(stored, true, nullptr, -1e30, 1e30)) {
+        CV_Error(cv::Error::StsBadArg,
+                 "ewa: level_image holds a value that is not finite or beyond +-1e30");
+    }
+    detail::startAtLevel(plan, level, params.device_memory_budget);
+    cv::Mat dst = dst_.getMat();
+    detail::gatherOpenCL(plan, stored, dst, nullptr);
+}
+
+}  // namespace ewa
