@@ -5,8 +5,8 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_ewa NB_STATIC module.cpp arrays.cpp convert.cpp errors.cpp params.cpp
-                    plan.cpp)
+nanobind_add_module(_ewa NB_STATIC module.cpp arrays.cpp convert.cpp errors.cpp levels.cpp
+                    params.cpp plan.cpp)
 target_link_libraries(_ewa PRIVATE ewa)
 target_compile_options(_ewa PRIVATE -Wall -Wextra)
 install(TARGETS _ewa LIBRARY DESTINATION ewa COMPONENT python)

@@ -13,6 +13,7 @@
 #include "arrays.hpp"
 #include "convert.hpp"
 #include "errors.hpp"
+#include "levels.hpp"
 #include "params.hpp"
 #include "plan.hpp"
 
@@ -201,6 +202,7 @@ NB_MODULE(_ewa, m) {
     bindParams(m);
     bindConstants(m);
     bindPlan(m);
+    bindLevels(m);
 
     nb::class_<ewa::Source>(m, "Source",
                             "An image prepared once for many warps: its device copy and "

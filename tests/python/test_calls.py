@@ -265,3 +265,26 @@ def test_warp_plan_refuses_other_images_and_bad_shapes():
         ewa.WarpPlan.perspective((48,), np.uint8, TILT)
     with pytest.raises(ewa.ArgumentError, match="singular"):
         ewa.WarpPlan.perspective((48, 64), np.uint8, np.zeros((3, 3)))
+
+
+def test_a_warp_from_a_pyramid_level_gives_the_whole_warp_where_it_writes():
+    # A plane to its horizon: near the horizon the pixels use level 2 or coarser.
+    src = image((192, 256, 3), np.uint8)
+    M = np.linalg.inv(np.array([[16, 0, -16 * 127.5], [0, 0, 16 * 300], [0, 1, -40.0]]))
+    whole = ewa.warpPerspective(src, M, (256, 192))
+    level = ewa.pyramidLevel(src, 2)
+    w, h = ewa.pyramidLevelSize((256, 192), 2)
+    assert level.shape == (h, w, 3) and level.dtype == np.float32
+    assert ewa.pyramidLevelMargin(2) == 2 and w == 64 + 4
+    a, b = np.zeros_like(whole), np.full_like(whole, 255)
+    assert ewa.warpPerspectiveFromLevel(level, 2, (256, 192), a, M) is a
+    ewa.warpPerspectiveFromLevel(level, 2, (256, 192), b, M)
+    written = (a == b).all(axis=2)
+    assert 0.1 < written.mean() < 0.9
+    np.testing.assert_array_equal(a[written], whole[written])
+    with pytest.raises(ewa.ArgumentError, match="use warpPerspective"):
+        ewa.warpPerspectiveFromLevel(level, 0, (256, 192), a, M)
+    with pytest.raises(ewa.ArgumentError, match="level_image is 68x52"):
+        ewa.warpPerspectiveFromLevel(level, 3, (256, 192), a, M)
+    with pytest.raises(ewa.ArgumentError, match="levels 0 to 8"):
+        ewa.pyramidLevel(src, 9)

@@ -126,6 +126,55 @@ def test_chunks_read_only_their_windows(monkeypatch):
     assert max(areas) < 0.3 * img.shape[0] * img.shape[1], max(areas)
 
 
+def coarse_path(monkeypatch):
+    """Makes horizon chunks of the test scene (600x800x3) warp from its level 3 (built from
+    windows of 256 source pixels) and records what their tasks read."""
+    monkeypatch.setattr(ewa.dask, "_COARSE_BYTES", 120_000)
+    monkeypatch.setattr(ewa.dask, "_COARSE_WINDOW", 256)
+    seen = []
+    horizon_block = ewa.dask._warp_horizon_block
+
+    def recording(window, N_window, coarse, level, *args):
+        seen.append((None if window is None else window.shape, coarse.shape, level))
+        return horizon_block(window, N_window, coarse, level, *args)
+
+    monkeypatch.setattr(ewa.dask, "_warp_horizon_block", recording)
+    return seen
+
+
+@pytest.mark.parametrize("border", [ewa.BORDER_CONSTANT, ewa.BORDER_REPLICATE,
+                                    ewa.BORDER_TRANSPARENT])
+def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border):
+    seen = coarse_path(monkeypatch)
+    img = scene()
+    M, dsize = CASES["horizon"]
+    src = da.from_array(img, chunks=(256, 256, 3))
+    got = ewa.dask.warpPerspective(src, M, dsize, chunks=128, borderMode=border,
+                                   borderValue=(9, 80, 200)).compute(scheduler="threads")
+    assert_close(got, whole(img, M, dsize, border), M, dsize, border)
+    # The horizon (row 100) crosses the chunks of rows 0-127: every one warped from level 3
+    # (800x600 -> 100x75 texels, and CONSTANT's margins), none reading the whole source.
+    margin = ewa.pyramidLevelMargin(3, border)
+    assert len(seen) == len(range(0, dsize[0], 128))
+    for window, coarse, level in seen:
+        assert level == 3 and coarse == (75 + 2 * margin, 100 + 2 * margin, 3)
+        assert window is None or window[0] * window[1] < 0.7 * img.shape[0] * img.shape[1]
+
+
+def test_horizon_chunks_on_the_cluster(client, monkeypatch):
+    seen = coarse_path(monkeypatch)
+    img = scene(4)
+    M, dsize = CASES["horizon"]
+    src = da.from_array(img, chunks=(256, 256, 4))
+    out = ewa.dask.warpPerspective(src, M, dsize, chunks=(64, 200), borderValue=(9, 80, 200))
+    got = client.compute(out).result()
+    assert_close(got, whole(img, M, dsize, ewa.BORDER_CONSTANT), M, dsize, ewa.BORDER_CONSTANT)
+    assert seen == []  # the tasks ran in the workers, not here
+    # The horizon chunks' tasks share one coarse level: a single key in the graph.
+    keys = [k for k in dict(out.__dask_graph__()) if "_assemble" in str(k)]
+    assert len(keys) == 1, keys
+
+
 def test_chunks_outside_the_source_read_nothing():
     def unreadable(block):
         raise AssertionError("the source was read")

@@ -49,10 +49,15 @@ from ._ewa import (
     deviceName,
     fitHomography,
     lastCallTimings,
+    pyramidLevel,
+    pyramidLevelHalo,
+    pyramidLevelMargin,
+    pyramidLevelSize,
     remap,
     splat,
     splatPerspective,
     warpPerspective,
+    warpPerspectiveFromLevel,
 )
 
 

@@ -15,9 +15,16 @@ that window and the matrix translated to it. Chunks that see only the border (CO
 TRANSPARENT) read nothing. Results equal one ewa.warpPerspective of the whole image within
 1 LSB for 8-bit (float rounding of the translated matrix); docs/python.md, "Dask".
 
-What reads the whole source along an axis (correct, not scalable): a chunk with the horizon
-inside it, and under WRAP, REFLECT or REFLECT_101 a chunk whose footprint crosses the
-image's edge (the kernels fold positions by the image's own size).
+A chunk with the horizon inside it draws on the whole image, through its pyramid's coarse
+levels. When the source is larger than _COARSE_BYTES (as float), one coarse level of the
+whole image, at most _COARSE_BYTES, is built once for the array (from windows of the
+source, ewa.pyramidLevel) and such a chunk's task warps from it
+(ewa.warpPerspectiveFromLevel) every pixel that uses that level or coarser ones; the
+chunk's other pixels come from a window of the source as any chunk's do, bit for bit the
+same as the one call. Smaller sources, and the periodic borders (WRAP, REFLECT,
+REFLECT_101, whose levels fold at the image's edges), give such a chunk the whole source;
+under the periodic borders so does a chunk whose footprint crosses the image's edge (the
+kernels fold positions by the image's own size).
 """
 
 import copy
@@ -40,6 +47,16 @@ _LEVEL_MARGIN = 2
 _SLACK = 4
 # As ewa_gather's horizon test: p2 must exceed this share of the terms that make it.
 _HORIZON_EPS = 1e-6
+# Sources above this many bytes as float give horizon chunks a coarse level of at most this
+# size instead of the whole source.
+_COARSE_BYTES = 64 << 20
+# Source pixels per side of the windows the coarse level is built from (each task's share).
+_COARSE_WINDOW = 4096
+# Destination points sampled per axis of a horizon chunk, to find its fine pixels.
+_GRID_FINE = 33
+# _window's answer for a chunk with the horizon inside it.
+_HORIZON = "horizon"
+_PERIODIC = (ewa.BORDER_WRAP, ewa.BORDER_REFLECT, ewa.BORDER_REFLECT_101)
 
 
 def _inverse(M, flags):
@@ -128,17 +145,23 @@ def _destination(shape_hw, channels, dtype, border):
     return np.zeros(tuple(shape_hw) + ((channels,) if channels > 1 else ()), dtype)
 
 
-def _reach_and_step(K00, K01, K10, K11, params):
-    """From the Jacobians du/dx of a chunk's samples: how far (source texels) a sample's
-    filter reaches, and the grid step 2^L of the coarsest level the chunk uses (L: the
-    samples' coarsest level plus the planning margin)."""
+def _eigen(K00, K01, K10, K11, params):
+    """The samples' ellipses: the largest eigenvalue of V and the smallest after the
+    anisotropy clamp (source texels^2)."""
     s2, t2 = params.sigma_h ** 2, params.sigma_r ** 2
     V00 = s2 * (K00 * K00 + K01 * K01) + t2
     V11 = s2 * (K10 * K10 + K11 * K11) + t2
     V01 = s2 * (K00 * K10 + K01 * K11)
     mean, d = 0.5 * (V00 + V11), np.sqrt(0.25 * (V00 - V11) ** 2 + V01 ** 2)
     lmax, lmin = mean + d, np.maximum(mean - d, 1e-300)
-    lmin = np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+    return lmax, np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+
+
+def _reach_and_step(K00, K01, K10, K11, params):
+    """From the Jacobians du/dx of a chunk's samples: how far (source texels) a sample's
+    filter reaches, and the grid step 2^L of the coarsest level the chunk uses (L: the
+    samples' coarsest level plus the planning margin)."""
+    lmax, lmin = _eigen(K00, K01, K10, K11, params)
     support = {ewa.Filter.Gaussian: params.cutoff, ewa.Filter.Robidoux: 2.0,
                ewa.Filter.Lanczos: 3.2383}[params.filter]
     # The sharper filters clamp K's singular values up to 1: their ellipse is at least a texel.
@@ -176,30 +199,110 @@ def _box(u, v, reach, step, src_w, src_h, border):
     return xs, xe, ys, ye
 
 
-def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
-    """The source box a homography chunk's task reads: (xs, xe, ys, ye), or None when the
-    chunk sees only the border value."""
-    xs_ = np.linspace(x0, x1 - 1, _GRID)
-    ys_ = np.linspace(y0, y1 - 1, _GRID)
-    X, Y = np.meshgrid(xs_, ys_)
+def _samples(N, x0, x1, y0, y1, grid):
+    """A grid x grid sampling of a chunk's pixels: whether each sees the source side of the
+    horizon (as the library's planning tests it), its source position and the Jacobian du/dx
+    of the projective map there."""
+    X, Y = np.meshgrid(np.linspace(x0, x1 - 1, grid), np.linspace(y0, y1 - 1, grid))
     p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
     p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
     p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
     scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
     visible = p2 > 10 * _HORIZON_EPS * scale
-    whole = (0, src_w, 0, src_h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = p0 / p2, p1 / p2
+        K = ((N[0, 0] - u * N[2, 0]) / p2, (N[0, 1] - u * N[2, 1]) / p2,
+             (N[1, 0] - v * N[2, 0]) / p2, (N[1, 1] - v * N[2, 1]) / p2)
+    return visible, p2, u, v, K
+
+
+def _window(N, x0, x1, y0, y1, src_w, src_h, border, params):
+    """The source box a homography chunk's task reads: (xs, xe, ys, ye), None when the
+    chunk sees only the border value, or _HORIZON when the horizon is inside it (every level
+    may be needed)."""
+    visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, _GRID)
     if not np.all(visible):
         if not np.any(visible) and border in (ewa.BORDER_CONSTANT, ewa.BORDER_TRANSPARENT):
             # Beyond the horizon everywhere: the border value (CONSTANT) or untouched.
-            return None if np.all(p2 <= 0) else whole
-        return whole  # the horizon inside the chunk: every level may be needed
-    u, v = p0 / p2, p1 / p2
-    # The Jacobian du/dx of the projective map (the sharper filters' ellipses are no larger
-    # than their support times the Gaussian's).
-    K00, K01 = (N[0, 0] - u * N[2, 0]) / p2, (N[0, 1] - u * N[2, 1]) / p2
-    K10, K11 = (N[1, 0] - v * N[2, 0]) / p2, (N[1, 1] - v * N[2, 1]) / p2
-    reach, step = _reach_and_step(K00, K01, K10, K11, params)
+            return None if np.all(p2 <= 0) else (0, src_w, 0, src_h)
+        return _HORIZON
+    # (The sharper filters' ellipses are no larger than their support times the Gaussian's.)
+    reach, step = _reach_and_step(*K, params)
     return _box(u, v, reach, step, src_w, src_h, border)
+
+
+def _coarse_level(src_w, src_h, channels, border):
+    """The level horizon chunks warp from: the finest whose stored size is at most
+    _COARSE_BYTES (as float), or None where they read the whole source (a source of at most
+    that size, or a periodic border)."""
+    if border in _PERIODIC or src_w * src_h * channels * 4 <= _COARSE_BYTES:
+        return None
+    level = 1
+    while True:
+        w, h = ewa.pyramidLevelSize((src_w, src_h), level, border)
+        if w * h * channels * 4 <= _COARSE_BYTES:
+            return level
+        level += 1
+
+
+def _coarse_piece(window, level, border, value, params, crop):
+    return ewa.pyramidLevel(np.ascontiguousarray(window), level, border, value, params)[crop]
+
+
+def _assemble(pieces):
+    """Rows of pieces (each HxW or HxWxC) as one array."""
+    return np.concatenate([np.concatenate(row, axis=1) for row in pieces], axis=0)
+
+
+def _coarse_array(arr, level, border, value, params):
+    """Level `level` of the whole source's pyramid, as ewa.pyramidLevel stores it, as one
+    delayed array: built from windows of at most about _COARSE_WINDOW source pixels a side
+    (origins on the level's grid), each widened by the level's halo and cropped to what it
+    gives exactly."""
+    import dask
+
+    src_h, src_w = arr.shape[:2]
+    step = 1 << level
+    lw, lh = ewa.pyramidLevelSize((src_w, src_h), level, border)
+    m = ewa.pyramidLevelMargin(level, border)
+    per = max(16, _COARSE_WINDOW // step)  # level texels per piece side
+    halo = ewa.pyramidLevelHalo + 2  # level texels each window reaches beyond its piece
+
+    def spans(stored):  # pieces of the stored axis: [a, b), margins in the outer ones
+        cuts = list(range(0, stored - 2 * m, per))[1:]
+        edges = [0] + [c + m for c in cuts] + [stored]
+        return list(zip(edges[:-1], edges[1:]))
+
+    rows = []
+    for ga, gb in spans(lh):
+        row = []
+        for fa, fb in spans(lw):
+            # Texels [a - m, b - m) of the level, and the source window they draw on.
+            xs = max(0, (fa - m - halo) * step)
+            xe = min(src_w, (fb - m + halo) * step)
+            ys = max(0, (ga - m - halo) * step)
+            ye = min(src_h, (gb - m + halo) * step)
+            # The window's stored texel j holds the level's stored texel j + xs / step.
+            crop = (slice(ga - ys // step, gb - ys // step),
+                    slice(fa - xs // step, fb - xs // step))
+            row.append(dask.delayed(_coarse_piece, pure=True)(arr[ys:ye, xs:xe], level, border,
+                                                              value, params, crop))
+        rows.append(row)
+    return dask.delayed(_assemble, pure=True)(rows)
+
+
+def _fine_window(N, x0, x1, y0, y1, level, src_w, src_h, border, params):
+    """For a horizon chunk: the source box of its pixels that use levels finer than `level`
+    (sampled finely, with a level's margin), None when it has none or they see only the
+    border value."""
+    visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, _GRID_FINE)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        _, lmin = _eigen(*(np.where(visible, k, 0.0) for k in K), params)
+        fine = visible & (0.5 * np.log2(lmin / 0.5) < level + 1)
+    if not np.any(fine):
+        return None
+    reach, step = _reach_and_step(*(k[fine] for k in K), params)
+    return _box(u[fine], v[fine], reach, step, src_w, src_h, border)
 
 
 def _warp_block(window, N_block, size, flags, border, value, params, dtype, channels):
@@ -211,6 +314,21 @@ def _warp_block(window, N_block, size, flags, border, value, params, dtype, chan
     return ewa.warpPerspective(np.ascontiguousarray(window), N_block, size,
                                dst=_destination((size[1], size[0]), channels, dtype, border),
                                flags=flags, borderMode=border, borderValue=value, params=params)
+
+
+def _warp_horizon_block(window, N_window, coarse, level, image_size, N_chunk, size, border,
+                        value, params, dtype, channels):
+    """A horizon chunk: its fine pixels from their window (with none, or none that sees the
+    image, the border fill), then every pixel that uses `level` or coarser ones from the
+    coarse level."""
+    dst = _warp_block(None, None, size, 0, border, value, params, dtype, channels)
+    if window is not None:
+        ewa.warpPerspective(np.ascontiguousarray(window), N_window, size, dst=dst,
+                            flags=ewa.WARP_INVERSE_MAP, borderMode=border, borderValue=value,
+                            params=params)
+    return ewa.warpPerspectiveFromLevel(coarse, level, image_size, dst, N_chunk,
+                                        flags=ewa.WARP_INVERSE_MAP, borderMode=border,
+                                        borderValue=value, params=params)
 
 
 def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_CONSTANT,
@@ -238,22 +356,42 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
     probe = (min(src_h, 256), min(src_w, 256)) + tuple(arr.shape[2:])
     ewa.WarpPlan.perspective(probe, arr.dtype, N, (min(width, 256), min(height, 256)),
                              ewa.WARP_INVERSE_MAP, borderMode, value, _checking(params))
+    level = _coarse_level(src_w, src_h, channels, borderMode) if params.pyramid else None
+    coarse = None  # the coarse level, once a horizon chunk asks for it
+
+    def windowed(box, x0, y0):
+        """The source window of box and the chunk's matrix into it (None, None: no box)."""
+        if box is None:
+            return None, None
+        xs, xe, ys, ye = box
+        # Destination pixel (x0 + x, y0 + y) reads source (xs + u, ys + v).
+        to_window = np.array([[1, 0, -xs], [0, 1, -ys], [0, 0, 1]], np.float64)
+        from_chunk = np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1]], np.float64)
+        return arr[ys:ye, xs:xe], to_window @ N @ from_chunk
+
     rows = []
     for y0, y1 in _chunk_bounds(out_chunks[0], height):
         row = []
         for x0, x1 in _chunk_bounds(out_chunks[1], width):
+            size = (x1 - x0, y1 - y0)
             box = _window(N, x0, x1, y0, y1, src_w, src_h, borderMode, params)
-            window = None
-            N_block = None
-            if box is not None:
-                xs, xe, ys, ye = box
-                window = arr[ys:ye, xs:xe]
-                # Destination pixel (x0 + x, y0 + y) reads source (xs + u, ys + v).
-                to_window = np.array([[1, 0, -xs], [0, 1, -ys], [0, 0, 1]], np.float64)
-                from_chunk = np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1]], np.float64)
-                N_block = to_window @ N @ from_chunk
+            if box is _HORIZON and level is not None:
+                if coarse is None:
+                    coarse = _coarse_array(arr, level, borderMode, value, params)
+                window, N_window = windowed(
+                    _fine_window(N, x0, x1, y0, y1, level, src_w, src_h, borderMode, params),
+                    x0, y0)
+                N_chunk = N @ np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1]], np.float64)
+                task = dask.delayed(_warp_horizon_block, pure=True)(
+                    window, N_window, coarse, level, (src_w, src_h), N_chunk, size, borderMode,
+                    value, params, arr.dtype, channels)
+                row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
+                continue
+            if box is _HORIZON:
+                box = (0, src_w, 0, src_h)
+            window, N_block = windowed(box, x0, y0)
             task = dask.delayed(_warp_block, pure=True)(
-                window, N_block, (x1 - x0, y1 - y0), ewa.WARP_INVERSE_MAP, borderMode, value,
+                window, N_block, size, ewa.WARP_INVERSE_MAP, borderMode, value,
                 params, arr.dtype, channels)
             row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
         rows.append(row)
