@@ -3,9 +3,11 @@
 written back to zarr, on a dask.distributed LocalCluster with 1 and then 2 worker processes
 limited to 2 GB each. Prints the wall time, Mpx/s of output and each worker's peak memory;
 then the dask path's overhead against one in-memory call on an 8192x8192 image (threaded
-scheduler, same process).
+scheduler, same process). With "horizon": only the raster seen as a ground plane to its
+horizon, on 2 workers.
 
-usage: python bench/dask_zarr.py [WORKDIR] [SIDE]   (bench/run_dask.sh; not part of the tests)
+usage: python bench/dask_zarr.py [WORKDIR] [SIDE] [horizon]   (bench/run_dask.sh; not part of
+the tests)
 """
 
 import resource
@@ -67,6 +69,41 @@ def run(workers, src_path, out_path, side):
         cluster.close()
 
 
+def horizon(src_path, side, workers=2):
+    """The raster as a ground plane seen to its horizon (8000x4000 output, the horizon at row
+    500, the source's far edge 9 rows below it): the chunks across the horizon warp from the
+    whole image's level 4 (25 MB, built once), not from the 1.6 GB source."""
+    width, height, yh = 8000, 4000, 500
+    b = (height - 1 - yh) * 100.0  # the bottom row sees source row 100
+    a = side / 2 * (height - 1 - yh) / (width / 2)  # ... and the source's whole width
+    N = np.array([[a, side / 2, -(a * (width - 1) / 2 + side / 2 * yh)], [0, 0, b],
+                  [0, 1, -yh]])
+    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
+                                       processes=True, memory_limit="2GB", host="127.0.0.1",
+                                       dashboard_address=None)
+    client = distributed.Client(cluster)
+    try:
+        src = da.from_zarr(str(src_path))
+        out = ewa.dask.warpPerspective(src, N, (width, height), chunks=2048,
+                                       flags=ewa.WARP_INVERSE_MAP)
+        t0 = time.perf_counter()
+        img = client.compute(out).result()
+        wall = time.perf_counter() - t0
+        peaks = client.run(peak_rss_mb)
+        level = ewa.dask._coarse_level(side, side, 1, ewa.BORDER_CONSTANT)
+        lw, lh = ewa.pyramidLevelSize((side, side), level)
+        print(f"horizon, {workers} worker(s): {width}x{height} in {wall:.1f} s "
+              f"({width * height / 1e6 / wall:.1f} Mpx/s), horizon chunks from level {level} "
+              f"({lw}x{lh} float, {lw * lh * 4 / 1e6:.0f} MB), peak RSS per worker "
+              f"{', '.join(f'{p:.0f}' for p in peaks.values())} MB (limit 2048)")
+        # The rows around the horizon, downsampled, for a look.
+        import cv2
+        cv2.imwrite(str(Path(src_path).parent / "horizon.png"), img[::4, ::4])
+    finally:
+        client.close()
+        cluster.close()
+
+
 def overhead():
     img = da.map_blocks(pattern, dtype=np.uint8,
                         chunks=((2048,) * 4, (2048,) * 4)).compute(scheduler="threads")
@@ -87,7 +124,7 @@ def overhead():
           f" {dsk / one:.2f}x")
 
 
-def main(workdir=None, side="40000"):
+def main(workdir=None, side="40000", only=None):
     side = int(side)
     work = Path(workdir or tempfile.mkdtemp(prefix="ewa_dask_"))
     src_path, out_path = work / "src.zarr", work / "out.zarr"
@@ -98,6 +135,9 @@ def main(workdir=None, side="40000"):
         print(f"made {side}x{side} uint8 ({side * side / 2**30:.2f} GiB) as zarr in "
               f"{time.perf_counter() - t0:.0f} s")
     print(f"device: {ewa.deviceName()}")
+    if only == "horizon":
+        horizon(src_path, side)
+        return
     w1 = run(1, src_path, out_path, side)
     w2 = run(2, src_path, out_path, side)
     print(f"scaling: 2 workers take {w2 / w1:.2f}x the time of 1")

@@ -153,12 +153,15 @@ def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border):
                                    borderValue=(9, 80, 200)).compute(scheduler="threads")
     assert_close(got, whole(img, M, dsize, border), M, dsize, border)
     # The horizon (row 100) crosses the chunks of rows 0-127: every one warped from level 3
-    # (800x600 -> 100x75 texels, and CONSTANT's margins), none reading the whole source.
+    # (800x600 -> 100x75 texels, and CONSTANT's margins), none reading the whole source
+    # (under REPLICATE the windows keep the edges the coarse levels draw on: on this small
+    # image, all of it).
     margin = ewa.pyramidLevelMargin(3, border)
     assert len(seen) == len(range(0, dsize[0], 128))
     for window, coarse, level in seen:
         assert level == 3 and coarse == (75 + 2 * margin, 100 + 2 * margin, 3)
-        assert window is None or window[0] * window[1] < 0.7 * img.shape[0] * img.shape[1]
+        if border != ewa.BORDER_REPLICATE:
+            assert window is None or window[0] * window[1] < 0.7 * img.shape[0] * img.shape[1]
 
 
 def test_horizon_chunks_on_the_cluster(client, monkeypatch):

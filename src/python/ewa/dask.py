@@ -157,6 +157,26 @@ def _eigen(K00, K01, K10, K11, params):
     return lmax, np.maximum(lmin, lmax / params.max_anisotropy ** 2)
 
 
+# The minor-axis variance (level texels^2) each filter's level choice aims at, as the
+# library's (src/gather/filters.cpp).
+_LEVEL_TARGET = {ewa.Filter.Gaussian: 2.0, ewa.Filter.Robidoux: 36.0, ewa.Filter.Lanczos: 16.0}
+
+
+def _levels(K00, K01, K10, K11, params):
+    """The kernels' fractional level choice at the samples: V as the filter builds it (the
+    Gaussian's sigma_h^2 K K^T + sigma_r^2; the sharper filters' K K^T with eigenvalues of at
+    least 1), the anisotropy clamp, the filter's target."""
+    if params.filter == ewa.Filter.Gaussian:
+        _, lmin = _eigen(K00, K01, K10, K11, params)
+    else:
+        V00, V11 = K00 * K00 + K01 * K01, K10 * K10 + K11 * K11
+        V01 = K00 * K10 + K01 * K11
+        mean, d = 0.5 * (V00 + V11), np.sqrt(0.25 * (V00 - V11) ** 2 + V01 ** 2)
+        lmax = np.maximum(mean + d, 1.0)
+        lmin = np.maximum(np.maximum(mean - d, 1.0), lmax / params.max_anisotropy ** 2)
+    return 0.5 * np.log2(lmin / _LEVEL_TARGET[params.filter])
+
+
 def _reach_and_step(K00, K01, K10, K11, params):
     """From the Jacobians du/dx of a chunk's samples: how far (source texels) a sample's
     filter reaches, and the grid step 2^L of the coarsest level the chunk uses (L: the
@@ -297,8 +317,7 @@ def _fine_window(N, x0, x1, y0, y1, level, src_w, src_h, border, params):
     border value."""
     visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, _GRID_FINE)
     with np.errstate(divide="ignore", invalid="ignore"):
-        _, lmin = _eigen(*(np.where(visible, k, 0.0) for k in K), params)
-        fine = visible & (0.5 * np.log2(lmin / 0.5) < level + 1)
+        fine = visible & (_levels(*(np.where(visible, k, 0.0) for k in K), params) < level + 1)
     if not np.any(fine):
         return None
     reach, step = _reach_and_step(*(k[fine] for k in K), params)
