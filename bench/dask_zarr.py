@@ -46,11 +46,16 @@ def peak_rss_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def run(workers, src_path, out_path, side):
+def local_cluster(workers):
+    """A LocalCluster of `workers` one-thread processes limited to 2 GB each, and its client."""
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                        processes=True, memory_limit="2GB", host="127.0.0.1",
                                        dashboard_address=None)
-    client = distributed.Client(cluster)
+    return cluster, distributed.Client(cluster)
+
+
+def run(workers, src_path, out_path, side):
+    cluster, client = local_cluster(workers)
     try:
         src = da.from_zarr(str(src_path))
         out_side = side // 2
@@ -78,10 +83,7 @@ def horizon(src_path, side, workers=2):
     a = side / 2 * (height - 1 - yh) / (width / 2)  # ... and the source's whole width
     N = np.array([[a, side / 2, -(a * (width - 1) / 2 + side / 2 * yh)], [0, 0, b],
                   [0, 1, -yh]])
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       processes=True, memory_limit="2GB", host="127.0.0.1",
-                                       dashboard_address=None)
-    client = distributed.Client(cluster)
+    cluster, client = local_cluster(workers)
     try:
         src = da.from_zarr(str(src_path))
         out = ewa.dask.warpPerspective(src, N, (width, height), chunks=2048,
@@ -91,10 +93,14 @@ def horizon(src_path, side, workers=2):
         wall = time.perf_counter() - t0
         peaks = client.run(peak_rss_mb)
         level = ewa.dask._coarse_level(side, side, 1, ewa.BORDER_CONSTANT)
-        lw, lh = ewa.pyramidLevelSize((side, side), level)
+        if level is None:
+            source = "the whole source (small enough)"
+        else:
+            lw, lh = ewa.pyramidLevelSize((side, side), level)
+            source = f"level {level} ({lw}x{lh} float, {lw * lh * 4 / 1e6:.0f} MB)"
         print(f"horizon, {workers} worker(s): {width}x{height} in {wall:.1f} s "
-              f"({width * height / 1e6 / wall:.1f} Mpx/s), horizon chunks from level {level} "
-              f"({lw}x{lh} float, {lw * lh * 4 / 1e6:.0f} MB), peak RSS per worker "
+              f"({width * height / 1e6 / wall:.1f} Mpx/s), horizon chunks from {source}, "
+              f"peak RSS per worker "
               f"{', '.join(f'{p:.0f}' for p in peaks.values())} MB (limit 2048)")
         # The rows around the horizon, downsampled, for a look.
         import cv2
