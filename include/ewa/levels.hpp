@@ -8,6 +8,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "ewa/params.hpp"
 
@@ -33,6 +34,12 @@ int pyramidLevelMargin(int level, int borderMode);
 // image's whole width or height).
 cv::Mat pyramidLevel(cv::InputArray image, int level, int borderMode = cv::BORDER_CONSTANT,
                      const cv::Scalar& borderValue = cv::Scalar(), const Params& params = {});
+// Levels first to last of that pyramid (0 <= first <= last), as pyramidLevel gives each, from
+// one build of it.
+std::vector<cv::Mat> pyramidLevels(cv::InputArray image, int first, int last,
+                                   int borderMode = cv::BORDER_CONSTANT,
+                                   const cv::Scalar& borderValue = cv::Scalar(),
+                                   const Params& params = {});
 // Level texels next to a window's cut edge that differ from the whole image's level.
 constexpr int pyramidLevelHalo = 4;
 

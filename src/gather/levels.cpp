@@ -1,6 +1,8 @@
 // An image warped in pieces: its pyramid's levels from windows, warps from one level on.
 #include "ewa/levels.hpp"
 
+#include <vector>
+
 #include "api/calls.hpp"
 #include "api/validate.hpp"
 #include "gather/gather_cl.hpp"
@@ -42,25 +44,30 @@ cv::Size pyramidLevelSize(cv::Size image_size, int level, int borderMode) {
     return cv::Size(w + 2 * m, h + 2 * m);
 }
 
-cv::Mat pyramidLevel(cv::InputArray image_, int level, int borderMode,
-                     const cv::Scalar& borderValue, const Params& params) {
+std::vector<cv::Mat> pyramidLevels(cv::InputArray image_, int first, int last, int borderMode,
+                                   const cv::Scalar& borderValue, const Params& params) {
     cv::Mat image = image_.getMat();
     detail::checkSource(image);
     detail::checkParams(params);
     detail::checkColourParams(params, image.type());
     detail::checkBorder(borderMode, borderValue);
     detail::checkLevelParams(params, "pyramidLevel");
-    const cv::Size size = pyramidLevelSize(image.size(), level, borderMode);
+    pyramidLevelSize(image.size(), last, borderMode);  // checks last against the depth
+    if (first < 0 || first > last) {
+        CV_Error(
+            cv::Error::StsOutOfRange,
+            cv::format("ewa: levels %d to %d: the first must be from 0 to the last", first, last));
+    }
     // The plan of a warp of this image (for its colour space, border and kernels' options)
-    // and the layout of its levels 0 to `level`.
+    // and the layout of its levels 0 to `last`.
     detail::GatherPlan plan =
         detail::planHomographyGather(image.size(), image.type(), cv::Matx33d::eye(), cv::Size(1, 1),
                                      borderMode, borderValue, params, detail::Target::Device);
     const int cn = image.channels();
     const detail::PyramidLayout layout =
-        detail::pyramidLayout(image.size(), cn, level + 1, borderMode);
-    CV_Assert(layout.sizes[level] == size);
-    cv::Mat out(size, CV_32FC(cn));
+        detail::pyramidLayout(image.size(), cn, last + 1, borderMode);
+    std::vector<cv::Mat> out;
+    for (int L = first; L <= last; ++L) out.emplace_back(layout.sizes[L], CV_32FC(cn));
     detail::withClErrors([&] {
         Context::Impl& ctx = detail::defaultContext();
         const cv::Mat src = image.isContinuous() ? image : image.clone();
@@ -68,10 +75,18 @@ cv::Mat pyramidLevel(cv::InputArray image_, int level, int borderMode,
         cl::Buffer buf(ctx.context, CL_MEM_READ_ONLY, bytes);
         ctx.queue.enqueueWriteBuffer(buf, CL_FALSE, 0, bytes, src.data);
         cl::Buffer levels = detail::buildPyramid(ctx, plan, buf, src.cols * cn, 0, layout, nullptr);
-        ctx.queue.enqueueReadBuffer(levels, CL_TRUE, layout.offsets[level] * sizeof(float),
-                                    out.total() * out.elemSize(), out.data);
+        for (int L = first; L <= last; ++L) {
+            cv::Mat& m = out[L - first];
+            ctx.queue.enqueueReadBuffer(levels, CL_TRUE, layout.offsets[L] * sizeof(float),
+                                        m.total() * m.elemSize(), m.data);
+        }
     });
     return out;
+}
+
+cv::Mat pyramidLevel(cv::InputArray image, int level, int borderMode, const cv::Scalar& borderValue,
+                     const Params& params) {
+    return pyramidLevels(image, level, level, borderMode, borderValue, params)[0];
 }
 
 void warpPerspectiveFromLevel(cv::InputArray level_image, int level, cv::Size image_size,

@@ -6,6 +6,7 @@
 
 #include <ewa/ewa.hpp>
 #include <optional>
+#include <vector>
 
 #include "arrays.hpp"
 #include "convert.hpp"
@@ -30,6 +31,20 @@ nb::object pyramidLevel(nb::handle image_, int level, int borderMode, nb::handle
         out = ewa::pyramidLevel(image, level, borderMode, value, paramsOr(params));
     }
     return arrayFromMat(out);
+}
+
+nb::list pyramidLevels(nb::handle image_, int first, int last, int borderMode,
+                       nb::handle borderValue, std::optional<ewa::Params> params) {
+    cv::Mat image = matFromArray(image_, "image", Depths::Image);
+    cv::Scalar value = scalarOf(borderValue, "borderValue");
+    std::vector<cv::Mat> levels;
+    {
+        nb::gil_scoped_release release;
+        levels = ewa::pyramidLevels(image, first, last, borderMode, value, paramsOr(params));
+    }
+    nb::list out;
+    for (cv::Mat& m : levels) out.append(arrayFromMat(m));
+    return out;
 }
 
 nb::object warpPerspectiveFromLevel(nb::handle level_, int level, std::pair<int, int> imageSize,
@@ -79,6 +94,14 @@ void bindLevels(nb::module_& m) {
           "stored at i + pyramidLevelMargin). A window of a larger image whose origin is a "
           "multiple of 2^level gives that image's level, bit for bit, but within "
           "pyramidLevelHalo texels of a window edge that is not the image's.");
+    m.def("pyramidLevels", &pyramidLevels,
+          nb::sig("def pyramidLevels(image: numpy.typing.ArrayLike, first: int, last: int, "
+                  "borderMode: int = BORDER_CONSTANT, "
+                  "borderValue: float | collections.abc.Sequence[float] = 0, "
+                  "params: Params | None = None) -> list[numpy.ndarray]"),
+          "image"_a, "first"_a, "last"_a, "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT),
+          "borderValue"_a = 0, "params"_a = nb::none(),
+          "Levels first to last of that pyramid, as pyramidLevel gives each, from one build.");
     m.def("warpPerspectiveFromLevel", &warpPerspectiveFromLevel,
           nb::sig("def warpPerspectiveFromLevel(level_image: numpy.typing.ArrayLike, level: int, "
                   "imageSize: tuple[int, int], dst: numpy.ndarray, M: numpy.typing.ArrayLike, "

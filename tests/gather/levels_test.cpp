@@ -36,6 +36,17 @@ TEST_F(LevelsTest, LevelSizeMatchesTheStoredLevel) {
     EXPECT_TRUE(ewa_test::bitIdentical(ewa::pyramidLevel(img, 0), want));
 }
 
+TEST_F(LevelsTest, SeveralLevelsAtOnceAreEachLevel) {
+    cv::Mat img = ewa_test::randomImage(cv::Size(90, 70), CV_16UC4, 8);
+    std::vector<cv::Mat> levels = ewa::pyramidLevels(img, 1, 3, cv::BORDER_CONSTANT);
+    ASSERT_EQ(levels.size(), 3u);
+    for (int L = 1; L <= 3; ++L) {
+        EXPECT_TRUE(ewa_test::bitIdentical(levels[L - 1], ewa::pyramidLevel(img, L))) << L;
+    }
+    ewa_test::expectRefused([&] { ewa::pyramidLevels(img, 3, 2); }, cv::Error::StsOutOfRange,
+                            "levels 3 to 2");
+}
+
 // A window whose origin lies on level 3's grid, reaching the image's right and bottom edges:
 // its level 3 is the image's, but for the texels next to the cut (left and top) edges.
 TEST_F(LevelsTest, WindowLevelEqualsTheImageLevelAwayFromItsCuts) {

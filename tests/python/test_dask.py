@@ -127,41 +127,77 @@ def test_chunks_read_only_their_windows(monkeypatch):
 
 
 def coarse_path(monkeypatch):
-    """Makes horizon chunks of the test scene (600x800x3) warp from its level 3 (built from
-    windows of 256 source pixels) and records what their tasks read."""
+    """Makes horizon chunks of the test scene (600x800x3) warp from its level 3 (levels 1 to 3
+    built from windows of 256 source pixels) and records what their tasks read: each band's
+    level and window shape, the coarse level's shape and number."""
     monkeypatch.setattr(ewa.dask, "_COARSE_BYTES", 120_000)
     monkeypatch.setattr(ewa.dask, "_COARSE_WINDOW", 256)
     seen = []
     horizon_block = ewa.dask._warp_horizon_block
 
-    def recording(window, N_window, coarse, level, *args):
-        seen.append((None if window is None else window.shape, coarse.shape, level))
-        return horizon_block(window, N_window, coarse, level, *args)
+    def recording(bands, coarse, level, *args):
+        seen.append(([(j, w.shape) for j, w, _, _ in bands], coarse.shape, level))
+        return horizon_block(bands, coarse, level, *args)
 
     monkeypatch.setattr(ewa.dask, "_warp_horizon_block", recording)
     return seen
 
 
-@pytest.mark.parametrize("border", [ewa.BORDER_CONSTANT, ewa.BORDER_REPLICATE,
-                                    ewa.BORDER_TRANSPARENT])
-def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border):
+@pytest.mark.parametrize("border, filter", [
+    (ewa.BORDER_CONSTANT, ewa.Filter.Gaussian), (ewa.BORDER_REPLICATE, ewa.Filter.Gaussian),
+    (ewa.BORDER_TRANSPARENT, ewa.Filter.Gaussian), (ewa.BORDER_CONSTANT, ewa.Filter.Robidoux),
+    (ewa.BORDER_CONSTANT, ewa.Filter.Lanczos)])
+def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border, filter):
     seen = coarse_path(monkeypatch)
     img = scene()
     M, dsize = CASES["horizon"]
+    params = ewa.Params(filter=filter)
     src = da.from_array(img, chunks=(256, 256, 3))
     got = ewa.dask.warpPerspective(src, M, dsize, chunks=128, borderMode=border,
-                                   borderValue=(9, 80, 200)).compute(scheduler="threads")
-    assert_close(got, whole(img, M, dsize, border), M, dsize, border)
+                                   borderValue=(9, 80, 200),
+                                   params=params).compute(scheduler="threads")
+    dst = np.zeros_like(got) if border == ewa.BORDER_TRANSPARENT else None
+    want = ewa.warpPerspective(img, M, dsize, dst=dst, borderMode=border,
+                               borderValue=(9, 80, 200), params=params)
+    assert_close(got, want, M, dsize, border)
     # The horizon (row 100) crosses the chunks of rows 0-127: every one warped from level 3
-    # (800x600 -> 100x75 texels, and CONSTANT's margins), none reading the whole source
-    # (under REPLICATE the windows keep the edges the coarse levels draw on: on this small
-    # image, all of it).
+    # (800x600 -> 100x75 texels, and CONSTANT's margins), its finer pixels from windows of
+    # finer levels, level 2 in every chunk (on this small image, with their margins, the
+    # windows are most of each level; the benchmark's 40000x40000 raster has them small).
     margin = ewa.pyramidLevelMargin(3, border)
     assert len(seen) == len(range(0, dsize[0], 128))
-    for window, coarse, level in seen:
+    for bands, coarse, level in seen:
         assert level == 3 and coarse == (75 + 2 * margin, 100 + 2 * margin, 3)
-        if border != ewa.BORDER_REPLICATE:
-            assert window is None or window[0] * window[1] < 0.7 * img.shape[0] * img.shape[1]
+        assert 2 in [j for j, _ in bands]
+        for j, shape in bands:
+            w, h = ewa.pyramidLevelSize((800, 600), j, border)
+            assert shape[0] <= h and shape[1] <= w
+
+
+def test_horizon_chunks_of_a_wide_plane(monkeypatch):
+    # A 2048x2048 raster as a plane to its horizon, as bench/dask_zarr.py's: the chunks across
+    # the horizon hold pixels of every level: windows of levels 0 to 2, and level 3 whole.
+    seen = coarse_path(monkeypatch)
+    monkeypatch.setattr(ewa.dask, "_COARSE_BYTES", 1 << 20)
+    rng = np.random.default_rng(3)
+    yy, xx = np.mgrid[0:2048, 0:2048]
+    img = (((xx // 37 + yy // 37) % 2) * 150 + rng.integers(0, 60, xx.shape)).astype(np.uint8)
+    width, height, yh, side = 2000, 1000, 125, 2048
+    b = (height - 1 - yh) * 25.0
+    a = side / 2 * (height - 1 - yh) / (width / 2)
+    N = np.array([[a, side / 2, -(a * (width - 1) / 2 + side / 2 * yh)], [0, 0, b],
+                  [0, 1, -yh]])
+    got = ewa.dask.warpPerspective(da.from_array(img, chunks=512), N, (width, height),
+                                   chunks=512, flags=ewa.WARP_INVERSE_MAP).compute(
+                                       scheduler="threads")
+    want = ewa.warpPerspective(img, N, (width, height), flags=ewa.WARP_INVERSE_MAP)
+    assert np.abs(got.astype(int) - want).max() <= 1
+    assert seen and all(level == 3 for _, _, level in seen)
+    windows = [(j, shape) for bands, _, _ in seen for j, shape in bands]
+    assert {j for j, _ in windows} == {0, 1, 2}
+    # No task reads the whole source (the windows of levels 1 and 2 are, with their margins,
+    # up to all of those small levels here).
+    assert max(shape[0] * shape[1] for j, shape in windows if j == 0) < 0.7 * side * side
 
 
 def test_horizon_chunks_on_the_cluster(client, monkeypatch):

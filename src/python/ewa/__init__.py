@@ -53,6 +53,7 @@ from ._ewa import (
     pyramidLevelHalo,
     pyramidLevelMargin,
     pyramidLevelSize,
+    pyramidLevels,
     remap,
     splat,
     splatPerspective,

@@ -52,8 +52,6 @@ _HORIZON_EPS = 1e-6
 _COARSE_BYTES = 64 << 20
 # Source pixels per side of the windows the coarse level is built from (each task's share).
 _COARSE_WINDOW = 4096
-# Destination points sampled per axis of a horizon chunk, to find its fine pixels.
-_GRID_FINE = 33
 # _window's answer for a chunk with the horizon inside it.
 _HORIZON = "horizon"
 _PERIODIC = (ewa.BORDER_WRAP, ewa.BORDER_REFLECT, ewa.BORDER_REFLECT_101)
@@ -219,11 +217,12 @@ def _box(u, v, reach, step, src_w, src_h, border):
     return xs, xe, ys, ye
 
 
-def _samples(N, x0, x1, y0, y1, grid):
-    """A grid x grid sampling of a chunk's pixels: whether each sees the source side of the
-    horizon (as the library's planning tests it), its source position and the Jacobian du/dx
-    of the projective map there."""
-    X, Y = np.meshgrid(np.linspace(x0, x1 - 1, grid), np.linspace(y0, y1 - 1, grid))
+def _samples(N, x0, x1, y0, y1, grid, rows=None):
+    """A sampling of a chunk's pixels (grid columns, `rows` rows, default grid; edges
+    included): whether each sees the source side of the horizon (as the library's planning
+    tests it), its source position and the Jacobian du/dx of the projective map there."""
+    X, Y = np.meshgrid(np.linspace(x0, x1 - 1, grid),
+                       np.linspace(y0, y1 - 1, rows if rows else grid))
     p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
     p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
     p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
@@ -265,8 +264,10 @@ def _coarse_level(src_w, src_h, channels, border):
         level += 1
 
 
-def _coarse_piece(window, level, border, value, params, crop):
-    return ewa.pyramidLevel(np.ascontiguousarray(window), level, border, value, params)[crop]
+def _level_pieces(window, last, border, value, params, crops):
+    """Levels 1 to `last` of a source window, each cropped to what it gives exactly."""
+    levels = ewa.pyramidLevels(np.ascontiguousarray(window), 1, last, border, value, params)
+    return [level[crop] for level, crop in zip(levels, crops)]
 
 
 def _assemble(pieces):
@@ -274,54 +275,101 @@ def _assemble(pieces):
     return np.concatenate([np.concatenate(row, axis=1) for row in pieces], axis=0)
 
 
-def _coarse_array(arr, level, border, value, params):
-    """Level `level` of the whole source's pyramid, as ewa.pyramidLevel stores it, as one
-    delayed array: built from windows of at most about _COARSE_WINDOW source pixels a side
-    (origins on the level's grid), each widened by the level's halo and cropped to what it
-    gives exactly."""
+def _level_arrays(arr, last, border, value, params):
+    """Levels 1 to `last` of the whole source's pyramid, as ewa.pyramidLevel stores them:
+    {level: dask array} for the levels below `last` and one delayed array for `last`. Built
+    together from windows of about _COARSE_WINDOW source pixels a side (origins on level
+    `last`'s grid, so on every finer one's), each widened by the halo at `last` and each
+    level cropped to what it gives exactly: every source texel is read once."""
     import dask
+    import dask.array as da
 
     src_h, src_w = arr.shape[:2]
-    step = 1 << level
-    lw, lh = ewa.pyramidLevelSize((src_w, src_h), level, border)
-    m = ewa.pyramidLevelMargin(level, border)
-    per = max(16, _COARSE_WINDOW // step)  # level texels per piece side
-    halo = ewa.pyramidLevelHalo + 2  # level texels each window reaches beyond its piece
+    channels = arr.shape[2] if arr.ndim == 3 else 1
+    step = 1 << last
+    per = max(16, _COARSE_WINDOW // step)  # texels of level `last` per piece side
+    halo = ewa.pyramidLevelHalo + 2  # texels of level `last` each window reaches beyond
+    n_w = (src_w + step - 1) // step  # texels of level `last`
+    n_h = (src_h + step - 1) // step
+    cuts_w = list(range(0, n_w, per)) + [n_w]
+    cuts_h = list(range(0, n_h, per)) + [n_h]
 
-    def spans(stored):  # pieces of the stored axis: [a, b), margins in the outer ones
-        cuts = list(range(0, stored - 2 * m, per))[1:]
-        edges = [0] + [c + m for c in cuts] + [stored]
-        return list(zip(edges[:-1], edges[1:]))
+    def stored_span(a, b, n, level):
+        """Stored indices of level `level` for the piece between texels a and b of level
+        `last` (n of them): the margins go to the outer pieces."""
+        m = ewa.pyramidLevelMargin(level, border)
+        shift = last - level
+        lo = 0 if a == 0 else (a << shift) + m
+        hi = None if b == n else (b << shift) + m
+        return lo, hi, m
 
-    rows = []
-    for ga, gb in spans(lh):
+    pieces = []
+    for ya, yb in zip(cuts_h[:-1], cuts_h[1:]):
         row = []
-        for fa, fb in spans(lw):
-            # Texels [a - m, b - m) of the level, and the source window they draw on.
-            xs = max(0, (fa - m - halo) * step)
-            xe = min(src_w, (fb - m + halo) * step)
-            ys = max(0, (ga - m - halo) * step)
-            ye = min(src_h, (gb - m + halo) * step)
-            # The window's stored texel j holds the level's stored texel j + xs / step.
-            crop = (slice(ga - ys // step, gb - ys // step),
-                    slice(fa - xs // step, fb - xs // step))
-            row.append(dask.delayed(_coarse_piece, pure=True)(arr[ys:ye, xs:xe], level, border,
-                                                              value, params, crop))
-        rows.append(row)
-    return dask.delayed(_assemble, pure=True)(rows)
+        for xa, xb in zip(cuts_w[:-1], cuts_w[1:]):
+            xs, xe = max(0, (xa - halo) * step), min(src_w, (xb + halo) * step)
+            ys, ye = max(0, (ya - halo) * step), min(src_h, (yb + halo) * step)
+            crops = []
+            for level in range(1, last + 1):
+                # The window's stored texel j holds the level's stored texel j + xs / 2^level.
+                x_lo, x_hi, _ = stored_span(xa, xb, n_w, level)
+                y_lo, y_hi, _ = stored_span(ya, yb, n_h, level)
+                ox, oy = xs >> level, ys >> level
+                crops.append((slice(y_lo - oy, None if y_hi is None else y_hi - oy),
+                              slice(x_lo - ox, None if x_hi is None else x_hi - ox)))
+            row.append(dask.delayed(_level_pieces, pure=True, nout=last)(
+                arr[ys:ye, xs:xe], last, border, value, params, crops))
+        pieces.append(row)
+
+    arrays = {}
+    for level in range(1, last):
+        w, h = ewa.pyramidLevelSize((src_w, src_h), level, border)
+        blocks = []
+        for r, (ya, yb) in enumerate(zip(cuts_h[:-1], cuts_h[1:])):
+            y_lo, y_hi, _ = stored_span(ya, yb, n_h, level)
+            y_hi = h if y_hi is None else y_hi
+            line = []
+            for c, (xa, xb) in enumerate(zip(cuts_w[:-1], cuts_w[1:])):
+                x_lo, x_hi, _ = stored_span(xa, xb, n_w, level)
+                x_hi = w if x_hi is None else x_hi
+                shape = (y_hi - y_lo, x_hi - x_lo) + ((channels,) if channels > 1 else ())
+                line.append(da.from_delayed(pieces[r][c][level - 1], shape, dtype=np.float32))
+            blocks.append(line)
+        arrays[level] = da.concatenate([da.concatenate(line, axis=1) for line in blocks],
+                                       axis=0)
+    coarse = dask.delayed(_assemble, pure=True)([[p[last - 1] for p in row] for row in pieces])
+    return arrays, coarse
 
 
-def _fine_window(N, x0, x1, y0, y1, level, src_w, src_h, border, params):
-    """For a horizon chunk: the source box of its pixels that use levels finer than `level`
-    (sampled finely, with a level's margin), None when it has none or they see only the
-    border value."""
-    visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, _GRID_FINE)
+def _bands(N, x0, x1, y0, y1, last, src_w, src_h, border, params):
+    """For a horizon chunk: [(level j, aligned source box)] for the levels j below `last`
+    whose pixels it holds, each box holding the pixels whose level lies within a level of
+    [j, j + 1), or below 2 for level 0 (found on a grid of every second row and 65 columns: a grid cell whose corners'
+    levels span such a level counts all four), with their filters' reach."""
+    rows = max(2, (y1 - y0 + 1) // 2)
+    visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, 65, rows)
     with np.errstate(divide="ignore", invalid="ignore"):
-        fine = visible & (_levels(*(np.where(visible, k, 0.0) for k in K), params) < level + 1)
-    if not np.any(fine):
-        return None
-    reach, step = _reach_and_step(*(k[fine] for k in K), params)
-    return _box(u[fine], v[fine], reach, step, src_w, src_h, border)
+        lev = np.where(visible, _levels(*(np.where(visible, k, 0.0) for k in K), params),
+                       np.inf)
+    # Each cell's range of levels over its corners.
+    lo = np.minimum(np.minimum(lev[:-1, :-1], lev[1:, :-1]), np.minimum(lev[:-1, 1:], lev[1:, 1:]))
+    hi = np.maximum(np.maximum(lev[:-1, :-1], lev[1:, :-1]), np.maximum(lev[:-1, 1:], lev[1:, 1:]))
+    bands = []
+    for j in range(last):
+        cells = (lo < j + 2) & ((hi >= j - 1) if j > 0 else True)  # level 0: all below
+        corners = np.zeros(lev.shape, bool)
+        corners[:-1, :-1] |= cells
+        corners[1:, :-1] |= cells
+        corners[:-1, 1:] |= cells
+        corners[1:, 1:] |= cells
+        corners &= visible
+        if not corners.any():
+            continue
+        reach, step = _reach_and_step(*(k[corners] for k in K), params)
+        box = _box(u[corners], v[corners], reach, max(step, 2 << j), src_w, src_h, border)
+        if box is not None:
+            bands.append((j, box))
+    return bands
 
 
 def _warp_block(window, N_block, size, flags, border, value, params, dtype, channels):
@@ -335,17 +383,22 @@ def _warp_block(window, N_block, size, flags, border, value, params, dtype, chan
                                flags=flags, borderMode=border, borderValue=value, params=params)
 
 
-def _warp_horizon_block(window, N_window, coarse, level, image_size, N_chunk, size, border,
-                        value, params, dtype, channels):
-    """A horizon chunk: its fine pixels from their window (with none, or none that sees the
-    image, the border fill), then every pixel that uses `level` or coarser ones from the
-    coarse level."""
+def _warp_horizon_block(bands, coarse, last, image_size, N_chunk, size, border, value, params,
+                        dtype, channels):
+    """A horizon chunk: the border fill, then each level band finest first (level 0 from a
+    source window, level j from a window of level j), each call writing the pixels that use
+    its level or coarser ones, then the whole level `last` for every pixel that uses it."""
     dst = _warp_block(None, None, size, 0, border, value, params, dtype, channels)
-    if window is not None:
-        ewa.warpPerspective(np.ascontiguousarray(window), N_window, size, dst=dst,
-                            flags=ewa.WARP_INVERSE_MAP, borderMode=border, borderValue=value,
-                            params=params)
-    return ewa.warpPerspectiveFromLevel(coarse, level, image_size, dst, N_chunk,
+    for j, window, window_size, N_window in bands:
+        if j == 0:
+            ewa.warpPerspective(np.ascontiguousarray(window), N_window, size, dst=dst,
+                                flags=ewa.WARP_INVERSE_MAP, borderMode=border,
+                                borderValue=value, params=params)
+        else:
+            ewa.warpPerspectiveFromLevel(np.ascontiguousarray(window), j, window_size, dst,
+                                         N_window, flags=ewa.WARP_INVERSE_MAP, borderMode=border,
+                                         borderValue=value, params=params)
+    return ewa.warpPerspectiveFromLevel(coarse, last, image_size, dst, N_chunk,
                                         flags=ewa.WARP_INVERSE_MAP, borderMode=border,
                                         borderValue=value, params=params)
 
@@ -376,7 +429,7 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
     ewa.WarpPlan.perspective(probe, arr.dtype, N, (min(width, 256), min(height, 256)),
                              ewa.WARP_INVERSE_MAP, borderMode, value, _checking(params))
     level = _coarse_level(src_w, src_h, channels, borderMode) if params.pyramid else None
-    coarse = None  # the coarse level, once a horizon chunk asks for it
+    levels = None  # the levels horizon chunks read, once one asks for them
 
     def windowed(box, x0, y0):
         """The source window of box and the chunk's matrix into it (None, None: no box)."""
@@ -395,15 +448,22 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
             size = (x1 - x0, y1 - y0)
             box = _window(N, x0, x1, y0, y1, src_w, src_h, borderMode, params)
             if box is _HORIZON and level is not None:
-                if coarse is None:
-                    coarse = _coarse_array(arr, level, borderMode, value, params)
-                window, N_window = windowed(
-                    _fine_window(N, x0, x1, y0, y1, level, src_w, src_h, borderMode, params),
-                    x0, y0)
+                if levels is None:
+                    levels = _level_arrays(arr, level, borderMode, value, params)
+                bands = []
+                for j, band_box in _bands(N, x0, x1, y0, y1, level, src_w, src_h, borderMode,
+                                          params):
+                    window, N_window = windowed(band_box, x0, y0)
+                    xs, xe, ys, ye = band_box
+                    if j > 0:  # the same texels of level j, its margins included
+                        m2 = 2 * ewa.pyramidLevelMargin(j, borderMode)
+                        window = levels[0][j][ys >> j:-(-ye >> j) + m2,
+                                              xs >> j:-(-xe >> j) + m2]
+                    bands.append((j, window, (xe - xs, ye - ys), N_window))
                 N_chunk = N @ np.array([[1, 0, x0], [0, 1, y0], [0, 0, 1]], np.float64)
                 task = dask.delayed(_warp_horizon_block, pure=True)(
-                    window, N_window, coarse, level, (src_w, src_h), N_chunk, size, borderMode,
-                    value, params, arr.dtype, channels)
+                    bands, levels[1], level, (src_w, src_h), N_chunk, size, borderMode, value,
+                    params, arr.dtype, channels)
                 row.append(_block(task, y0, y1, x0, x1, channels, arr.dtype))
                 continue
             if box is _HORIZON:
