@@ -16,12 +16,13 @@ TRANSPARENT) read nothing. Results equal one ewa.warpPerspective of the whole im
 1 LSB for 8-bit (float rounding of the translated matrix); docs/python.md, "Dask".
 
 A chunk with the horizon inside it draws on the whole image, through its pyramid's coarse
-levels. When the source is larger than _COARSE_BYTES (as float), one coarse level of the
-whole image, at most _COARSE_BYTES, is built once for the array (from windows of the
-source, ewa.pyramidLevel) and such a chunk's task warps from it
-(ewa.warpPerspectiveFromLevel) every pixel that uses that level or coarser ones; the
-chunk's other pixels come from a window of the source as any chunk's do, bit for bit the
-same as the one call. Smaller sources, and the periodic borders (WRAP, REFLECT,
+levels. When the source is larger than _COARSE_BYTES (as float), levels 1 to k of the whole
+image (k the finest level at most _COARSE_BYTES) are built once for the array, from windows
+of the source (ewa.pyramidLevels, each source texel read once), and such a chunk's task
+warps its pixels of level 0 from a window of the source, those of each level j < k from a
+window of level j, and every pixel that uses level k or coarser ones from the whole level k
+(ewa.warpPerspectiveFromLevel, each call writing the pixels of its level and coarser), bit
+for bit as the one call. Smaller sources, and the periodic borders (WRAP, REFLECT,
 REFLECT_101, whose levels fold at the image's edges), give such a chunk the whole source;
 under the periodic borders so does a chunk whose footprint crosses the image's edge (the
 kernels fold positions by the image's own size).
