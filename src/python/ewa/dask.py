@@ -302,7 +302,7 @@ def _level_arrays(arr, last, border, value, params):
         shift = last - level
         lo = 0 if a == 0 else (a << shift) + m
         hi = None if b == n else (b << shift) + m
-        return lo, hi, m
+        return lo, hi
 
     pieces = []
     for ya, yb in zip(cuts_h[:-1], cuts_h[1:]):
@@ -313,8 +313,8 @@ def _level_arrays(arr, last, border, value, params):
             crops = []
             for level in range(1, last + 1):
                 # The window's stored texel j holds the level's stored texel j + xs / 2^level.
-                x_lo, x_hi, _ = stored_span(xa, xb, n_w, level)
-                y_lo, y_hi, _ = stored_span(ya, yb, n_h, level)
+                x_lo, x_hi = stored_span(xa, xb, n_w, level)
+                y_lo, y_hi = stored_span(ya, yb, n_h, level)
                 ox, oy = xs >> level, ys >> level
                 crops.append((slice(y_lo - oy, None if y_hi is None else y_hi - oy),
                               slice(x_lo - ox, None if x_hi is None else x_hi - ox)))
@@ -327,11 +327,11 @@ def _level_arrays(arr, last, border, value, params):
         w, h = ewa.pyramidLevelSize((src_w, src_h), level, border)
         blocks = []
         for r, (ya, yb) in enumerate(zip(cuts_h[:-1], cuts_h[1:])):
-            y_lo, y_hi, _ = stored_span(ya, yb, n_h, level)
+            y_lo, y_hi = stored_span(ya, yb, n_h, level)
             y_hi = h if y_hi is None else y_hi
             line = []
             for c, (xa, xb) in enumerate(zip(cuts_w[:-1], cuts_w[1:])):
-                x_lo, x_hi, _ = stored_span(xa, xb, n_w, level)
+                x_lo, x_hi = stored_span(xa, xb, n_w, level)
                 x_hi = w if x_hi is None else x_hi
                 shape = (y_hi - y_lo, x_hi - x_lo) + ((channels,) if channels > 1 else ())
                 line.append(da.from_delayed(pieces[r][c][level - 1], shape, dtype=np.float32))
