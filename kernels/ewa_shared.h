@@ -61,6 +61,9 @@
  * vector set-up. */
 #define EWA_GATHER_LANES 8
 
+/* Floats per level of ewa_gather_args.uniform_ellipse. */
+#define EWA_UNIFORM_FIELDS 11
+
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
     float N[9];            /* destination -> source homography, row-major, sign-normalised */
@@ -93,6 +96,14 @@ typedef struct {
     int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */
     int level_offset[EWA_MAX_LEVELS]; /* in elements */
     int level_origin[EWA_MAX_LEVELS]; /* stored index of the level's texel 0 (its margin) */
+    /* 1 when every pixel has the same ellipse (an affine warp; the Gaussian on the pyramid),
+     * planned once on the host: the level L0, the blend t, and for L0 and L0 + 1 the window's
+     * coefficients a, b2, c, half-extents hx, hy, the level's V00, V01, V11, |V|, and the
+     * level's scale 2^-L and texel origin. */
+    int uniform;
+    int uniform_level;
+    float uniform_t;
+    float uniform_ellipse[2][EWA_UNIFORM_FIELDS];
 } ewa_gather_args;
 
 /* Arguments of ewa_pyr_down: one level from the one below. Sizes are the stored ones; a

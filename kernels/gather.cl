@@ -673,6 +673,22 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     *py = uy * inv + o;
 }
 
+// The host's ellipse of an affine warp (ewa_gather_args.uniform) at its level k (0: L0, 1:
+// L0 + 1), as ewa_level_ellipse8 gives it, at the lanes' positions (ux, uy).
+inline void ewa_uniform_ellipse8(const ewa_gather_args* args, int k, float8 ux, float8 uy,
+                                 float8* a, float8* b2, float8* c, float8* hx, float8* hy,
+                                 float8* px, float8* py, float8* V) {
+    const float* e = args->uniform_ellipse[k];
+    *a = (float8)(e[0]);
+    *b2 = (float8)(e[1]);
+    *c = (float8)(e[2]);
+    *hx = (float8)(e[3]);
+    *hy = (float8)(e[4]);
+    for (int i = 0; i < 4; ++i) V[i] = (float8)(e[5 + i]);
+    *px = ux * e[9] + e[10];
+    *py = uy * e[9] + e[10];
+}
+
 // Whether each lane's ellipse at level L fits ewa_filter_window4's window inside the stored
 // level; *x0, *y0 its first texel.
 inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8* px,
@@ -713,49 +729,67 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     ok &= ux >= -0.5f & uy >= -0.5f & ux < (float)args->src_cols - 0.5f &
           uy < (float)args->src_rows - 0.5f;
 #endif
-    float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
-    float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
-    // V = s2 K K^T + t2 I and |V| (ewa_gaussian_variance).
-    float s2 = args->sigma_h2, t2 = args->sigma_r2;
-    float8 V00 = s2 * (K0 * K0 + K1 * K1) + t2, V01 = s2 * (K0 * K2 + K1 * K3);
-    float8 V11 = s2 * (K2 * K2 + K3 * K3) + t2;
-    float8 detK = K0 * K3 - K1 * K2;
-    float8 detV = s2 * s2 * detK * detK + t2 * (V00 + V11 - t2);
-    float8 d = 0.5f * (V00 - V11);
-    ok &= isfinite(V00 + V11 + detV) & fmax(fabs(d), fabs(V01)) < 1e18f;
-    // Anisotropy clamp and level choice (ewa_sample_pyramid).
-    float8 lmax = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
-    float8 lmin = detV / lmax;
-    int8 clamped = lmax > args->max_aniso2 * lmin;
-    float8 lmin_new = lmax / args->max_aniso2;
-    float8 s = (lmax - lmin_new) / (lmax - lmin);
-    V00 = select(V00, lmin_new + s * (V00 - lmin), clamped);
-    V01 = select(V01, s * V01, clamped);
-    V11 = select(V11, lmin_new + s * (V11 - lmin), clamped);
-    detV = select(detV, lmax * lmin_new, clamped);
-    lmin = select(lmin, lmin_new, clamped);
     int top = args->num_levels - 1;
-    float8 level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
-    ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
-    // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
-    // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
-    int8 L0 = clamp(convert_int8(floor(level)), 0, top);
-    float8 t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
-    // Both levels' ellipses, and whether they fit the window.
+    int8 L0;
+    float8 t;
+    // Both levels' ellipses (the coarser where some pixel blends it in).
     float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy, fV[4], cV[4];
+    bool blend;
+    if (args->uniform) {
+        // An affine warp: one ellipse for every pixel, planned on the host.
+        L0 = (int8)(args->uniform_level);
+        t = (float8)(args->uniform_t);
+        ewa_uniform_ellipse8(args, 0, ux, uy, &fa, &fb, &fc, &fhx, &fhy, &fpx, &fpy, fV);
+        blend = args->uniform_t > 0.f;
+        if (blend) {
+            ewa_uniform_ellipse8(args, 1, ux, uy, &ca, &cb, &cc, &chx, &chy, &cpx, &cpy, cV);
+        }
+    } else {
+        float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
+        float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
+        // V = s2 K K^T + t2 I and |V| (ewa_gaussian_variance).
+        float s2 = args->sigma_h2, t2 = args->sigma_r2;
+        float8 V00 = s2 * (K0 * K0 + K1 * K1) + t2, V01 = s2 * (K0 * K2 + K1 * K3);
+        float8 V11 = s2 * (K2 * K2 + K3 * K3) + t2;
+        float8 detK = K0 * K3 - K1 * K2;
+        float8 detV = s2 * s2 * detK * detK + t2 * (V00 + V11 - t2);
+        float8 d = 0.5f * (V00 - V11);
+        ok &= isfinite(V00 + V11 + detV) & fmax(fabs(d), fabs(V01)) < 1e18f;
+        // Anisotropy clamp and level choice (ewa_sample_pyramid).
+        float8 lmax = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
+        float8 lmin = detV / lmax;
+        int8 clamped = lmax > args->max_aniso2 * lmin;
+        float8 lmin_new = lmax / args->max_aniso2;
+        float8 s = (lmax - lmin_new) / (lmax - lmin);
+        V00 = select(V00, lmin_new + s * (V00 - lmin), clamped);
+        V01 = select(V01, s * V01, clamped);
+        V11 = select(V11, lmin_new + s * (V11 - lmin), clamped);
+        detV = select(detV, lmax * lmin_new, clamped);
+        lmin = select(lmin, lmin_new, clamped);
+        float8 level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
+        ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
+        // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
+        // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
+        L0 = clamp(convert_int8(floor(level)), 0, top);
+        t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
+        ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy,
+                           &fpx, &fpy, fV);
+        blend = any(t > 0.f);
+        if (blend) {
+            ewa_level_ellipse8(args, min(L0 + 1, top), ux, uy, V00, V01, V11, detV, &ca, &cb,
+                               &cc, &chx, &chy, &cpx, &cpy, cV);
+        }
+    }
+    // Whether they fit the window.
     int8 fx0, fy0, cx0, cy0;
-    ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx, &fpy,
-                       fV);
     float8 fu = fpx, fv = fpy;  // before the window's fold, for the general path
     int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0);
     float8 cu = (float8)(0.f), cv = (float8)(0.f);
-    if (any(t > 0.f)) {  // some pixel blends in the next level
-        int8 L1 = min(L0 + 1, top);
-        ewa_level_ellipse8(args, L1, ux, uy, V00, V01, V11, detV, &ca, &cb, &cc, &chx, &chy, &cpx,
-                           &cpy, cV);
+    if (blend) {  // some pixel blends in the next level
         cu = cpx;
         cv = cpy;
-        fits &= t == 0.f | ewa_window_fits8(args, L1, chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
+        fits &= t == 0.f |
+                ewa_window_fits8(args, min(L0 + 1, top), chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
     }
 
     // Each pixel.

@@ -136,6 +136,72 @@ std::string pyramidOptions(const GatherPlan& plan) {
            " -DBORDER=" + std::to_string(plan.border) + colourOptions(plan.colour, depth);
 }
 
+// An affine warp's ellipse, the same at every pixel (ewa_gather_args.uniform), planned once in
+// double as the kernel's lanes derive it per pixel (ewa_gather_lanes, ewa_level_ellipse8),
+// for the Gaussian on the pyramid. Leaves args.uniform 0 for other warps and filters, and
+// where the lanes would hand every pixel to the general path (past the top level).
+void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
+    args.uniform = 0;
+    const cv::Matx33d& N = plan.N;
+    if (!plan.homography || !plan.pyramid || plan.filter.kind != EWA_FILTER_GAUSSIAN) return;
+    // Affine: the map's denominator does not vary over the destination.
+    if (!(N(2, 2) > 0) ||
+        std::abs(N(2, 0)) * plan.dsize.width + std::abs(N(2, 1)) * plan.dsize.height >
+            1e-12 * N(2, 2)) {
+        return;
+    }
+    const double K[4] = {N(0, 0) / N(2, 2), N(0, 1) / N(2, 2), N(1, 0) / N(2, 2),
+                         N(1, 1) / N(2, 2)};
+    const GatherFilter& f = plan.filter;
+    double V00, V01, V11, detV;
+    ewa_gaussian_variance(K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
+    if (!std::isfinite(V00 + V11 + detV)) return;
+    const double lmax = ewa_max_eigenvalue(V00, V01, V11);
+    double lmin = detV / lmax;
+    if (lmax > f.max_aniso2 * lmin) {  // the anisotropy clamp
+        const double lmin_new = lmax / f.max_aniso2;
+        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
+        detV = lmax * lmin_new;
+        lmin = lmin_new;
+    }
+    const int top = args.num_levels - 1;
+    const double level = std::max(0.5 * std::log2(lmin / f.level_target), 0.0);
+    if (!(level <= top)) return;
+    const int L0 = std::min(static_cast<int>(std::floor(level)), top);
+    for (int k = 0; k < 2; ++k) {
+        const int L = std::min(L0 + k, top);
+        double v00 = V00, v01 = V01, v11 = V11, det = detV;  // level 0 keeps V as it is
+        if (L > 0) {
+            const double scale = std::ldexp(1.0, -2 * L);
+            const double pre = (1 - scale) * f.prefilter_scale / 3;
+            v00 = V00 * scale - pre;
+            v01 = V01 * scale;
+            v11 = V11 * scale - pre;
+            const double lift = std::max(f.level_floor - ewa_min_eigenvalue(v00, v01, v11), 0.0);
+            v00 += lift;
+            v11 += lift;
+            det = v00 * v11 - v01 * v01;
+        }
+        const double e[EWA_UNIFORM_FIELDS] = {v11 / det,
+                                              -2 * v01 / det,
+                                              v00 / det,
+                                              std::sqrt(f.cutoff2 * v00),
+                                              std::sqrt(f.cutoff2 * v11),
+                                              v00,
+                                              v01,
+                                              v11,
+                                              det,
+                                              std::ldexp(1.0, -L),
+                                              static_cast<double>(args.level_origin[L])};
+        for (int i = 0; i < EWA_UNIFORM_FIELDS; ++i) {
+            args.uniform_ellipse[k][i] = static_cast<float>(e[i]);
+        }
+    }
+    args.uniform_level = L0;
+    args.uniform_t = static_cast<float>(L0 < top ? level - L0 : 0.0);
+    args.uniform = 1;
+}
+
 ewa_gather_args gatherArgs(const GatherPlan& plan) {
     ewa_gather_args args{};
     for (int i = 0; i < 9; ++i) {
@@ -177,6 +243,7 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
         args.level_cols[0] = plan.src_size.width;
         bindSource(args, static_cast<size_t>(plan.src_size.width) * cn, 0);
     }
+    setUniformEllipse(plan, args);
     return args;
 }
 

@@ -24,6 +24,7 @@ declare -A KERNEL_ONLY=(
     [ewa_gather_pixel]="one pixel of the kernel's band; the reference loops over pixels"
     [ewa_gather_lanes]="pixels as vector lanes; the reference takes them one by one"
     [ewa_level_ellipse8]="ewa_sample_level's set-up for eight pixels as vectors"
+    [ewa_uniform_ellipse8]="an affine warp's ellipse, planned once by setUniformEllipse (src/gather/gather_plan.cpp)"
     [ewa_window_fits8]="whether ewa_filter_window4 applies, for eight pixels"
     [ewa_fold_level]="a level position onto the image for the window paths; the reference indexes every texel by the border"
     [ewa_fold_level8]="ewa_fold_level for eight pixels"
