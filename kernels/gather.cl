@@ -693,12 +693,19 @@ inline void ewa_uniform_ellipse8(const ewa_gather_args* args, int k, float8 ux, 
 // level; *x0, *y0 its first texel.
 inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8* px,
                              float8* py, float8* b2, int8* x0, int8* y0) {
-    float cols[EWA_GATHER_LANES], rows[EWA_GATHER_LANES];
-    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-        cols[l] = (float)args->level_cols[L[l]];
-        rows[l] = (float)args->level_rows[L[l]];
+    float8 c, r, flip = (float8)(1.f);
+    if (args->uniform) {  // every lane at the same level
+        c = (float8)((float)args->level_cols[L.s0]);
+        r = (float8)((float)args->level_rows[L.s0]);
+    } else {
+        float cols[EWA_GATHER_LANES], rows[EWA_GATHER_LANES];
+        for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+            cols[l] = (float)args->level_cols[L[l]];
+            rows[l] = (float)args->level_rows[L[l]];
+        }
+        c = vload8(0, cols);
+        r = vload8(0, rows);
     }
-    float8 c = vload8(0, cols), r = vload8(0, rows), flip = (float8)(1.f);
     *px = ewa_fold_level8(*px, c, &flip);  // onto the image, as ewa_fold_level
     *py = ewa_fold_level8(*py, r, &flip);
     *b2 *= flip;
