@@ -345,16 +345,18 @@ def _level_arrays(arr, last, border, value, params):
 def _bands(N, x0, x1, y0, y1, last, src_w, src_h, border, params):
     """For a horizon chunk: [(level j, aligned source box)] for the levels j below `last`
     whose pixels it holds, each box holding the pixels whose level lies within a level of
-    [j, j + 1), or below 2 for level 0 (found on a grid of every second row and 65 columns: a grid cell whose corners'
-    levels span such a level counts all four), with their filters' reach."""
+    [j, j + 1), or below 2 for level 0, with their filters' reach (found on a grid of every
+    second row and 65 columns: a grid cell whose corners' levels span such a level counts
+    all four corners)."""
     rows = max(2, (y1 - y0 + 1) // 2)
     visible, p2, u, v, K = _samples(N, x0, x1, y0, y1, 65, rows)
     with np.errstate(divide="ignore", invalid="ignore"):
         lev = np.where(visible, _levels(*(np.where(visible, k, 0.0) for k in K), params),
                        np.inf)
     # Each cell's range of levels over its corners.
-    lo = np.minimum(np.minimum(lev[:-1, :-1], lev[1:, :-1]), np.minimum(lev[:-1, 1:], lev[1:, 1:]))
-    hi = np.maximum(np.maximum(lev[:-1, :-1], lev[1:, :-1]), np.maximum(lev[:-1, 1:], lev[1:, 1:]))
+    corner_levels = (lev[:-1, :-1], lev[1:, :-1], lev[:-1, 1:], lev[1:, 1:])
+    lo = np.minimum.reduce(corner_levels)
+    hi = np.maximum.reduce(corner_levels)
     bands = []
     for j in range(last):
         cells = (lo < j + 2) & ((hi >= j - 1) if j > 0 else True)  # level 0: all below
