@@ -4,8 +4,8 @@
 //   CN      channels (1, 3, 4)
 //   BORDER  one of EWA_BORDER_*
 // and, for ewa_store, DST_T and CONVERT_DST, CONVERT_DST3, CONVERT_DST4 (destination type, its
-// saturating conversions from float, float3, float4), DST_MAX for integer destinations (their largest value).
-// The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
+// saturating conversions from float, float3, float4), DST_MAX for integer destinations (their
+// largest value). The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
 // The wider type of the folded projective map: double where the device has it.
 #ifdef cl_khr_fp64

@@ -89,7 +89,7 @@ typedef struct {
     /* The finest level stored (0 but for ewa::warpPerspectiveFromLevel): a pixel whose level
      * choice needs a finer one keeps the destination's value. */
     int first_level;
-    int src_rows;   /* the source's size (level 0 without margins) */
+    int src_rows; /* the source's size (level 0 without margins) */
     int src_cols;
     int level_rows[EWA_MAX_LEVELS]; /* stored sizes, margins included */
     int level_cols[EWA_MAX_LEVELS];

@@ -779,12 +779,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
         L0 = clamp(convert_int8(floor(level)), 0, top);
         t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
-        ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy,
-                           &fpx, &fpy, fV);
+        ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
+                           &fpy, fV);
         blend = any(t > 0.f);
         if (blend) {
-            ewa_level_ellipse8(args, min(L0 + 1, top), ux, uy, V00, V01, V11, detV, &ca, &cb,
-                               &cc, &chx, &chy, &cpx, &cpy, cV);
+            ewa_level_ellipse8(args, min(L0 + 1, top), ux, uy, V00, V01, V11, detV, &ca, &cb, &cc,
+                               &chx, &chy, &cpx, &cpy, cV);
         }
     }
     // Whether they fit the window.
