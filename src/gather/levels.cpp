@@ -27,21 +27,19 @@ void checkLevelParams(const Params& params, const char* call) {
 }  // namespace detail
 
 int pyramidLevelMargin(int level, int borderMode) {
-    return level >= 1 && borderMode == cv::BORDER_CONSTANT ? detail::kPyramidMargin : 0;
+    return detail::pyramidMargin(level, borderMode);
 }
 
 cv::Size pyramidLevelSize(cv::Size image_size, int level, int borderMode) {
     detail::checkImageSides(image_size, "image_size");
-    if (level < 0 || level >= detail::fullPyramidDepth(image_size)) {
+    const int depth = detail::fullPyramidDepth(image_size);
+    if (level < 0 || level >= depth) {
         CV_Error(cv::Error::StsOutOfRange,
                  cv::format("ewa: level %d: the pyramid of a %dx%d image has levels 0 to %d", level,
-                            image_size.width, image_size.height,
-                            detail::fullPyramidDepth(image_size) - 1));
+                            image_size.width, image_size.height, depth - 1));
     }
-    const int m = pyramidLevelMargin(level, borderMode);
-    const int w = static_cast<int>((static_cast<int64_t>(image_size.width) - 1) >> level) + 1;
-    const int h = static_cast<int>((static_cast<int64_t>(image_size.height) - 1) >> level) + 1;
-    return cv::Size(w + 2 * m, h + 2 * m);
+    // The layout the gather stores its levels in (one channel: only the sizes are read).
+    return detail::pyramidLayout(image_size, 1, level + 1, borderMode).sizes[level];
 }
 
 std::vector<cv::Mat> pyramidLevels(cv::InputArray image_, int first, int last, int borderMode,

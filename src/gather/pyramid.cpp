@@ -8,10 +8,14 @@
 namespace ewa {
 namespace detail {
 
+int pyramidMargin(int level, int border) {
+    return level >= 1 && border == cv::BORDER_CONSTANT ? kPyramidMargin : 0;
+}
+
 PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border) {
     PyramidLayout layout;
     for (;;) {
-        int margin = layout.sizes.empty() || border != cv::BORDER_CONSTANT ? 0 : kPyramidMargin;
+        int margin = pyramidMargin(static_cast<int>(layout.sizes.size()), border);
         cv::Size stored(size.width + 2 * margin, size.height + 2 * margin);
         layout.sizes.push_back(stored);
         layout.origins.push_back(margin);

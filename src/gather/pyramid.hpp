@@ -16,6 +16,9 @@ namespace detail {
 // kept, from any level to the next).
 constexpr int kPyramidMargin = 2;
 
+// The texels level L keeps beyond each side: kPyramidMargin for L >= 1 under CONSTANT, else 0.
+int pyramidMargin(int level, int border);
+
 struct PyramidLayout {
     std::vector<cv::Size> sizes;  // level L's stored size, margins included; level 0: the source
     std::vector<int> origins;     // stored index of level L's texel 0 (its margin)
