@@ -205,6 +205,37 @@ inline bool ewa_source_variance(int filter, float4 K, float sigma_h2, float sigm
     return isfinite(*V00 + *V11 + *detV);
 }
 
+// The anisotropy clamp: where lmax > max_aniso2 lmin, V's smaller eigenvalue is raised to
+// lmax / max_aniso2 (blur more, never alias), keeping the major axis and its direction, and
+// |V| with it. Returns the smaller eigenvalue after the clamp.
+inline float ewa_clamp_anisotropy(float* V00, float* V01, float* V11, float* detV,
+                                  float max_aniso2) {
+    float lmax = ewa_max_eigenvalue(*V00, *V01, *V11);
+    float lmin = *detV / lmax;
+    if (lmax > max_aniso2 * lmin) {
+        float lmin_new = lmax / max_aniso2;
+        ewa_set_eigenvalues(V00, V01, V11, lmax, lmin, lmax, lmin_new);
+        lmin = lmin_new;
+        *detV = lmax * lmin_new;  // the clamped V's eigenvalues are lmax and lmin'
+    }
+    return lmin;
+}
+
+// V (level-0 texels^2) on pyramid level L, in that level's texels: V / 4^L less the share
+// prefilter_scale of the blur the pyramid already applied ((1 - 4^-L) / 3), its smallest
+// eigenvalue floored at level_floor.
+inline void ewa_level_variance(float V00, float V01, float V11, int L, float prefilter_scale,
+                               float level_floor, float* v00, float* v01, float* v11) {
+    float scale = ldexp(1.f, -2 * L);  // 4^-L
+    float prefiltered = (1.f - scale) / 3.f * prefilter_scale;
+    *v00 = V00 * scale - prefiltered;
+    *v01 = V01 * scale;
+    *v11 = V11 * scale - prefiltered;
+    float lift = fmax(level_floor - ewa_min_eigenvalue(*v00, *v01, *v11), 0.f);
+    *v00 += lift;
+    *v11 += lift;
+}
+
 // Half the side of the bounding box of the ellipse d^T V^-1 d <= cutoff2 along an axis whose
 // variance is Vaa.
 inline float ewa_half_extent(float cutoff2, float Vaa) { return sqrt(cutoff2 * Vaa); }

@@ -486,14 +486,9 @@ inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather
 inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args* args, int L,
                              float2 u, float V00, float V01, float V11, float4 border,
                              __global const float* table, float4* out, int* texels) {
-    float scale = ldexp(1.f, -2 * L);  // 4^-L
-    float prefiltered = (1.f - scale) / 3.f * args->prefilter_scale;
-    float v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
-    // Smallest eigenvalue of the level's V, floored.
-    float lmin = ewa_min_eigenvalue(v00, v01, v11);
-    float lift = fmax(args->level_floor - lmin, 0.f);
-    v00 += lift;
-    v11 += lift;
+    float v00, v01, v11;
+    ewa_level_variance(V00, V01, V11, L, args->prefilter_scale, args->level_floor, &v00, &v01,
+                       &v11);
     float inv = ldexp(1.f, -L);
     float origin = (float)args->level_origin[L];  // level texel i is stored at i + origin
     return ewa_filter_normalised(levels, args, L, u.x * inv + origin, u.y * inv + origin, v00, v01,
@@ -520,16 +515,7 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
                                float V00, float V01, float V11, float detV, float4 border,
                                __global const float* table, float4* result, int* texels,
                                bool* finer) {
-    float lmax = ewa_max_eigenvalue(V00, V01, V11);
-    float lmin = detV / lmax;
-    // Anisotropy clamp: raise lmin to lmax / A^2 (blur more, never alias), keeping the major
-    // axis and its direction.
-    if (lmax > args->max_aniso2 * lmin) {
-        float lmin_new = lmax / args->max_aniso2;
-        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
-        lmin = lmin_new;
-        detV = lmax * lmin_new;  // the clamped V's eigenvalues are lmax and lmin'
-    }
+    float lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, args->max_aniso2);
     // Level where the minor axis variance is ~args->level_target texels^2.
     int top = args->num_levels - 1;
     float level = fmax(0.5f * log2(lmin / args->level_target), 0.f);

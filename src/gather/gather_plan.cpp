@@ -52,8 +52,7 @@ double levelAt(const GatherPlan& plan, double x, double y) {
     }
     const GatherFilter& f = plan.filter;
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
-    double lmax = ewa_max_eigenvalue(V00, V01, V11);
-    double lmin = std::max(detV / lmax, lmax / f.max_aniso2);
+    double lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
     if (!std::isfinite(lmin)) return HUGE_VAL;
     return 0.5 * std::log2(lmin / f.level_target);
 }
@@ -156,14 +155,7 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
     double V00, V01, V11, detV;
     ewa_gaussian_variance(K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
     if (!std::isfinite(V00 + V11 + detV)) return;
-    const double lmax = ewa_max_eigenvalue(V00, V01, V11);
-    double lmin = detV / lmax;
-    if (lmax > f.max_aniso2 * lmin) {  // the anisotropy clamp
-        const double lmin_new = lmax / f.max_aniso2;
-        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
-        detV = lmax * lmin_new;
-        lmin = lmin_new;
-    }
+    const double lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
     const int top = args.num_levels - 1;
     const double level = std::max(0.5 * std::log2(lmin / f.level_target), 0.0);
     if (!(level <= top)) return;
@@ -172,14 +164,8 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
         const int L = std::min(L0 + k, top);
         double v00 = V00, v01 = V01, v11 = V11, det = detV;  // level 0 keeps V as it is
         if (L > 0) {
-            const double scale = std::ldexp(1.0, -2 * L);
-            const double pre = (1 - scale) * f.prefilter_scale / 3;
-            v00 = V00 * scale - pre;
-            v01 = V01 * scale;
-            v11 = V11 * scale - pre;
-            const double lift = std::max(f.level_floor - ewa_min_eigenvalue(v00, v01, v11), 0.0);
-            v00 += lift;
-            v11 += lift;
+            ewa_level_variance(V00, V01, V11, L, f.prefilter_scale, f.level_floor, &v00, &v01,
+                               &v11);
             det = v00 * v11 - v01 * v01;
         }
         const double e[EWA_UNIFORM_FIELDS] = {v11 / det,

@@ -151,6 +151,31 @@ bool ewa_source_variance(int filter, const double K[4], double sigma_h2, double 
     return std::isfinite(*V00 + *V11 + *detV);
 }
 
+double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV,
+                            double max_aniso2) {
+    const double lmax = ewa_max_eigenvalue(*V00, *V01, *V11);
+    double lmin = *detV / lmax;
+    if (lmax > max_aniso2 * lmin) {
+        const double lmin_new = lmax / max_aniso2;
+        ewa_set_eigenvalues(V00, V01, V11, lmax, lmin, lmax, lmin_new);
+        lmin = lmin_new;
+        *detV = lmax * lmin_new;
+    }
+    return lmin;
+}
+
+void ewa_level_variance(double V00, double V01, double V11, int L, double prefilter_scale,
+                        double level_floor, double* v00, double* v01, double* v11) {
+    const double scale = std::ldexp(1.0, -2 * L);
+    const double prefiltered = (1 - scale) / 3 * prefilter_scale;
+    *v00 = V00 * scale - prefiltered;
+    *v01 = V01 * scale;
+    *v11 = V11 * scale - prefiltered;
+    const double lift = std::max(level_floor - ewa_min_eigenvalue(*v00, *v01, *v11), 0.0);
+    *v00 += lift;
+    *v11 += lift;
+}
+
 double ewa_half_extent(double cutoff2, double Vaa) { return std::sqrt(cutoff2 * Vaa); }
 
 void ewa_line_interval(double dj, double q, double b_over_a, double a_r2, double inv_det,

@@ -87,6 +87,17 @@ void ewa_gaussian_variance(const double J[4], double s2, double t2, double* V00,
 bool ewa_source_variance(int filter, const double K[4], double sigma_h2, double sigma_r2,
                          double* V00, double* V01, double* V11, double* detV);
 
+// The anisotropy clamp: where lmax > max_aniso2 lmin, V's smaller eigenvalue is raised to
+// lmax / max_aniso2, keeping the major axis and its direction, and |V| with it. Returns the
+// smaller eigenvalue after the clamp.
+double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV, double max_aniso2);
+
+// V (level-0 texels^2) on pyramid level L, in that level's texels: V / 4^L less the share
+// prefilter_scale of the blur the pyramid already applied ((1 - 4^-L) / 3), its smallest
+// eigenvalue floored at level_floor.
+void ewa_level_variance(double V00, double V01, double V11, int L, double prefilter_scale,
+                        double level_floor, double* v00, double* v01, double* v11);
+
 // Half the side of the ellipse d^T V^-1 d <= cutoff2 's bounding box along an axis whose
 // variance is Vaa: sqrt(cutoff2 Vaa).
 double ewa_half_extent(double cutoff2, double Vaa);

@@ -150,13 +150,8 @@ bool ewa_sample_level(const std::vector<Level>& levels, const GatherPlan& plan, 
                       const double u[2], double V00, double V01, double V11, const Vec4& bval,
                       Vec4* out, int* texels) {
     const GatherFilter& f = plan.filter;
-    double scale = std::ldexp(1.0, -2 * L);
-    double prefiltered = (1 - scale) / 3 * f.prefilter_scale;
-    double v00 = V00 * scale - prefiltered, v01 = V01 * scale, v11 = V11 * scale - prefiltered;
-    double lmin = ewa_min_eigenvalue(v00, v01, v11);
-    double lift = std::max(f.level_floor - lmin, 0.0);
-    v00 += lift;
-    v11 += lift;
+    double v00, v01, v11;
+    ewa_level_variance(V00, V01, V11, L, f.prefilter_scale, f.level_floor, &v00, &v01, &v11);
     double inv = std::ldexp(1.0, -L), origin = levels[L].origin;
     return ewa_filter_normalised(levels, plan, L, u[0] * inv + origin, u[1] * inv + origin, v00,
                                  v01, v11, v00 * v11 - v01 * v01, bval, out, texels);
@@ -231,14 +226,7 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan
                         double V00, double V01, double V11, double detV, const Vec4& bval,
                         Vec4* result, int* texels) {
     const GatherFilter& f = plan.filter;
-    double lmax = ewa_max_eigenvalue(V00, V01, V11);
-    double lmin = detV / lmax;
-    if (lmax > f.max_aniso2 * lmin) {
-        double lmin_new = lmax / f.max_aniso2;
-        ewa_set_eigenvalues(&V00, &V01, &V11, lmax, lmin, lmax, lmin_new);
-        lmin = lmin_new;
-        detV = lmax * lmin_new;
-    }
+    double lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
     int top = static_cast<int>(levels.size()) - 1;
     double level = std::max(0.5 * std::log2(lmin / f.level_target), 0.0);
     int L0 = std::min(static_cast<int>(std::floor(level)), top);
