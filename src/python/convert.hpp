@@ -9,6 +9,11 @@
 #include <optional>
 #include <utility>
 
+// The stubs' spelling of the arguments every warp shares (nb::sig strings).
+#define COMMON_SIG                        \
+    "borderMode: int = BORDER_CONSTANT, " \
+    "borderValue: float | collections.abc.Sequence[float] = 0, params: Params | None = None"
+
 namespace ewa_python {
 
 namespace nb = nanobind;

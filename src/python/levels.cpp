@@ -83,10 +83,8 @@ void bindLevels(nb::module_& m) {
           "Texels a stored level keeps beyond each side of the image: 2 for levels >= 1 "
           "under BORDER_CONSTANT, else 0.");
     m.def("pyramidLevel", &pyramidLevel,
-          nb::sig("def pyramidLevel(image: numpy.typing.ArrayLike, level: int, "
-                  "borderMode: int = BORDER_CONSTANT, "
-                  "borderValue: float | collections.abc.Sequence[float] = 0, "
-                  "params: Params | None = None) -> numpy.ndarray"),
+          nb::sig("def pyramidLevel(image: numpy.typing.ArrayLike, level: int, " COMMON_SIG
+                  ") -> numpy.ndarray"),
           "image"_a, "level"_a, "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT),
           "borderValue"_a = 0, "params"_a = nb::none(),
           "Level `level` of the pyramid warpPerspective builds for image, as stored "
@@ -95,19 +93,16 @@ void bindLevels(nb::module_& m) {
           "multiple of 2^level gives that image's level, bit for bit, but within "
           "pyramidLevelHalo texels of a window edge that is not the image's.");
     m.def("pyramidLevels", &pyramidLevels,
-          nb::sig("def pyramidLevels(image: numpy.typing.ArrayLike, first: int, last: int, "
-                  "borderMode: int = BORDER_CONSTANT, "
-                  "borderValue: float | collections.abc.Sequence[float] = 0, "
-                  "params: Params | None = None) -> list[numpy.ndarray]"),
+          nb::sig(
+              "def pyramidLevels(image: numpy.typing.ArrayLike, first: int, last: int, " COMMON_SIG
+              ") -> list[numpy.ndarray]"),
           "image"_a, "first"_a, "last"_a, "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT),
           "borderValue"_a = 0, "params"_a = nb::none(),
           "Levels first to last of that pyramid, as pyramidLevel gives each, from one build.");
     m.def("warpPerspectiveFromLevel", &warpPerspectiveFromLevel,
           nb::sig("def warpPerspectiveFromLevel(level_image: numpy.typing.ArrayLike, level: int, "
                   "imageSize: tuple[int, int], dst: numpy.ndarray, M: numpy.typing.ArrayLike, "
-                  "flags: int = 0, borderMode: int = BORDER_CONSTANT, "
-                  "borderValue: float | collections.abc.Sequence[float] = 0, "
-                  "params: Params | None = None) -> numpy.ndarray"),
+                  "flags: int = 0, " COMMON_SIG ") -> numpy.ndarray"),
           "level_image"_a, "level"_a, "imageSize"_a, "dst"_a, "M"_a, "flags"_a = 0,
           "borderMode"_a = static_cast<int>(cv::BORDER_CONSTANT), "borderValue"_a = 0,
           "params"_a = nb::none(),

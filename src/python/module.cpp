@@ -183,11 +183,6 @@ nb::tuple fitHomography(nb::handle srcPoints, nb::handle dstPoints, int method,
 
 }  // namespace ewa_python
 
-// The stubs' spelling of the arguments every warp shares.
-#define COMMON_SIG                        \
-    "borderMode: int = BORDER_CONSTANT, " \
-    "borderValue: float | collections.abc.Sequence[float] = 0, params: Params | None = None"
-
 #define WARP_SIG(SRC)                                                          \
     "def warpPerspective(src: " SRC                                            \
     ", M: numpy.typing.ArrayLike, "                                            \
