@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <climits>
@@ -233,26 +234,35 @@ bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
 // frame header may follow large EXIF and ICC segments).
 constexpr size_t kHeaderBytes = 1 << 20;
 
-// Temporaries that a signal must remove, in storage a handler may read.
+// Temporaries that a signal must remove, in storage a handler may read from any thread (PoCL's
+// worker threads receive signals too). A name is published before its file is created, so no
+// file exists that a handler would not remove.
 constexpr int kMaxTemporaries = 8;
-char g_temporaries[kMaxTemporaries][4096];
-volatile std::sig_atomic_t g_temporary_count = 0;
+constexpr size_t kMaxTemporaryPath = 4096;  // with its terminating zero
+char g_temporaries[kMaxTemporaries][kMaxTemporaryPath];
+std::atomic<int> g_temporary_count{0};
+static_assert(std::atomic<int>::is_always_lock_free, "a signal handler reads the count");
 
 extern "C" void removeTemporariesAndDie(int sig) {
-    for (int i = 0; i < g_temporary_count; ++i) ::unlink(g_temporaries[i]);
+    const int n = g_temporary_count.load(std::memory_order_acquire);
+    for (int i = 0; i < n; ++i) ::unlink(g_temporaries[i]);
     std::signal(sig, SIG_DFL);
     std::raise(sig);
 }
 
+// Publishes paths as the temporaries a signal removes (at most kMaxTemporaries are kept). The
+// count is lowered before a slot changes and raised after, so a handler reads whole names.
 void registerTemporaries(const std::vector<std::string>& paths) {
-    g_temporary_count = 0;
-    int n = 0;
-    for (const std::string& p : paths) {
-        if (n == kMaxTemporaries || p.size() >= sizeof(g_temporaries[0])) continue;
-        std::memcpy(g_temporaries[n], p.c_str(), p.size() + 1);
-        ++n;
+    const int current = g_temporary_count.load(std::memory_order_relaxed);
+    const int n = static_cast<int>(std::min<size_t>(paths.size(), kMaxTemporaries));
+    int same = 0;
+    while (same < current && same < n && paths[same] == g_temporaries[same]) ++same;
+    g_temporary_count.store(same, std::memory_order_release);
+    for (int i = same; i < n; ++i) {
+        const std::string& p = paths[i];  // reserve() keeps each under kMaxTemporaryPath
+        std::memcpy(g_temporaries[i], p.c_str(), std::min(p.size() + 1, kMaxTemporaryPath));
     }
-    g_temporary_count = n;
+    g_temporary_count.store(n, std::memory_order_release);
 }
 
 }  // namespace
@@ -443,13 +453,36 @@ std::string AtomicWriter::reserve(const std::string& path) {
     // A short name beside the target, with its extension (which picks the encoder).
     const fs::path target(path);
     const std::string ext = target.extension().string();
-    std::string name = (target.parent_path().empty() ? fs::path(".") : target.parent_path()) /
-                       (".ewa-XXXXXX" + ext);
-    std::vector<char> buf(name.begin(), name.end());
-    buf.push_back('\0');
-    int fd = ::mkstemps(buf.data(), static_cast<int>(ext.size()));
-    if (fd < 0) {
-        throw UsageError("cannot write '" + path + "': " + std::strerror(errno));
+    // ".ewa-<pid>-<n><ext>": only this process creates such a name while it runs, so one that
+    // exists is an ewa temporary left by a killed earlier process with the same pid.
+    const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    static unsigned counter = 0;
+    std::vector<std::string> temporaries;
+    for (const Pending& p : pending_) temporaries.push_back(p.temporary);
+    std::string name;
+    int fd = -1;
+    for (int attempt = 0; fd < 0; ++attempt) {
+        name =
+            (dir / (".ewa-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext))
+                .string();
+        if (name.size() >= kMaxTemporaryPath) {
+            throw UsageError("cannot write '" + path + "': its temporary file's path would be " +
+                             "longer than " + std::to_string(kMaxTemporaryPath - 1) + " bytes");
+        }
+        if (pending_.size() == kMaxTemporaries) {
+            throw UsageError("cannot write '" + path + "': more than " +
+                             std::to_string(kMaxTemporaries) + " outputs at once");
+        }
+        temporaries.push_back(name);
+        registerTemporaries(temporaries);
+        fd = ::open(name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        if (fd >= 0) break;
+        const int err = errno;
+        temporaries.pop_back();
+        registerTemporaries(temporaries);
+        if (err != EEXIST || attempt == 100) {
+            throw UsageError("cannot write '" + path + "': " + std::strerror(err));
+        }
     }
     // The permission bits the file will have: the existing target's, or a new file's.
     struct stat st;
@@ -463,11 +496,8 @@ std::string AtomicWriter::reserve(const std::string& path) {
     }
     ::fchmod(fd, mode);
     ::close(fd);
-    pending_.push_back({path, buf.data()});
-    std::vector<std::string> temporaries;
-    for (const Pending& p : pending_) temporaries.push_back(p.temporary);
-    registerTemporaries(temporaries);
-    return pending_.back().temporary;
+    pending_.push_back({path, name});
+    return name;
 }
 
 void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
