@@ -2,7 +2,6 @@
 one copy of OpenCV's libraries shared with cv2."""
 
 import ast
-import os
 import pathlib
 import threading
 import time
@@ -14,38 +13,30 @@ import ewa
 from conftest import TILT, image
 
 
-def _timed(calls):
-    start = time.perf_counter()
-    calls()
-    return time.perf_counter() - start
-
-
-def test_two_threads_take_less_wall_time_than_one_after_the_other():
-    # The C++ reference runs on the calling thread alone, so two calls overlap on two cores
-    # only if the GIL is released while they run.
+def test_two_threads_warp_at_the_same_time():
+    # The C++ reference runs on the calling thread alone; two calls from two threads, started
+    # together, run at the same time only if the GIL is released while they run. Held, the
+    # second would start after the first ended.
     src = image((240, 320, 3), np.uint8)
     params = ewa.Params(backend=ewa.Backend.Reference)
     M = np.array([[1.6, 0.2, 10], [0.1, 1.5, 5], [0.0002, 0.0004, 1]])
+    ewa.warpPerspective(src, M, (480, 360), params=params)
+    barrier = threading.Barrier(2)
+    spans = []
 
-    def one():  # ~50-100 ms
+    def one():  # ~30-100 ms
+        barrier.wait()
+        start = time.perf_counter()
         ewa.warpPerspective(src, M, (480, 360), params=params)
+        spans.append((start, time.perf_counter()))
 
-    one()
-
-    def two_threads():
-        threads = [threading.Thread(target=one) for _ in range(2)]
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-
-    # Best of three each, alternating: the machine is shared.
-    serial, parallel = float("inf"), float("inf")
-    for _ in range(3):
-        serial = min(serial, _timed(lambda: (one(), one())))
-        parallel = min(parallel, _timed(two_threads))
-    assert os.cpu_count() >= 2
-    assert parallel < 0.8 * serial, (parallel, serial)
+    threads = [threading.Thread(target=one) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    (a0, a1), (b0, b1) = sorted(spans)
+    assert b0 < a0 + 0.5 * (a1 - a0), spans  # the later started early in the earlier one
 
 
 def test_python_threads_run_while_a_warp_runs():
