@@ -72,6 +72,13 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     *wsum += ws0 + ws1;
 }
 
+// Masks that spread four texels' weights over their channels as the texels lie in memory
+// (shuffle: one permute each, where the equivalent swizzle expressions compile to several):
+// four channels, or three (the first eight elements and the last four).
+#define EWA_SPREAD4 ((uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3))
+#define EWA_SPREAD3_LO ((uint8)(0, 0, 0, 1, 1, 1, 2, 2))
+#define EWA_SPREAD3_HI ((uint4)(2, 3, 3, 3))
+
 // Texels per step of ewa_gauss_run_vec: eight single-channel texels fill a float8, four of
 // three or four channels a float8 and a float4, or a float16.
 #if CN == 1
@@ -113,12 +120,12 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
         ws += w;
 #if CN == 4
         acc +=
-            (float16)(w.s0000, w.s1111, w.s2222, w.s3333) * convert_float16(vload16(0, t + c * 4));
+            shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, t + c * 4));
 #else
         // Four texels of three channels: twelve elements, as a float8 and a float4.
         __global const SRC_T* p = t + c * 3;
-        acc_a += (float8)(w.s000, w.s111, w.s22) * convert_float8(vload8(0, p));
-        acc_b += (float4)(w.s2, w.s333) * convert_float4(vload4(0, p + 8));
+        acc_a += shuffle(w, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
+        acc_b += shuffle(w, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
 #endif
     }
 #if CN == 4
@@ -296,23 +303,23 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
 #endif
     __global const SRC_T* p = level + y0 * step + x0 * CN;
 #if CN == 4
-    float16 s = (float16)(w.s0000, w.s1111, w.s2222, w.s3333) * convert_float16(vload16(0, p));
-    s += (float16)(w.s4444, w.s5555, w.s6666, w.s7777) * convert_float16(vload16(0, p + step));
-    s += (float16)(w.s8888, w.s9999, w.saaaa, w.sbbbb) * convert_float16(vload16(0, p + 2 * step));
-    s += (float16)(w.scccc, w.sdddd, w.seeee, w.sffff) * convert_float16(vload16(0, p + 3 * step));
+    float16 s = shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, p));
+    s += shuffle(w, EWA_SPREAD4 + 4u) * convert_float16(vload16(0, p + step));
+    s += shuffle(w, EWA_SPREAD4 + 8u) * convert_float16(vload16(0, p + 2 * step));
+    s += shuffle(w, EWA_SPREAD4 + 12u) * convert_float16(vload16(0, p + 3 * step));
     *acc += (s.s0123 + s.s4567) + (s.s89ab + s.scdef);
 #elif CN == 3
     // Rows of twelve elements, as a float8 and a float4.
     float8 sa = (float8)(0.f);
     float4 sb = (float4)(0.f);
-    sa += (float8)(w.s000, w.s111, w.s22) * convert_float8(vload8(0, p));
-    sb += (float4)(w.s2, w.s333) * convert_float4(vload4(0, p + 8));
-    sa += (float8)(w.s444, w.s555, w.s66) * convert_float8(vload8(0, p + step));
-    sb += (float4)(w.s6, w.s777) * convert_float4(vload4(0, p + step + 8));
-    sa += (float8)(w.s888, w.s999, w.saa) * convert_float8(vload8(0, p + 2 * step));
-    sb += (float4)(w.sa, w.sbbb) * convert_float4(vload4(0, p + 2 * step + 8));
-    sa += (float8)(w.sccc, w.sddd, w.see) * convert_float8(vload8(0, p + 3 * step));
-    sb += (float4)(w.se, w.sfff) * convert_float4(vload4(0, p + 3 * step + 8));
+    sa += shuffle(w, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
+    sb += shuffle(w, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
+    sa += shuffle(w, EWA_SPREAD3_LO + 4u) * convert_float8(vload8(0, p + step));
+    sb += shuffle(w, EWA_SPREAD3_HI + 4u) * convert_float4(vload4(0, p + step + 8));
+    sa += shuffle(w, EWA_SPREAD3_LO + 8u) * convert_float8(vload8(0, p + 2 * step));
+    sb += shuffle(w, EWA_SPREAD3_HI + 8u) * convert_float4(vload4(0, p + 2 * step + 8));
+    sa += shuffle(w, EWA_SPREAD3_LO + 12u) * convert_float8(vload8(0, p + 3 * step));
+    sb += shuffle(w, EWA_SPREAD3_HI + 12u) * convert_float4(vload4(0, p + 3 * step + 8));
     *acc += (float4)(sa.s0 + sa.s3 + sa.s6 + sb.s1, sa.s1 + sa.s4 + sa.s7 + sb.s2,
                      sa.s2 + sa.s5 + sb.s0 + sb.s3, 0.f);
 #else
