@@ -119,8 +119,7 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
         float4 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
         ws += w;
 #if CN == 4
-        acc +=
-            shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, t + c * 4));
+        acc += shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, t + c * 4));
 #else
         // Four texels of three channels: twelve elements, as a float8 and a float4.
         __global const SRC_T* p = t + c * 3;
