@@ -260,7 +260,12 @@ inline float ewa_fold_level(float p, int n, float* flip) {
 }
 
 // ewa_fold_level for eight positions, each with its own n; *flip is -1 where mirrored.
+// Positions already on the image, [0, n), are their own fold: the divisions are skipped
+// when every lane is.
 inline float8 ewa_fold_level8(float8 p, float8 n, float8* flip) {
+#if BORDER == EWA_BORDER_WRAP || BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
+    if (!any(p < 0.f | p >= n)) return p;
+#endif
 #if BORDER == EWA_BORDER_WRAP
     return p - n * floor(p / n);
 #elif BORDER == EWA_BORDER_REFLECT || BORDER == EWA_BORDER_REFLECT_101
@@ -826,6 +831,11 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(cc, 0, g[WC]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
+    // The window path's sums per lane (f: the finer level, c: the coarser), and which lanes
+    // took it.
+    float4 sums[EWA_GATHER_LANES], sums_c[EWA_GATHER_LANES];
+    float weights[EWA_GATHER_LANES], weights_c[EWA_GATHER_LANES];
+    int windowed = 0;
     for (int l = 0; l < n; ++l) {
         int texels = 0;
         bool done = false;
@@ -859,26 +869,33 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             float wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L],
                                           fxs[l], fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l],
                                           f[WC][l], args->gauss_cut, args->cutoff2, &fine, &texels);
-            float4 result = fine / wf;
-            bool good = wf > 0.f;
+            float wc = 1.f;
             if (ts[l] > 0.f) {
-                float wc =
-                    ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
-                                       cxs[l], cys[l], g[WX][l], g[WY][l], g[WA][l], g[WB2][l],
-                                       g[WC][l], args->gauss_cut, args->cutoff2, &coarse, &texels);
-                good = good && wc > 0.f;
-                result = mix(result, coarse / wc, ts[l]);
+                wc = ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
+                                        cxs[l], cys[l], g[WX][l], g[WY][l], g[WA][l], g[WB2][l],
+                                        g[WC][l], args->gauss_cut, args->cutoff2, &coarse, &texels);
             }
-            if (good) {
+            if (wf > 0.f && wc > 0.f) {
 #if COUNT_TEXELS
                 texel_counts[band_y * args->dst_cols + x0 + l] = texels;
 #endif
-                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                          ewa_encode_colour(result));
+                // Normalised and stored after the loop, apart from the next pixel's window.
+                sums[l] = fine;
+                sums_c[l] = coarse;
+                weights[l] = wf;
+                weights_c[l] = wc;
+                windowed |= 1 << l;
                 done = true;
             }
         }
         if (!done) ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+    }
+    for (int l = 0; l < n; ++l) {
+        if (!(windowed & (1 << l))) continue;
+        float4 result = sums[l] / weights[l];
+        if (ts[l] > 0.f) result = mix(result, sums_c[l] / weights_c[l], ts[l]);
+        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                  ewa_encode_colour(result));
     }
 }
 #endif
