@@ -17,10 +17,30 @@ typedef float ewa_real;
 typedef float4 ewa_real4;
 #endif
 
+// ceil(x) and floor(x) as int, for |x| < 2^31: the conversion truncates toward zero and one
+// comparison corrects it. (PoCL's scalar ceil and floor compile to branchy emulations here.)
+inline int ewa_ceil_int(float x) {
+    int t = (int)x;
+    return t + ((float)t < x);
+}
+inline int ewa_floor_int(float x) {
+    int t = (int)x;
+    return t - ((float)t > x);
+}
+// The same for eight values (a vector comparison is -1 where true).
+inline int8 ewa_ceil_int8(float8 x) {
+    int8 t = convert_int8(x);
+    return t - (convert_float8(t) < x);
+}
+inline int8 ewa_floor_int8(float8 x) {
+    int8 t = convert_int8(x);
+    return t + (convert_float8(t) > x);
+}
+
 // i mod p in [0, p) for p > 0 and |i| < 2^26, by a float quotient (an integer division costs
 // tens of cycles on CPUs): the quotient is off by at most one, which the two corrections fix.
 inline int ewa_mod(int i, int p) {
-    int k = i - p * (int)floor((float)i / (float)p);
+    int k = i - p * ewa_floor_int((float)i / (float)p);
     k += k < 0 ? p : 0;
     k -= k >= p ? p : 0;
     return k;
@@ -249,8 +269,8 @@ inline void ewa_line_interval(float dj, float q, float b_over_a, float a_r2, flo
     // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a.
     float disc = a_r2 - dj * dj * inv_det;
     float centre = q - b_over_a * dj, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
-    *i0 = (int)ceil(centre - half_w);
-    *i1 = disc < 0.f ? *i0 - 1 : (int)floor(centre + half_w);
+    *i0 = ewa_ceil_int(centre - half_w);
+    *i1 = disc < 0.f ? *i0 - 1 : ewa_floor_int(centre + half_w);
 }
 
 // A weight table's value at q (entries over q in [0, support^2], table_scale entries per unit

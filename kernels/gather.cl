@@ -234,7 +234,7 @@ inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, 
                                 float inv_a, int* i0s, int* i1s) {
     float8 disc = a_r2 - dj * dj * inv_det;
     float8 centre = q - b_over_a * dj, half_w = sqrt(fmax(disc, 0.f)) * inv_a;
-    int8 i0v = convert_int8(ceil(centre - half_w)), i1v = convert_int8(floor(centre + half_w));
+    int8 i0v = ewa_ceil_int8(centre - half_w), i1v = ewa_floor_int8(centre + half_w);
     i1v = select(i1v, i0v - 1, disc < 0.f);  // no texel on that line
     vstore8(i0v, 0, i0s);
     vstore8(i1v, 0, i1s);
@@ -368,7 +368,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         float flip = 1.f;
         float wu = ewa_fold_level(u, cols, &flip), wv = ewa_fold_level(v, rows, &flip);
         float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
-        int x0 = (int)ceil(wu - hx), y0 = (int)ceil(wv - hy);
+        int x0 = ewa_ceil_int(wu - hx), y0 = ewa_ceil_int(wv - hy);
         if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + 3 < cols && y0 + 3 < rows) {
             float4 sum = (float4)(0.f);
             float wsum = ewa_filter_window4(level, step, x0, y0, wu, wv, V11 * inv_det,
@@ -384,7 +384,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float half_p = ewa_half_extent(cutoff2, Vpp);
-    int j0 = (int)ceil(p - half_p), j1 = (int)floor(p + half_p);
+    int j0 = ewa_ceil_int(p - half_p), j1 = ewa_floor_int(p + half_p);
 #if BORDER == EWA_BORDER_TRANSPARENT
     j0 = max(j0, 0);
     j1 = min(j1, n_lines - 1);
@@ -706,8 +706,8 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     *px = ewa_fold_level8(*px, c, &flip);  // onto the image, as ewa_fold_level
     *py = ewa_fold_level8(*py, r, &flip);
     *b2 *= flip;
-    *x0 = convert_int8(ceil(*px - hx));
-    *y0 = convert_int8(ceil(*py - hy));
+    *x0 = ewa_ceil_int8(*px - hx);
+    *y0 = ewa_ceil_int8(*py - hy);
     return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 & convert_float8(*x0) + 3.f < c &
            convert_float8(*y0) + 3.f < r;
 }
@@ -774,7 +774,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
         // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
         // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
-        L0 = clamp(convert_int8(floor(level)), 0, top);
+        L0 = clamp(ewa_floor_int8(level), 0, top);
         t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
         ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
                            &fpy, fV);

@@ -42,10 +42,10 @@ inline bool ewa_forward_map(const ewa_splat_args* args, __global const float2* m
 // |px - x| <= hx and |py - y| <= hy.
 inline int4 ewa_splat_tiles(const ewa_splat_args* args, float8 fp) {
     if (!(fp.FP_HX >= 0.f)) return (int4)(0, 0, -1, -1);
-    int px0 = max((int)ceil(fp.FP_X - fp.FP_HX), 0);
-    int px1 = min((int)floor(fp.FP_X + fp.FP_HX), args->dst_cols - 1);
-    int py0 = max((int)ceil(fp.FP_Y - fp.FP_HY), args->band_y0);
-    int py1 = min((int)floor(fp.FP_Y + fp.FP_HY), args->band_y0 + args->band_rows - 1);
+    int px0 = max(ewa_ceil_int(fp.FP_X - fp.FP_HX), 0);
+    int px1 = min(ewa_floor_int(fp.FP_X + fp.FP_HX), args->dst_cols - 1);
+    int py0 = max(ewa_ceil_int(fp.FP_Y - fp.FP_HY), args->band_y0);
+    int py1 = min(ewa_floor_int(fp.FP_Y + fp.FP_HY), args->band_y0 + args->band_rows - 1);
     if (px0 > px1 || py0 > py1) return (int4)(0, 0, -1, -1);
     return (int4)(px0, py0 - args->band_y0, px1, py1 - args->band_y0) / EWA_SPLAT_TILE;
 }
@@ -166,8 +166,8 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
                        : ewa_load(src, real ? e : EWA_SPLAT_RING_INDEX(e));  // its own inverse
         float inv_a = 1.f / fp.FP_A, b_over_a = fp.FP_B * inv_a;
         float a_r2 = fp.FP_A * args.cutoff2, inv_det = fp.FP_A * fp.FP_C - fp.FP_B * fp.FP_B;
-        int row0 = max((int)ceil(fp.FP_Y - fp.FP_HY), py0);
-        int row1 = min((int)floor(fp.FP_Y + fp.FP_HY), py_end - 1);
+        int row0 = max(ewa_ceil_int(fp.FP_Y - fp.FP_HY), py0);
+        int row1 = min(ewa_floor_int(fp.FP_Y + fp.FP_HY), py_end - 1);
         for (int py = row0; py <= row1; ++py) {
             // The pixels of this row inside the ellipse a dx^2 + 2 b dx dy + c dy^2 <= r^2.
             float dy = (float)py - fp.FP_Y;

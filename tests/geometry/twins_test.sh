@@ -12,6 +12,10 @@ cd "$1"
 # Kernel-only helpers: how the kernels lay out work that the reference does directly.
 declare -A KERNEL_ONLY=(
     [ewa_mod]="integer modulo by a float quotient; the reference uses %"
+    [ewa_ceil_int]="ceil to int without PoCL's branchy scalar ceil; the reference uses std::ceil"
+    [ewa_floor_int]="as ewa_ceil_int, for floor"
+    [ewa_ceil_int8]="ewa_ceil_int for eight values"
+    [ewa_floor_int8]="ewa_floor_int for eight values"
     [ewa_load]="CN channels of a stored texel; the reference reads cv::Mat"
     [ewa_load_float]="CN channels of a float level texel; as ewa_load"
     [ewa_line_intervals8]="eight lines of ewa_line_interval at once, as vectors"
