@@ -222,7 +222,11 @@ void createDestination(cv::OutputArray dst, cv::Size size, int type, int border,
 cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
     if (dst.kind() == cv::_InputArray::MAT || dst.kind() == cv::_InputArray::UMAT) {
         cv::Mat d = dst.getMat();
-        if (!d.empty() && d.datastart == src.datastart) return src.clone();
+        // Any shared byte: the same image, ROIs of one, or headers over overlapping memory
+        // (the kernels may read the source in place, on a device that works in host memory).
+        if (!d.empty() && src.datastart < d.dataend && d.datastart < src.dataend) {
+            return src.clone();
+        }
     }
     return src;
 }

@@ -47,7 +47,8 @@ cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
 void createDestination(cv::OutputArray dst, cv::Size size, int type, int border,
                        const cv::Scalar& border_value);
 
-// src, or a copy of it when it aliases dst (in place calls read the source from the copy).
+// src, or a copy of it when it shares memory with dst (in place calls, and headers over
+// overlapping memory, read the source from the copy).
 cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst);
 
 }  // namespace detail

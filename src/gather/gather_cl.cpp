@@ -118,9 +118,7 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
         in.buffer = prepared->deviceImage(ctx, &uploads);
         if (plan.float_levels > 0) in.levels = prepared->pyramid(ctx, plan, &pyramid_events).levels;
     } else {
-        in.buffer = cl::Buffer(ctx.context, CL_MEM_READ_ONLY, src_bytes);
-        queue.enqueueWriteBuffer(in.buffer, CL_FALSE, 0, src_bytes, src.data, nullptr,
-                                 ctx.newEvent(&uploads));
+        in.buffer = ctx.inputBuffer(src.data, src_bytes, &uploads);
     }
     ensureLevels(ctx, plan, in, &pyramid_events);
 
@@ -134,7 +132,11 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     cv::Mat out = dst.isContinuous() ? dst : cv::Mat(dst.size(), dst.type());
     if (keep && out.data != dst.data) dst.copyTo(out);
     if (count) counts->create(dst.size(), CV_32SC1);
-    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
+    // Where the device works in host memory each band's buffer is out's rows themselves
+    // (they hold dst's pixels for keep); otherwise one staging buffer, written and read back.
+    cl::Buffer dst_buf;
+    if (!ctx.host_memory)
+        dst_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
                          count ? band_rows * dst.cols * sizeof(cl_int) : sizeof(cl_int));
     ewa_gather_args args = plan.args;
@@ -147,14 +149,23 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
         args.dst_y0 = y0;
         args.band_rows = std::min(band_rows, dst.rows - y0);
         const size_t band_bytes = args.band_rows * row_bytes;
-        if (keep) {
+        if (ctx.host_memory) {
+            dst_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, band_bytes,
+                                 out.ptr(y0));
+        } else if (keep) {
             queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
                                      ctx.newEvent(&uploads));
         }
         enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);
         // Blocking: the next band reuses the buffers.
-        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
-                                ctx.newEvent(&downloads));
+        if (ctx.host_memory) {  // the band's rows made current in out (a copy only if shadowed)
+            void* p = queue.enqueueMapBuffer(dst_buf, CL_TRUE, CL_MAP_READ, 0, band_bytes, nullptr,
+                                             ctx.newEvent(&downloads));
+            queue.enqueueUnmapMemObject(dst_buf, p);
+        } else {
+            queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
+                                    ctx.newEvent(&downloads));
+        }
         if (count) {
             queue.enqueueReadBuffer(count_buf, CL_TRUE, 0,
                                     args.band_rows * dst.cols * sizeof(cl_int), counts->ptr(y0));

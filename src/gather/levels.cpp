@@ -69,9 +69,7 @@ std::vector<cv::Mat> pyramidLevels(cv::InputArray image_, int first, int last, i
     detail::withClErrors([&] {
         Context::Impl& ctx = detail::defaultContext();
         const cv::Mat src = image.isContinuous() ? image : image.clone();
-        const size_t bytes = src.total() * src.elemSize();
-        cl::Buffer buf(ctx.context, CL_MEM_READ_ONLY, bytes);
-        ctx.queue.enqueueWriteBuffer(buf, CL_FALSE, 0, bytes, src.data);
+        cl::Buffer buf = ctx.inputBuffer(src.data, src.total() * src.elemSize(), nullptr);
         cl::Buffer levels = detail::buildPyramid(ctx, plan, buf, src.cols * cn, 0, layout, nullptr);
         for (int L = first; L <= last; ++L) {
             cv::Mat& m = out[L - first];

@@ -252,6 +252,18 @@ std::string poclCacheProblem(const cl::Platform& platform) {
 
 }  // namespace
 
+cl::Buffer Context::Impl::inputBuffer(const void* data, size_t bytes,
+                                      std::vector<cl::Event>* uploads) {
+    if (host_memory) {
+        // Read only: the kernels never write through it, so the const is kept.
+        return cl::Buffer(context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, bytes,
+                          const_cast<void*>(data));
+    }
+    cl::Buffer buffer(context, CL_MEM_READ_ONLY, bytes);
+    queue.enqueueWriteBuffer(buffer, CL_FALSE, 0, bytes, data, nullptr, newEvent(uploads));
+    return buffer;
+}
+
 cl::Program Context::Impl::program(const char* source, const std::string& options) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto key = std::make_pair(source, options);
@@ -280,6 +292,8 @@ Context& Context::instance() {
         impl->device = pd.second;
         impl->context = cl::Context(impl->device);
         impl->queue = cl::CommandQueue(impl->context, impl->device, CL_QUEUE_PROFILING_ENABLE);
+        impl->host_memory = impl->device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE &&
+                            impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU;
         return new Context(std::move(impl));  // lives until exit, like OpenCV's default context
     });
     return *ctx;

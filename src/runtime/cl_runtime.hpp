@@ -22,6 +22,9 @@ struct Context::Impl {
     cl::Context context;
     cl::CommandQueue queue;
     bool profiling = true;  // whether the queue records profiling information
+    // Whether the device works in host memory (a CPU device: PoCL): a buffer can then wrap a
+    // host image (CL_MEM_USE_HOST_PTR) instead of holding a copy of it.
+    bool host_memory = false;
 
     // Where an enqueue should put its event: a new slot in events when the queue profiles
     // (for ewa::lastCallTimings), nullptr otherwise.
@@ -30,6 +33,11 @@ struct Context::Impl {
         events->emplace_back();
         return &events->back();
     }
+
+    // A read-only buffer of the bytes at data, for the commands of one call: the host memory
+    // itself where the device works in it, else a copy uploaded by an enqueued write (its
+    // event in *uploads when profiling). data must stay unchanged until those commands end.
+    cl::Buffer inputBuffer(const void* data, size_t bytes, std::vector<cl::Event>* uploads);
 
     // The program for (source, build options), built at first use and kept. Thread-safe.
     cl::Program program(const char* source, const std::string& options);

@@ -220,11 +220,9 @@ void accumulateBand(SplatRun& run, const ewa_splat_args& args, const SplatBins& 
                                        nullptr, run.ctx.newEvent(&run.kernels));
 }
 
+// src (continuous) must outlive run's commands: the buffer may be its memory.
 void uploadSource(SplatRun& run, const cv::Mat& src) {
-    const size_t src_bytes = src.total() * src.elemSize();
-    run.src = cl::Buffer(run.ctx.context, CL_MEM_READ_ONLY, src_bytes);
-    run.ctx.queue.enqueueWriteBuffer(run.src, CL_FALSE, 0, src_bytes, src.data, nullptr,
-                                     run.ctx.newEvent(&run.uploads));
+    run.src = run.ctx.inputBuffer(src.data, src.total() * src.elemSize(), &run.uploads);
 }
 
 // The destination as the splat writes it: continuous (staging for a ROI), with TRANSPARENT's
@@ -376,12 +374,12 @@ void splatOpenCL(const SplatPlan& plan, const cv::Mat& src, cv::Mat& dst, cv::Ma
         }
         // The plan's geometry: only the source goes up and the accumulation runs.
         const SplatDeviceGeometry::State& state = *kept->state;
+        const cv::Mat continuous = src.isContinuous() ? src : src.clone();  // outlives run
         SplatRun run(state.run.ctx, state.run.samples);
         run.program = state.run.program;
         run.footprints = state.run.footprints;
         run.value_index = state.run.value_index;
         run.table = state.run.table;
-        const cv::Mat continuous = src.isContinuous() ? src : src.clone();
         uploadSource(run, continuous);
         cv::Mat out = stagedDestination(plan, dst, coverage);
         Context::Impl& ctx = run.ctx;

@@ -5,6 +5,7 @@
 
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "api/validate.hpp"
 #include "ewa/ewa.hpp"
@@ -238,6 +239,14 @@ TEST_F(GatherProperties, DstRoiAndInPlace) {
     cv::Mat inplace = src.clone();
     ewa::warpPerspective(inplace, inplace, M, size);
     EXPECT_TRUE(imagesNear(inplace, want, 0, "in place"));
+    // Headers over overlapping memory, one row apart (not one image's ROIs: their datastart
+    // differ), the source's rows as src, written over them shifted.
+    std::vector<uchar> shared((size.height + 1) * size.width * 3);
+    cv::Mat over_src(size, CV_8UC3, shared.data() + size.width * 3);
+    cv::Mat over_dst(size, CV_8UC3, shared.data());
+    src.copyTo(over_src);
+    ewa::warpPerspective(over_src, over_dst, M, size);
+    EXPECT_TRUE(imagesNear(over_dst, want, 0, "overlapping headers"));
     // remap: ROI source and destination, and in place.
     cv::Mat map(size, CV_32FC2);
     for (int y = 0; y < size.height; ++y)
