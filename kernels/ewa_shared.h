@@ -119,6 +119,8 @@ typedef struct {
  * EWA_SPLAT_TILE pixels; one work-group (of one work-item) sums each tile in private
  * memory. */
 #define EWA_SPLAT_TILE 16
+/* Source samples per work-item of ewa_splat_setup (vector lanes). */
+#define EWA_SPLAT_LANES 8
 
 /* The splat's footprint weight exp(-q/2) - exp(-r^2/2) comes from a table of
  * EWA_SPLAT_TABLE_SIZE entries over q in [0, r^2], linearly interpolated (relative error

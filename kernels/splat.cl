@@ -69,33 +69,98 @@ inline int ewa_splat_value_index(const ewa_splat_args* args, int i, int j) {
 #endif
 }
 
-// One work-item per sample k of the extended grid (row-major, args.ext_cols wide).
+// The footprint of a sample mapped to x with Jacobian J (ewa_forward_map), or none (hx < 0).
+inline float8 ewa_splat_footprint(const ewa_splat_args* args, float2 x, float4 J) {
+    // Destination-space variance V = J R J^T + H (DESIGN.md 4.3).
+    float V00, V01, V11, detV;
+    ewa_gaussian_variance(J, args->sigma_r2, args->sigma_h2, &V00, &V01, &V11, &detV);
+    float detJ = J.x * J.w - J.y * J.z;
+    float hx = ewa_half_extent(args->cutoff2, V00), hy = ewa_half_extent(args->cutoff2, V11);
+    // A footprint wider than max_footprint is skipped (false for NaN too): its sample is
+    // magnified so much that it would stall the tile, and cover little.
+    if (!(isfinite(detV) && 2.f * hx <= args->max_footprint && 2.f * hy <= args->max_footprint)) {
+        return (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);
+    }
+    float inv_det = 1.f / detV;
+    return (float8)(x.x, x.y, V11 * inv_det, -V01 * inv_det, V00 * inv_det,
+                    fabs(detJ) * args->weight_scale * rsqrt(detV), hx, hy);
+}
+
+// Sample k's footprint, value index and tile count.
+inline void ewa_splat_store_sample(const ewa_splat_args* args, uint k, int i, int j, float8 fp,
+                                   __global float8* footprints, __global int* value_index,
+                                   __global ulong* tile_counts) {
+    footprints[k] = fp;
+    value_index[k] = ewa_splat_value_index(args, i, j);
+    tile_counts[k] = ewa_splat_tile_count(ewa_splat_tiles(args, fp));
+}
+
+// EWA_SPLAT_LANES consecutive samples of the extended grid (row-major, args.ext_cols wide)
+// per work-item, from k0 = EWA_SPLAT_LANES * id on. A homography's map, Jacobian, variance
+// and footprint run as float8 vectors, one sample per lane (as ewa_projective_map and
+// ewa_splat_footprint, lane by lane); a remap's map is read sample by sample.
 __kernel void ewa_splat_setup(__global const float2* map, __global float8* footprints,
                               __global int* value_index, __global ulong* tile_counts,
                               uint num_samples, const ewa_splat_args args) {
-    uint k = get_global_id(0);
-    if (k >= num_samples) return;
-    int i = (int)(k % (uint)args.ext_cols), j = (int)(k / (uint)args.ext_cols);
-    float8 fp = (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);  // no footprint
-    float2 x;
-    float4 J;
-    if (ewa_forward_map(&args, map, i, j, &x, &J)) {
-        // Destination-space variance V = J R J^T + H (DESIGN.md 4.3).
-        float V00, V01, V11, detV;
-        ewa_gaussian_variance(J, args.sigma_r2, args.sigma_h2, &V00, &V01, &V11, &detV);
-        float detJ = J.x * J.w - J.y * J.z;
-        float hx = ewa_half_extent(args.cutoff2, V00), hy = ewa_half_extent(args.cutoff2, V11);
-        // A footprint wider than max_footprint is skipped (false for NaN too): its sample is
-        // magnified so much that it would stall the tile, and cover little.
-        if (isfinite(detV) && 2.f * hx <= args.max_footprint && 2.f * hy <= args.max_footprint) {
-            float inv_det = 1.f / detV;
-            fp = (float8)(x.x, x.y, V11 * inv_det, -V01 * inv_det, V00 * inv_det,
-                          fabs(detJ) * args.weight_scale * rsqrt(detV), hx, hy);
-        }
+    uint k0 = get_global_id(0) * EWA_SPLAT_LANES;
+    if (k0 >= num_samples) return;
+    int n = (int)min((uint)EWA_SPLAT_LANES, num_samples - k0);
+    int is[EWA_SPLAT_LANES], js[EWA_SPLAT_LANES];
+    for (int l = 0; l < EWA_SPLAT_LANES; ++l) {
+        uint k = min(k0 + (uint)l, num_samples - 1);
+        is[l] = (int)(k % (uint)args.ext_cols);
+        js[l] = (int)(k / (uint)args.ext_cols);
     }
-    footprints[k] = fp;
-    value_index[k] = ewa_splat_value_index(&args, i, j);
-    tile_counts[k] = ewa_splat_tile_count(ewa_splat_tiles(&args, fp));
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY
+    const float* H = args.M;
+    float8 x = convert_float8(vload8(0, is) - args.ring);
+    float8 y = convert_float8(vload8(0, js) - args.ring);
+    float8 p2 = H[6] * x + H[7] * y + H[8];
+    int8 ok = p2 > EWA_HORIZON_EPS * (fabs(H[6] * x) + fabs(H[7] * y) + fabs(H[8]));
+    float8 px = (H[0] * x + H[1] * y + H[2]) / p2;
+    float8 py = (H[3] * x + H[4] * y + H[5]) / p2;
+    ok &= fabs(px) < EWA_COORD_LIMIT & fabs(py) < EWA_COORD_LIMIT;
+    float8 J0 = (H[0] - px * H[6]) / p2, J1 = (H[1] - px * H[7]) / p2;
+    float8 J2 = (H[3] - py * H[6]) / p2, J3 = (H[4] - py * H[7]) / p2;
+    float s2 = args.sigma_r2, t2 = args.sigma_h2;  // ewa_gaussian_variance(J, R, H)
+    float8 V00 = s2 * (J0 * J0 + J1 * J1) + t2, V01 = s2 * (J0 * J2 + J1 * J3);
+    float8 V11 = s2 * (J2 * J2 + J3 * J3) + t2;
+    float8 detJ = J0 * J3 - J1 * J2;
+    float8 detV = s2 * s2 * detJ * detJ + t2 * (V00 + V11 - t2);
+    float8 hx = sqrt(args.cutoff2 * V00), hy = sqrt(args.cutoff2 * V11);
+    ok &= isfinite(detV) & 2.f * hx <= args.max_footprint & 2.f * hy <= args.max_footprint;
+    float8 inv_det = 1.f / detV;
+    float8 fa = V11 * inv_det, fb = -V01 * inv_det, fc = V00 * inv_det;
+    float8 fw = fabs(detJ) * args.weight_scale * rsqrt(detV);
+    float8 none = (float8)(0.f);
+    // One sample per row: lane l of each quantity.
+    float q[8][EWA_SPLAT_LANES];
+    vstore8(select(none, px, ok), 0, q[0]);
+    vstore8(select(none, py, ok), 0, q[1]);
+    vstore8(select(none, fa, ok), 0, q[2]);
+    vstore8(select(none, fb, ok), 0, q[3]);
+    vstore8(select(none, fc, ok), 0, q[4]);
+    vstore8(select(none, fw, ok), 0, q[5]);
+    vstore8(select((float8)(-1.f), hx, ok), 0, q[6]);
+    vstore8(select((float8)(-1.f), hy, ok), 0, q[7]);
+    for (int l = 0; l < n; ++l) {
+        float8 fp =
+            (float8)(q[0][l], q[1][l], q[2][l], q[3][l], q[4][l], q[5][l], q[6][l], q[7][l]);
+        ewa_splat_store_sample(&args, k0 + (uint)l, is[l], js[l], fp, footprints, value_index,
+                               tile_counts);
+    }
+#else
+    for (int l = 0; l < n; ++l) {
+        float8 fp = (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);  // no footprint
+        float2 x;
+        float4 J;
+        if (ewa_forward_map(&args, map, is[l], js[l], &x, &J)) {
+            fp = ewa_splat_footprint(&args, x, J);
+        }
+        ewa_splat_store_sample(&args, k0 + (uint)l, is[l], js[l], fp, footprints, value_index,
+                               tile_counts);
+    }
+#endif
 }
 
 // The tile counts of a later band (ewa_splat_setup counts the first).

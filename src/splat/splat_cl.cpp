@@ -154,7 +154,7 @@ cl_ulong setUpFootprints(SplatRun& run, const SplatPlan& plan, const ewa_splat_a
     setup.setArg(3, run.first_pair);
     setup.setArg(4, static_cast<cl_uint>(run.samples));
     setup.setArg(5, sizeof(args), &args);  // the band: all of dst
-    enqueue1D(ctx, setup, run.samples, &run.kernels);
+    enqueue1D(ctx, setup, ceilDiv(run.samples, EWA_SPLAT_LANES), &run.kernels);
     cl_ulong pairs = scanPairs(run, args, false);
     if (pairs > static_cast<cl_ulong>(kMaxSplatPairs)) {
         CV_Error(cv::Error::StsOutOfRange,
