@@ -39,6 +39,8 @@ declare -A KERNEL_ONLY=(
     [ewa_splat_tiles]="binning into tiles; the reference scatters directly"
     [ewa_splat_tile_count]="as ewa_splat_tiles"
     [ewa_splat_value_index]="where a sample's value lies; the reference's ewa_splat_value reads it"
+    [ewa_splat_footprint]="a sample's conic, weight and box; the reference's splatSample has them inline"
+    [ewa_splat_store_sample]="a set-up sample's three outputs; the reference splats each sample directly"
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
 )
 
