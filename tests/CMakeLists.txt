@@ -38,6 +38,21 @@ ewa_test(runtime/progress_test)
 ewa_test(homography/homography_test)
 ewa_test(plan/warp_plan_test)
 
+# Tests of the images' ways in and out again with device copies (EWA_HOST_BUFFERS=0): the
+# path of a device that does not work in host memory (uploads, staged bands, read-backs).
+function(ewa_device_copies_test name filter)
+    add_test(NAME ${name}_device_copies COMMAND ${name} --gtest_filter=${filter})
+    set_tests_properties(${name}_device_copies PROPERTIES ENVIRONMENT
+                         "${EWA_TEST_ENV};EWA_HOST_BUFFERS=0")
+endfunction()
+ewa_device_copies_test(properties_test
+    "*DstRoiAndInPlace:*TransparentFillsADestinationItAllocates:*PreparedSourceReusesItsPyramid")
+ewa_device_copies_test(splat_properties_test
+    "*BitIdenticalFromRunToRun:*TransparentLeavesUncoveredPixelsAlone:*ReferenceBackendAndRoisAndInPlace")
+ewa_device_copies_test(warp_plan_test "*PerspectiveEqualsTheOneShotCallForEveryBorderAndFilter")
+ewa_device_copies_test(reliability_test "*BandedGatherEqualsOneLaunch:*BandedSplatEqualsOneLaunch")
+ewa_device_copies_test(levels_test "*WarpFromLevelEqualsTheWholeWarpWhereItWrites")
+
 ewa_test(cli/cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
 add_dependencies(cli_formats_test ewa-warp)

@@ -292,8 +292,11 @@ Context& Context::instance() {
         impl->device = pd.second;
         impl->context = cl::Context(impl->device);
         impl->queue = cl::CommandQueue(impl->context, impl->device, CL_QUEUE_PROFILING_ENABLE);
+        // EWA_HOST_BUFFERS=0 keeps device copies there too (the path of other devices).
+        const char* host_buffers = std::getenv("EWA_HOST_BUFFERS");
         impl->host_memory = impl->device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE &&
-                            impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU;
+                            impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU &&
+                            !(host_buffers && std::string(host_buffers) == "0");
         return new Context(std::move(impl));  // lives until exit, like OpenCV's default context
     });
     return *ctx;
