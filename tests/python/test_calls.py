@@ -199,6 +199,11 @@ def test_in_place_call_reads_the_source_before_writing():
     same = src.copy()
     assert ewa.warpPerspective(same, M, dst=same) is same
     np.testing.assert_array_equal(same, expected)
+    # Views one row apart of one buffer: the source as read before any pixel is written.
+    shared = np.zeros((41, 40, 3), np.uint8)
+    shared[1:] = src
+    ewa.warpPerspective(shared[1:], M, dst=shared[:-1])
+    np.testing.assert_array_equal(shared[:-1], expected)
 
 
 def test_params_defaults_and_keywords():
