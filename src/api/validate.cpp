@@ -65,24 +65,26 @@ void checkSourceShape(cv::Size size, int type, int dims) {
     }
 }
 
+void checkFloatValues(const cv::Mat& image, const char* name) {
+    // The kernels sum weighted texels in float: one NaN or Inf would spread to every pixel
+    // whose ellipse holds it, and values near FLT_MAX overflow the sums.
+    cv::Point where;
+    if (!cv::checkRange(image, true, &where, -kMaxFloatValue, kMaxFloatValue)) {
+        const float* px = image.ptr<float>(where.y) + where.x * image.channels();
+        float bad = px[0];
+        for (int c = 0; c < image.channels(); ++c) {
+            if (!(std::abs(px[c]) <= kMaxFloatValue)) bad = px[c];
+        }
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: %s holds %g at pixel (%d, %d): float images must be finite "
+                            "and within +-%g",
+                            name, bad, where.x, where.y, kMaxFloatValue));
+    }
+}
+
 void checkSource(const cv::Mat& src) {
     checkSourceShape(src.empty() ? cv::Size() : src.size(), src.type(), src.empty() ? 2 : src.dims);
-    if (src.depth() == CV_32F) {
-        // The kernels sum weighted texels in float: one NaN or Inf would spread to every
-        // pixel whose ellipse holds it, and values near FLT_MAX overflow the sums.
-        cv::Point where;
-        if (!cv::checkRange(src, true, &where, -kMaxFloatValue, kMaxFloatValue)) {
-            const float* px = src.ptr<float>(where.y) + where.x * src.channels();
-            float bad = px[0];
-            for (int c = 0; c < src.channels(); ++c) {
-                if (!(std::abs(px[c]) <= kMaxFloatValue)) bad = px[c];
-            }
-            CV_Error(cv::Error::StsBadArg,
-                     cv::format("ewa: src (CV_32F) holds %g at pixel (%d, %d): float sources "
-                                "must be finite and within +-%g",
-                                bad, where.x, where.y, kMaxFloatValue));
-        }
-    }
+    if (src.depth() == CV_32F) checkFloatValues(src, "src (CV_32F)");
 }
 
 void checkParams(const Params& p) {

@@ -12,6 +12,9 @@ namespace detail {
 
 // Checks src and params; throws cv::Exception naming the problem.
 void checkSource(const cv::Mat& src);
+// A CV_32F image (name it in the message) finite and within +-1e30, or StsBadArg naming the
+// pixel and its value.
+void checkFloatValues(const cv::Mat& image, const char* name);
 void checkSourceShape(cv::Size size, int type, int dims);
 // An image's sides (named `name`): positive and within the kernels' coordinate limit.
 void checkImageSides(cv::Size size, const char* name);

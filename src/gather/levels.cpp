@@ -119,10 +119,7 @@ void warpPerspectiveFromLevel(cv::InputArray level_image, int level, cv::Size im
                             plan.layout.sizes[level].width, plan.layout.sizes[level].height, cn));
     }
     // Float levels hold the working space's values: finite, as a float source must be.
-    if (!cv::checkRange(stored, true, nullptr, -1e30, 1e30)) {
-        CV_Error(cv::Error::StsBadArg,
-                 "ewa: level_image holds a value that is not finite or beyond +-1e30");
-    }
+    detail::checkFloatValues(stored, "level_image");
     detail::startAtLevel(plan, level, params.device_memory_budget);
     cv::Mat dst = dst_.getMat();
     detail::gatherOpenCL(plan, stored, dst, nullptr);

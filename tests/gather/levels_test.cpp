@@ -146,7 +146,8 @@ TEST_F(LevelsTest, BadArgumentsAreRefused) {
                             "must be an allocated 2D image");
     cv::Mat bad = L.clone();
     bad.at<float>(3, 3) = std::numeric_limits<float>::quiet_NaN();
-    ewa_test::expectRefused([&] { from(bad, 2, dst, params); }, cv::Error::StsBadArg, "not finite");
+    ewa_test::expectRefused([&] { from(bad, 2, dst, params); }, cv::Error::StsBadArg,
+                            "level_image holds nan at pixel (1, 3)");
     ewa::Params flat;
     flat.pyramid = false;
     ewa_test::expectRefused([&] { from(L, 2, dst, flat); }, cv::Error::StsBadArg,
