@@ -75,6 +75,16 @@ double ewa_filter_level(const Level& level, const GatherPlan& plan, double u, do
         hi->v[ch] = -HUGE_VAL;
     }
     double half_v = ewa_half_extent(f.cutoff2, V11);
+    // An ellipse reaching beyond +-2^30 texels names no texel a level holds: a position that
+    // a degenerate map puts beyond what double can fold (past 2^53 periods), or a footprint
+    // as wide. It gets no weight, and its bounds are not converted to int (out of range, that
+    // is undefined) nor walked.
+    constexpr double kMaxReach = 1073741824.0;
+    if (!(std::abs(v) + half_v < kMaxReach &&
+          std::abs(u) + ewa_half_extent(f.cutoff2, V00) < kMaxReach)) {
+        *acc = Vec4();
+        return 0;
+    }
     int j0 = static_cast<int>(std::ceil(v - half_v)), j1 = static_cast<int>(std::floor(v + half_v));
     if (border == EWA_BORDER_TRANSPARENT) {
         j0 = std::max(j0, 0);
