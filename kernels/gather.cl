@@ -758,7 +758,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         float8 detK = K0 * K3 - K1 * K2;
         float8 detV = s2 * s2 * detK * detK + t2 * (V00 + V11 - t2);
         float8 d = 0.5f * (V00 - V11);
-        ok &= isfinite(V00 + V11 + detV) & fmax(fabs(d), fabs(V01)) < 1e18f;
+        ok &= isfinite(V00 + V11 + detV) & (fmax(fabs(d), fabs(V01)) < 1e18f);
         // Anisotropy clamp and level choice (ewa_sample_pyramid).
         float8 lmax = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
         float8 lmin = detV / lmax;
@@ -792,7 +792,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     if (blend) {  // some pixel blends in the next level
         cu = cpx;
         cv = cpy;
-        fits &= t == 0.f |
+        fits &= (t == 0.f) |
                 ewa_window_fits8(args, min(L0 + 1, top), chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
     }
 

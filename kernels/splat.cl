@@ -21,6 +21,8 @@
 #define FP_W s5
 #define FP_HX s6
 #define FP_HY s7
+// A sample without a footprint (negative half sides: it touches no tile).
+#define EWA_NO_FOOTPRINT ((float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f))
 
 // The forward map at source sample (u, v): destination position x and Jacobian J = dx/du.
 // Returns false when the sample has no destination point (behind the camera, invalid map).
@@ -79,7 +81,7 @@ inline float8 ewa_splat_footprint(const ewa_splat_args* args, float2 x, float4 J
     // A footprint wider than max_footprint is skipped (false for NaN too): its sample is
     // magnified so much that it would stall the tile, and cover little.
     if (!(isfinite(detV) && 2.f * hx <= args->max_footprint && 2.f * hy <= args->max_footprint)) {
-        return (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);
+        return EWA_NO_FOOTPRINT;
     }
     float inv_det = 1.f / detV;
     return (float8)(x.x, x.y, V11 * inv_det, -V01 * inv_det, V00 * inv_det,
@@ -128,7 +130,7 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float8* footp
     float8 detJ = J0 * J3 - J1 * J2;
     float8 detV = s2 * s2 * detJ * detJ + t2 * (V00 + V11 - t2);
     float8 hx = sqrt(args.cutoff2 * V00), hy = sqrt(args.cutoff2 * V11);
-    ok &= isfinite(detV) & 2.f * hx <= args.max_footprint & 2.f * hy <= args.max_footprint;
+    ok &= isfinite(detV) & (2.f * hx <= args.max_footprint) & (2.f * hy <= args.max_footprint);
     float8 inv_det = 1.f / detV;
     float8 fa = V11 * inv_det, fb = -V01 * inv_det, fc = V00 * inv_det;
     float8 fw = fabs(detJ) * args.weight_scale * rsqrt(detV);
@@ -151,7 +153,7 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float8* footp
     }
 #else
     for (int l = 0; l < n; ++l) {
-        float8 fp = (float8)(0.f, 0.f, 0.f, 0.f, 0.f, 0.f, -1.f, -1.f);  // no footprint
+        float8 fp = EWA_NO_FOOTPRINT;
         float2 x;
         float4 J;
         if (ewa_forward_map(&args, map, is[l], js[l], &x, &J)) {

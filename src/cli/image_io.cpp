@@ -457,21 +457,21 @@ std::string AtomicWriter::reserve(const std::string& path) {
     // exists is an ewa temporary left by a killed earlier process with the same pid.
     const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
     static unsigned counter = 0;
+    if (pending_.size() == kMaxTemporaries) {
+        throw UsageError("cannot write '" + path + "': more than " +
+                         std::to_string(kMaxTemporaries) + " outputs at once");
+    }
     std::vector<std::string> temporaries;
     for (const Pending& p : pending_) temporaries.push_back(p.temporary);
     std::string name;
     int fd = -1;
-    for (int attempt = 0; fd < 0; ++attempt) {
+    for (int attempt = 0;; ++attempt) {
         name =
             (dir / (".ewa-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ext))
                 .string();
         if (name.size() >= kMaxTemporaryPath) {
             throw UsageError("cannot write '" + path + "': its temporary file's path would be " +
                              "longer than " + std::to_string(kMaxTemporaryPath - 1) + " bytes");
-        }
-        if (pending_.size() == kMaxTemporaries) {
-            throw UsageError("cannot write '" + path + "': more than " +
-                             std::to_string(kMaxTemporaries) + " outputs at once");
         }
         temporaries.push_back(name);
         registerTemporaries(temporaries);
