@@ -28,7 +28,7 @@ expect_error() {
     if ! grep -qi -- "$needle" "$WORK/err.txt"; then
         bad "$name: message '$(cat "$WORK/err.txt")' lacks '$needle'"; return; fi
     if [ -n "$output" ] && [ -e "$output" ]; then bad "$name: $output was written"; return; fi
-    if ls -a "$(dirname "${output:-$WORK/x}")" | grep -q '^\.ewa-tmp'; then
+    if ls -a "$(dirname "${output:-$WORK/x}")" | grep -q '^\.ewa-'; then
         bad "$name: temporary file left behind"; return; fi
     ok
 }
@@ -255,22 +255,33 @@ is_png "$LONG" || bad "long output name: not written"
 expect_error "coverage jpeg" "JPEG cannot hold 16-bit" "$WORK/cj.png" "$IN" "$WORK/cj.png" \
     --matrix "$ID" --mode forward --coverage "$WORK/cj.jpg"
 # A signal while the output is being encoded removes the temporary file and writes nothing:
-# SIGTERM is sent as soon as the temporary appears.
+# SIGTERM is sent as soon as the temporary appears. The photo scaled up to 4000x3000 takes about
+# a second to encode; the poll is bash builtins only (a glob, and read -t on a pipe nobody
+# writes as its sleep), so a loaded machine cannot starve it past that window, and a run that
+# still finishes unseen is tried again.
 mkdir -p "$WORK/sig"
-"$BIN" "$IN" "$WORK/sig/out.png" --matrix "$ID" --size 4000x3000 --quiet >/dev/null 2>&1 &
-pid=$!
+exec {nap}<> <(:)
 seen=0
-for _ in $(seq 4000); do
-    if ls -a "$WORK/sig" | grep -q '^\.ewa-'; then seen=1; break; fi
-    sleep 0.005
+for attempt in 1 2 3 4 5; do
+    rm -f "$WORK/sig/out.png"
+    "$BIN" "$WORK/demo/demo_page_photo.png" "$WORK/sig/out.png" \
+        --matrix "3.125,0,0,0,4.1667,0,0,0,1" --size 4000x3000 --quiet >/dev/null 2>&1 &
+    pid=$!
+    while kill -0 "$pid" 2>/dev/null; do
+        temporaries=("$WORK"/sig/.ewa-*)
+        if [ -e "${temporaries[0]}" ]; then seen=1; break; fi
+        read -t 0.002 -u "$nap"
+    done
+    kill -TERM "$pid" 2>/dev/null
+    wait "$pid"
+    rc=$?
+    [ "$seen" -eq 1 ] && break
 done
-kill -TERM "$pid" 2>/dev/null
-wait "$pid"
-rc=$?
+exec {nap}<&-
 [ "$rc" -eq 143 ] || bad "signal: exit $rc, expected 143 (SIGTERM)"
 ls -a "$WORK/sig" | grep -q '^\.ewa-' && bad "signal: temporary file left"
 [ -e "$WORK/sig/out.png" ] && bad "signal: output written"
-[ "$seen" -eq 1 ] && ok || bad "signal: the temporary file never appeared"
+[ "$seen" -eq 1 ] && ok || bad "signal: the temporary file never appeared in 5 runs"
 
 # Filters, alpha, linear light.
 for filter in gaussian robidoux lanczos; do
