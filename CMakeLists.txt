@@ -86,25 +86,34 @@ target_compile_options(ewa PRIVATE -Wall -Wextra -Wpedantic)
 
 # Procedural scenes for the demo, tests and benchmarks (not part of the installed library).
 add_library(ewa_scenes STATIC src/scenes/scenes.cpp)
-target_link_libraries(ewa_scenes PUBLIC ${OpenCV_LIBS})
+target_link_libraries(ewa_scenes PUBLIC opencv_core opencv_imgproc)
 target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
 
-# The CLI's option parsing and image files, also linked by the fuzz targets.
-add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp)
-target_link_libraries(ewa_cli_options PUBLIC ewa opencv_imgcodecs)
+# The CLI's option parsing, image files and modules, also linked by the fuzz targets.
+add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp src/cli/modules.cpp)
+target_link_libraries(ewa_cli_options PUBLIC ewa ${CMAKE_DL_LIBS})
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
+# Where an installed ewa-warp finds its modules, from its own folder; the build tree's
+# programs (tests, fuzz targets) find them in the build folder.
+include(GNUInstallDirs)
+file(RELATIVE_PATH EWA_MODULES_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
+     "/prefix/${CMAKE_INSTALL_LIBDIR}/ewa")
+target_compile_definitions(ewa_cli_options PRIVATE EWA_MODULES_FROM_BIN="${EWA_MODULES_FROM_BIN}"
+                                                   EWA_MODULES_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(ewa_cli_options ewa_imgcodecs)
 
 # The tool's whole run (runTool), for its executable and the command-line fuzz target.
 add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp src/cli/batch.cpp
                          src/cli/progress.cpp src/cli/warp_setup.cpp src/cli/video.cpp
                          src/cli/video_io.cpp)
-target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes ${CMAKE_DL_LIBS})
-# Where an installed ewa-warp finds the video module, from its own folder.
-include(GNUInstallDirs)
-file(RELATIVE_PATH EWA_VIDEOIO_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
-     "/prefix/${CMAKE_INSTALL_LIBDIR}/ewa")
-target_compile_definitions(ewa_cli_tool PRIVATE EWA_VIDEOIO_FROM_BIN="${EWA_VIDEOIO_FROM_BIN}")
+target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes)
+add_dependencies(ewa_cli_tool ewa_videoio)
+
+# OpenCV's imgcodecs, in a module the tool loads at its first image (src/cli/codecs_module.cpp).
+add_library(ewa_imgcodecs MODULE src/cli/codecs_module.cpp)
+target_link_libraries(ewa_imgcodecs PRIVATE opencv_imgcodecs opencv_core)
+target_compile_options(ewa_imgcodecs PRIVATE -Wall -Wextra -Wpedantic)
 
 # OpenCV's videoio, in a module the tool loads only for videos (src/cli/video_io.hpp); OpenCV's
 # package defines a target for every module it has.
@@ -119,15 +128,13 @@ target_compile_options(ewa_cli_tool PRIVATE -Wall -Wextra -Wpedantic)
 
 add_executable(ewa-warp src/cli/main.cpp)
 target_link_libraries(ewa-warp PRIVATE ewa_cli_tool)
-add_dependencies(ewa-warp ewa_videoio)
 target_compile_options(ewa-warp PRIVATE -Wall -Wextra -Wpedantic)
 
-include(GNUInstallDirs)
 install(TARGETS ewa ewa-warp EXPORT ewaTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS ewa_videoio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/ewa)
+install(TARGETS ewa_imgcodecs ewa_videoio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/ewa)
 install(DIRECTORY include/ewa DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT ewaTargets NAMESPACE ewa:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ewa)
 include(CMakePackageConfigHelpers)

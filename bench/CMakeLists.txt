@@ -1,7 +1,7 @@
 find_package(benchmark REQUIRED)
 
 add_executable(ewa_quality quality.cpp)
-target_link_libraries(ewa_quality PRIVATE ewa ewa_scenes)
+target_link_libraries(ewa_quality PRIVATE ewa ewa_scenes opencv_imgcodecs)
 
 add_executable(ewa_gather_bench gather_bench.cpp)
 target_link_libraries(ewa_gather_bench PRIVATE ewa ewa_scenes benchmark::benchmark)

@@ -9,7 +9,7 @@ set(EWA_TEST_ENV "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl_cache"
                  "EWA_KERNEL_CACHE=${CMAKE_BINARY_DIR}/ewa_kernel_cache")
 
 add_library(ewa_test_support STATIC support/test_util.cpp)
-target_link_libraries(ewa_test_support PUBLIC ewa ewa_scenes GTest::gtest)
+target_link_libraries(ewa_test_support PUBLIC ewa ewa_scenes opencv_imgcodecs GTest::gtest)
 target_include_directories(ewa_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support
                                                    ${CMAKE_SOURCE_DIR}/src)
 

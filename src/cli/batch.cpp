@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <tuple>
@@ -44,7 +43,7 @@ void checkOutDir(const Options& o) {
     if (::stat(o.out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
         throw UsageError("--out-dir: '" + o.out_dir + "' is not an existing folder");
     }
-    if (!o.format.empty() && !cv::haveImageWriter("x." + o.format)) {
+    if (!o.format.empty() && !haveImageWriter("x." + o.format)) {
         throw UsageError("--format: no image encoder for '" + o.format + "'");
     }
 }
@@ -65,7 +64,7 @@ int runBatch(const Options& o) {
         item.input = o.inputs[next++];
         try {
             item.output = outputPath(o, item.input);
-            if (!cv::haveImageWriter(item.output)) {
+            if (!haveImageWriter(item.output)) {
                 throw UsageError("cannot write '" + item.output +
                                  "': no image encoder for its extension");
             }

@@ -1,5 +1,6 @@
 #include "image_io.hpp"
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -16,8 +17,9 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // its constants only: the codecs are in the module
 
+#include "modules.hpp"
 #include "options.hpp"
 
 namespace ewa_cli {
@@ -31,6 +33,34 @@ std::string lowerExtension(const std::string& path) {
 }
 
 namespace {
+
+// OpenCV's imgcodecs, through libewa_imgcodecs.so (codecs_module.cpp), opened at the first
+// image read or written.
+struct Codecs {
+    int (*read)(const char*, cv::Mat*) = nullptr;
+    int (*write)(const char*, const cv::Mat*, const int*, int) = nullptr;
+    int (*have_writer)(const char*) = nullptr;
+};
+
+const Codecs& codecs() {
+    static Codecs c;
+    static std::once_flag once;
+    static std::string error;
+    std::call_once(once, [] {
+        void* handle = openModule("libewa_imgcodecs.so", &error);
+        if (!handle) return;
+        c.read = reinterpret_cast<decltype(c.read)>(::dlsym(handle, "ewa_codecs_read"));
+        c.write = reinterpret_cast<decltype(c.write)>(::dlsym(handle, "ewa_codecs_write"));
+        c.have_writer =
+            reinterpret_cast<decltype(c.have_writer)>(::dlsym(handle, "ewa_codecs_have_writer"));
+        if (!c.read || !c.write || !c.have_writer) error = "its entry points are missing";
+    });
+    if (!c.read || !c.write || !c.have_writer) {
+        throw UsageError("image support (libewa_imgcodecs.so, installed beside ewa-warp) is " +
+                         std::string(error == "missing" ? error : "broken: " + error));
+    }
+    return c;
+}
 
 // What a format keeps: its depths (CV_8U, CV_16U, CV_32F as bits 1, 2, 4) and channel
 // counts (1, 3, 4 as bits 1, 2, 4).
@@ -309,6 +339,8 @@ FILE* toolStderr() {
     return stream;
 }
 
+bool haveImageWriter(const std::string& path) { return codecs().have_writer(path.c_str()) != 0; }
+
 cv::Mat readImage(const std::string& path) {
     struct stat st;
     if (::stat(path.c_str(), &st) != 0) {
@@ -346,12 +378,11 @@ cv::Mat readImage(const std::string& path) {
         throw UsageError("cannot read image '" + path +
                          "': the JPEG is truncated (no end-of-image marker after its data)");
     }
+    const Codecs& c = codecs();
     cv::Mat src;
-    try {
+    {
         QuietStderr quiet;  // the decoders' own warnings: our message replaces them
-        src = cv::imread(path, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception&) {
-        src.release();
+        c.read(path.c_str(), &src);
     }
     if (src.empty()) {
         throw UsageError("cannot read image '" + path + "': not an image OpenCV can decode");
@@ -501,9 +532,10 @@ std::string AtomicWriter::reserve(const std::string& path) {
 }
 
 void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
-    if (!cv::haveImageWriter(path)) {
+    if (!haveImageWriter(path)) {
         throw UsageError("cannot write '" + path + "': no image encoder for its extension");
     }
+    const Codecs& c = codecs();
     const std::string temporary = reserve(path);
     std::vector<int> params;
     const std::string lower = lowerExtension(path);
@@ -511,11 +543,9 @@ void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
         params = {cv::IMWRITE_TIFF_COMPRESSION, 5};  // LZW: lossless for every depth
     }
     bool ok = false;
-    try {
+    {
         QuietStderr quiet;
-        ok = cv::imwrite(temporary, img, params);
-    } catch (const cv::Exception&) {
-        ok = false;
+        ok = c.write(temporary.c_str(), &img, params.data(), static_cast<int>(params.size())) != 0;
     }
     if (!ok) {
         discard();

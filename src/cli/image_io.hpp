@@ -41,6 +41,9 @@ std::string lowerExtension(const std::string& path);
 // Sets the pixel budget every later readImage enforces. Call once, before the first read.
 void setInputPixelBudget(long long pixels);
 
+// Whether OpenCV here has an encoder for path's extension (cv::haveImageWriter).
+bool haveImageWriter(const std::string& path);
+
 // The image at path as it is stored (depth and alpha kept). Throws UsageError naming the
 // problem: no such file, a directory or other non-regular file, more pixels than the budget,
 // a truncated JPEG, or data no decoder here reads.

@@ -1,9 +1,15 @@
 // ewa-warp: warp an image by a homography (given, or fitted to point pairs) with EWA.
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-    return ewa_cli::runTool(std::vector<std::string>(argv + 1, argv + argc));
+    const int rc = ewa_cli::runTool(std::vector<std::string>(argv + 1, argv + argc));
+    // Every output is complete and renamed into place by now: the process ends without tearing
+    // down the ~150 shared libraries' static state (OpenCV's codecs, PoCL's device threads).
+    std::fflush(nullptr);
+    std::_Exit(rc);
 }

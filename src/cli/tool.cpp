@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <memory>
 #include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
@@ -48,7 +47,7 @@ int runWarp(ewa_cli::Options o) {
     // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
     for (const std::string& out : {o.output, o.compare, o.coverage}) {
         if (out.empty()) continue;
-        if (!cv::haveImageWriter(out)) {
+        if (!ewa_cli::haveImageWriter(out)) {
             throw UsageError("cannot write '" + out + "': no image encoder for its extension");
         }
         ewa_cli::checkOutputName(out);

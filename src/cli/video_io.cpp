@@ -3,22 +3,18 @@
 
 #include <dlfcn.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
-#include <climits>
 #include <cstring>
-#include <filesystem>
 #include <map>
 #include <mutex>
 
 #include "image_io.hpp"
+#include "modules.hpp"
 #include "options.hpp"
 
 namespace ewa_cli {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 using OpenReader = VideoReader* (*)(const char*);
 using OpenWriter = VideoWriter* (*)(const char*, int, double, int, int, bool);
@@ -36,31 +32,21 @@ const std::map<std::string, const char*>& codecs() {
     return table;
 }
 
-// The module beside the executable (the build tree), or where the install put it.
+// libewa_videoio.so, opened at the first video.
 const Module& module() {
     static Module m;
     static std::once_flag once;
     static std::string error;
     std::call_once(once, [] {
-        char exe[PATH_MAX];
-        ssize_t n = ::readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-        fs::path dir = n > 0 ? fs::path(std::string(exe, static_cast<size_t>(n))).parent_path()
-                             : fs::path(".");
-        const fs::path candidates[] = {dir / "libewa_videoio.so",
-                                       dir / EWA_VIDEOIO_FROM_BIN / "libewa_videoio.so"};
-        void* handle = nullptr;
-        for (const fs::path& p : candidates) {
-            if ((handle = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL))) break;
-            const char* why = ::dlerror();
-            if (fs::exists(p)) error = why ? why : "dlopen failed";
-        }
+        void* handle = openModule("libewa_videoio.so", &error);
         if (!handle) return;
         m.open_reader = reinterpret_cast<OpenReader>(::dlsym(handle, "ewa_video_open_reader"));
         m.open_writer = reinterpret_cast<OpenWriter>(::dlsym(handle, "ewa_video_open_writer"));
+        if (!m.open_reader || !m.open_writer) error = "its entry points are missing";
     });
     if (!m.open_reader || !m.open_writer) {
         throw UsageError("video support (libewa_videoio.so, installed beside ewa-warp) is " +
-                         std::string(error.empty() ? "missing" : "broken: " + error));
+                         std::string(error == "missing" ? error : "broken: " + error));
     }
     return m;
 }

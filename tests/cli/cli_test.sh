@@ -92,6 +92,17 @@ OCL_ICD_VENDORS="$WORK/no_vendors" expect_error "no platform" "install an OpenCL
 EWA_DEVICE=no-such-device expect_error "bad device" "no OpenCL device name contains" "$O" \
     "$IN" "$O" --matrix "$ID"
 EWA_DEVICE=7 expect_error "bad device index" "OpenCL devices" "$O" "$IN" "$O" --matrix "$ID"
+# The tool without its modules (a copy outside the build tree, no install beside it): it
+# still answers --version, and names the missing module for an image or a video.
+mkdir -p "$WORK/lone"
+cp "$BIN" "$WORK/lone/ewa-warp"
+printf junk >"$WORK/lone/in.mp4"
+LONE_BIN="$WORK/lone/ewa-warp"
+"$LONE_BIN" --version >/dev/null && ok || bad "lone: --version failed"
+BIN="$LONE_BIN" expect_error "no image module" "libewa_imgcodecs.so, installed beside ewa-warp) is missing" \
+    "$WORK/lone/o.png" "$IN" "$WORK/lone/o.png" --matrix "$ID"
+BIN="$LONE_BIN" expect_error "no video module" "libewa_videoio.so, installed beside ewa-warp) is missing" \
+    "$WORK/lone/o.mp4" "$WORK/lone/in.mp4" "$WORK/lone/o.mp4" --matrix "$ID"
 touch "$WORK/not_a_folder"
 POCL_CACHE_DIR="$WORK/not_a_folder" expect_error "pocl cache a file" \
     "kernel cache '$WORK/not_a_folder' (POCL_CACHE_DIR) is not a directory" "$O" \

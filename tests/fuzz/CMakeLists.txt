@@ -4,7 +4,7 @@
 set(EWA_FUZZ_TARGETS fuzz_points fuzz_matrix fuzz_api fuzz_image fuzz_cli)
 foreach(target IN LISTS EWA_FUZZ_TARGETS)
     add_executable(${target}_replay ${target}.cpp replay_main.cpp)
-    target_link_libraries(${target}_replay PRIVATE ewa ewa_cli_tool)
+    target_link_libraries(${target}_replay PRIVATE ewa ewa_cli_tool opencv_imgcodecs)
     target_include_directories(${target}_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     add_test(NAME ${target}_regressions
              COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}
@@ -12,7 +12,7 @@ foreach(target IN LISTS EWA_FUZZ_TARGETS)
     set_tests_properties(${target}_regressions PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
     if(EWA_FUZZ)
         add_executable(${target} ${target}.cpp)
-        target_link_libraries(${target} PRIVATE ewa ewa_cli_tool)
+        target_link_libraries(${target} PRIVATE ewa ewa_cli_tool opencv_imgcodecs)
         target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
         target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     endif()
