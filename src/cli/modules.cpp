@@ -24,7 +24,7 @@ void* openModule(const char* file, std::string* error) {
     if (dir.string().compare(0, build.size(), build) == 0) candidates.push_back(build + "/" + file);
     error->clear();
     for (const fs::path& p : candidates) {
-        if (void* handle = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL)) return handle;
+        if (void* handle = ::dlopen(p.c_str(), RTLD_LAZY | RTLD_LOCAL)) return handle;
         const char* why = ::dlerror();
         std::error_code ec;
         if (error->empty() && fs::exists(p, ec)) *error = why ? why : "dlopen failed";

@@ -9,9 +9,9 @@ namespace ewa_cli {
 
 // Opens the module `file` (e.g. "libewa_videoio.so") from beside the executable (the build
 // tree), where the install put it, or, for a program elsewhere in the build tree (a test), the
-// build folder.
-// Returns its handle, or nullptr with *error saying why ("missing", or dlopen's message for a
-// module that exists but does not load).
+// build folder. Lazy binding: its libraries' functions are resolved at their first call, and
+// most are never called. Returns its handle, or nullptr with *error saying why ("missing", or
+// dlopen's message for a module that exists but does not load).
 void* openModule(const char* file, std::string* error);
 
 }  // namespace ewa_cli
