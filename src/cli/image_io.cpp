@@ -156,13 +156,28 @@ uint64_t le(const unsigned char* p, int n) {
 
 // The width and height a file's header declares, for PNG, JPEG, TIFF, BMP, WebP and the
 // PNM family (PBM, PGM, PPM, PAM, PFM); false for any other (or a header it cannot read),
-// which OpenCV's own limit of 2^30 pixels then guards.
-bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
+// which OpenCV's own limit of 2^30 pixels then guards. With type, also the type cv::imread
+// (IMREAD_UNCHANGED) gives a PNG or a JPEG, as OpenCV's decoders choose it from the header;
+// -1 for the other formats.
+bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h, int* type = nullptr) {
     const auto* d = reinterpret_cast<const unsigned char*>(data.data());
     const size_t n = data.size();
+    if (type) *type = -1;
     if (n >= 24 && data.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
         *w = be(d + 16, 4);
         *h = be(d + 20, 4);
+        if (type && n >= 26) {
+            // Grey: 1 channel; grey with alpha, RGBA: 4; RGB and palette: 3, or 4 with a tRNS
+            // chunk (which comes before the image data).
+            const unsigned depth = d[24], colour = d[25];
+            int cn = colour == 0 ? 1 : (colour == 4 || colour == 6) ? 4 : 3;
+            for (size_t k = 8; cn == 3 && k + 8 <= n;) {
+                if (data.compare(k + 4, 4, "IDAT") == 0) break;
+                if (data.compare(k + 4, 4, "tRNS") == 0) cn = 4;
+                k += 12 + be(d + k, 4);
+            }
+            *type = CV_MAKETYPE(depth == 16 ? CV_16U : CV_8U, cn);
+        }
         return true;
     }
     if (n >= 4 && d[0] == 0xFF && d[1] == 0xD8) {
@@ -184,6 +199,7 @@ bool declaredSize(const std::string& data, uint64_t* w, uint64_t* h) {
             if (sof && k + 9 <= n) {
                 *h = be(d + k + 5, 2);
                 *w = be(d + k + 7, 2);
+                if (type && k + 10 <= n) *type = d[k + 9] == 1 ? CV_8UC1 : CV_8UC3;
                 return true;
             }
             k += 2 + len;
@@ -388,6 +404,21 @@ cv::Mat readImage(const std::string& path) {
         throw UsageError("cannot read image '" + path + "': not an image OpenCV can decode");
     }
     return src;
+}
+
+bool declaredImage(const std::string& path, cv::Size* size, int* type) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    std::string head(kHeaderBytes, '\0');
+    in.read(&head[0], static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    uint64_t w = 0, h = 0;
+    if (!declaredSize(head, &w, &h, type) || *type < 0 || w == 0 || h == 0 || w > (1u << 30) ||
+        h > (1u << 30) || w * h > static_cast<uint64_t>(g_pixel_budget)) {
+        return false;
+    }
+    *size = cv::Size(static_cast<int>(w), static_cast<int>(h));
+    return true;
 }
 
 void checkEncodable(const std::string& path, int type, const std::string& what) {

@@ -49,6 +49,12 @@ bool haveImageWriter(const std::string& path);
 // a truncated JPEG, or data no decoder here reads.
 cv::Mat readImage(const std::string& path);
 
+// The size and type cv::imread (IMREAD_UNCHANGED) gives the image at path as its header
+// declares them, read without the codecs (PNG and JPEG; false for other formats, unreadable
+// files, or a size beyond the input budget). A guess to plan ahead with: the decoded image
+// decides.
+bool declaredImage(const std::string& path, cv::Size* size, int* type);
+
 // Throws UsageError when path's format cannot hold an image of this type without losing
 // data OpenCV would drop silently (depth, or alpha), naming formats that can; `what` names
 // the file for the message ("OUTPUT", "--coverage").

@@ -2,12 +2,16 @@
 #include "tool.hpp"
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "batch.hpp"
@@ -33,6 +37,65 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// The run's plan, made on a second thread from the input's declared size and type while this
+// thread loads the image codecs and decodes: PoCL's set-up and the kernels' build then overlap
+// the codecs' loading, most of a small image's process. Both load libraries, which the
+// dynamic loader does one at a time, so the codecs wait until OpenCL's libraries are in
+// (waitForRuntime). The plan serves only the image it was made for (same size, type and
+// homography; a plan's apply gives the one-shot call's bits); any failure on the thread just
+// leaves no plan, and the one-shot call then reports it.
+class EarlyPlan {
+  public:
+    EarlyPlan(const ewa_cli::Options& o, cv::Size size, int type) : size_(size), type_(type) {
+        thread_ = std::thread([this, o] {
+            ewa_cli::Options quiet = o;
+            quiet.quiet = true;
+            try {
+                ewa::Context::instance();
+            } catch (...) {
+            }
+            {
+                std::lock_guard<std::mutex> lock(mutex_);
+                loaded_ = true;
+            }
+            loaded_cv_.notify_all();
+            try {
+                M_ = ewa_cli::runHomography(quiet);
+                plan_.emplace(ewa_cli::makePlan(quiet, M_, size_, type_));
+            } catch (...) {
+                plan_.reset();
+            }
+        });
+    }
+    ~EarlyPlan() {
+        if (thread_.joinable()) thread_.join();
+    }
+    EarlyPlan(const EarlyPlan&) = delete;
+    EarlyPlan& operator=(const EarlyPlan&) = delete;
+
+    // Returns once OpenCL's libraries are loaded (or failed to).
+    void waitForRuntime() {
+        std::unique_lock<std::mutex> lock(mutex_);
+        loaded_cv_.wait(lock, [this] { return loaded_; });
+    }
+    // The plan, when it was made for this source and homography; nullptr otherwise.
+    const ewa::WarpPlan* take(cv::Size size, int type, const cv::Matx33d& M) {
+        thread_.join();
+        if (!plan_ || size != size_ || type != type_ || M != M_) return nullptr;
+        return &*plan_;
+    }
+
+  private:
+    const cv::Size size_;
+    const int type_;
+    std::thread thread_;
+    std::mutex mutex_;
+    std::condition_variable loaded_cv_;
+    bool loaded_ = false;
+    cv::Matx33d M_;
+    std::optional<ewa::WarpPlan> plan_;
+};
+
 // All or nothing: OUTPUT, and --compare / --coverage beside it, or none of them.
 void writeOutputs(const ewa_cli::Options& o, const cv::Mat& dst, const cv::Mat& side,
                   const cv::Mat& coverage) {
@@ -46,17 +109,30 @@ void writeOutputs(const ewa_cli::Options& o, const cv::Mat& dst, const cv::Mat& 
 int runWarp(ewa_cli::Options o) {
     // Checked before any work, so a bad OUTPUT costs nothing and leaves nothing behind.
     for (const std::string& out : {o.output, o.compare, o.coverage}) {
-        if (out.empty()) continue;
-        if (!ewa_cli::haveImageWriter(out)) {
-            throw UsageError("cannot write '" + out + "': no image encoder for its extension");
-        }
-        ewa_cli::checkOutputName(out);
+        if (!out.empty()) ewa_cli::checkOutputName(out);
     }
     ewa_cli::checkDistinct({{"INPUT", o.input},
                             {"OUTPUT", o.output},
                             {"--compare", o.compare},
                             {"--coverage", o.coverage}},
                            true);
+    // A small image whose header says what it holds is planned ahead (EarlyPlan); a large one
+    // spends its time in the warp, with progress by rows, and takes the one-shot call.
+    std::optional<EarlyPlan> early;
+    cv::Size declared_size;
+    int declared_type = -1;
+    if (o.params.backend == ewa::Backend::OpenCL && !o.fit &&
+        (o.size.empty() || static_cast<double>(o.size.area()) < kProgressPixels) &&
+        ewa_cli::declaredImage(o.input, &declared_size, &declared_type) &&
+        static_cast<double>(declared_size.area()) < kProgressPixels) {
+        early.emplace(o, declared_size, declared_type);
+        early->waitForRuntime();
+    }
+    for (const std::string& out : {o.output, o.compare, o.coverage}) {
+        if (!out.empty() && !ewa_cli::haveImageWriter(out)) {
+            throw UsageError("cannot write '" + out + "': no image encoder for its extension");
+        }
+    }
     auto t0 = Clock::now();
     cv::Mat src = ewa_cli::readImage(o.input);
     double read_ms = msSince(t0);
@@ -81,7 +157,14 @@ int runWarp(ewa_cli::Options o) {
         rows = std::make_unique<ewa_cli::Progress>("rows", out_size.height, false);
         ewa::setCallProgress([&rows](int done, int) { rows->update(done); }, kProgressBands);
     }
-    if (o.forward) {
+    const ewa::WarpPlan* plan = early ? early->take(src.size(), src.type(), M) : nullptr;
+    if (plan && !rows) {
+        if (o.coverage.empty()) {
+            plan->apply(src, dst);
+        } else {
+            plan->apply(src, dst, coverage);
+        }
+    } else if (o.forward) {
         if (o.coverage.empty()) {
             ewa::splatPerspective(src, dst, M, dsize, 0, o.border, o.border_value, o.params);
         } else {

@@ -215,6 +215,9 @@ GatherDeviceData uploadGatherData(const GatherPlan& plan) {
     withClErrors([&] {
         Context::Impl& ctx = defaultContext();
         d = uploadData(ctx, plan, nullptr);
+        // The programs too (the context keeps them), so that no apply builds one.
+        ctx.program(ewa_kernel_gather, plan.gather_options);
+        if (plan.float_levels > 0) ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
         ctx.queue.finish();  // later calls, from any thread, read it without waiting on events
     });
     return d;

@@ -12,7 +12,7 @@ namespace ewa {
 namespace detail {
 
 // What a gather plan keeps on ewa's device between calls (ewa::WarpPlan): the map (remap)
-// and the filter's weight table, read-only.
+// and the filter's weight table, read-only; uploadGatherData also builds the plan's programs.
 struct GatherDeviceData {
     cl::Buffer map, table;
     size_t bytes = 0;

@@ -134,6 +134,26 @@ expect_ok "coords opencv" "$IN" "$WORK/cv.png" --points "$KEYS" --size 160x90
 expect_ok "coords imagemagick" "$IN" "$WORK/im.png" --points "$KEYS_IM" --coords imagemagick \
     --size 160x90
 cmp -s "$WORK/cv.png" "$WORK/im.png" || bad "--coords imagemagick differs from opencv"
+# A PNG is planned ahead from its header while the codecs load; a TIFF (type not read from
+# its header) takes the one-shot call: the same pixels give the same bytes either way, for
+# RGB and RGBA, backward and forward.
+/usr/bin/python3 - "$IN" "$WORK/ahead" <<'PY'  # Debian's, with python3-opencv
+import sys, cv2, numpy as np
+img = cv2.imread(sys.argv[1], cv2.IMREAD_UNCHANGED)
+rgba = np.dstack([img, (np.arange(img.shape[1]) % 256).astype(np.uint8)[None, :].repeat(img.shape[0], 0)])
+for name, a in (("rgb", img), ("rgba", rgba)):
+    assert cv2.imwrite(f"{sys.argv[2]}_{name}.png", a) and cv2.imwrite(f"{sys.argv[2]}_{name}.tif", a)
+PY
+for kind in rgb rgba; do
+    for mode in backward forward; do
+        for ext in png tif; do
+            expect_ok "ahead $kind $mode $ext" "$WORK/ahead_$kind.$ext" "$WORK/ahead_${kind}_${mode}_$ext.png" \
+                --points "$KEYS" --size 300x200 --mode "$mode"
+        done
+        cmp -s "$WORK/ahead_${kind}_${mode}_png.png" "$WORK/ahead_${kind}_${mode}_tif.png" \
+            || bad "planned ahead ($kind, $mode) differs from the one-shot call"
+    done
+done
 # --fit: a 0.5x shrink of the 1280x720 demo image gives 640x360.
 expect_ok fit "$IN" "$WORK/fit.png" --matrix "0.5,0,-300,0,0.5,900,0,0,1" --fit
 grep -q "(640x360)" "$WORK/out.txt" || bad "--fit size: $(cat "$WORK/out.txt")"
