@@ -78,6 +78,16 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
 #define EWA_SPREAD4 ((uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3))
 #define EWA_SPREAD3_LO ((uint8)(0, 0, 0, 1, 1, 1, 2, 2))
 #define EWA_SPREAD3_HI ((uint4)(2, 3, 3, 3))
+// Three channels as sixteen elements, the last four weighing nothing (shuffle2 with a zero
+// vector: indices from 16 on pick its zeros).
+#define EWA_SPREAD3_16 ((uint16)(0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 16, 16, 16, 16))
+// Texels a row of ewa_filter_window4 reads from its first: four, or with three channels the
+// six that its sixteen elements reach into.
+#if CN == 3
+#define EWA_WINDOW_READ 6
+#else
+#define EWA_WINDOW_READ 4
+#endif
 
 // Texels per step of ewa_gauss_run_vec: eight single-channel texels fill a float8, four of
 // three or four channels a float8 and a float4, or a float16.
@@ -283,12 +293,13 @@ inline float8 ewa_fold_level8(float8 p, float8 n, float8* flip) {
 #endif
 }
 
-// The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it), with
-// the ellipse q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
-// exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four
-// texels as one load. ewa_filter_level's path for the ellipses that fit (the common case:
-// the pyramid keeps ellipses near a texel wide, and unwarped pixels have small ones), with
-// no per-line set-up and no branch per texel. Adds to *acc, returns the weight sum.
+// The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
+// row's EWA_WINDOW_READ texels from x0 too), with the ellipse q = (a dx + b2 dy) dx + c dy^2 (b2 =
+// 2 b) around (u, v): the sixteen weights exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one
+// vector, and each row of four texels as one load. ewa_filter_level's path for the ellipses that
+// fit (the common case: the pyramid keeps ellipses near a texel wide, and unwarped pixels have
+// small ones), with no per-line set-up and no branch per texel. Adds to *acc, returns the weight
+// sum.
 inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
                                 float v, float a, float b2, float c, float gauss_cut, float cutoff2,
                                 float4* acc, int* texels) {
@@ -313,19 +324,14 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
     s += shuffle(w, EWA_SPREAD4 + 12u) * convert_float16(vload16(0, p + 3 * step));
     *acc += (s.s0123 + s.s4567) + (s.s89ab + s.scdef);
 #elif CN == 3
-    // Rows of twelve elements, as a float8 and a float4.
-    float8 sa = (float8)(0.f);
-    float4 sb = (float4)(0.f);
-    sa += shuffle(w, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
-    sb += shuffle(w, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
-    sa += shuffle(w, EWA_SPREAD3_LO + 4u) * convert_float8(vload8(0, p + step));
-    sb += shuffle(w, EWA_SPREAD3_HI + 4u) * convert_float4(vload4(0, p + step + 8));
-    sa += shuffle(w, EWA_SPREAD3_LO + 8u) * convert_float8(vload8(0, p + 2 * step));
-    sb += shuffle(w, EWA_SPREAD3_HI + 8u) * convert_float4(vload4(0, p + 2 * step + 8));
-    sa += shuffle(w, EWA_SPREAD3_LO + 12u) * convert_float8(vload8(0, p + 3 * step));
-    sb += shuffle(w, EWA_SPREAD3_HI + 12u) * convert_float4(vload4(0, p + 3 * step + 8));
-    *acc += (float4)(sa.s0 + sa.s3 + sa.s6 + sb.s1, sa.s1 + sa.s4 + sa.s7 + sb.s2,
-                     sa.s2 + sa.s5 + sb.s0 + sb.s3, 0.f);
+    // Each row of twelve elements read as sixteen (EWA_WINDOW_READ keeps them in the row),
+    // the last four weighing nothing; the four texels' sums folded at the end.
+    const float16 none = (float16)(0.f);
+    float16 s = shuffle2(w, none, EWA_SPREAD3_16) * convert_float16(vload16(0, p));
+    s += shuffle2(w, none, EWA_SPREAD3_16 + 4u) * convert_float16(vload16(0, p + step));
+    s += shuffle2(w, none, EWA_SPREAD3_16 + 8u) * convert_float16(vload16(0, p + 2 * step));
+    s += shuffle2(w, none, EWA_SPREAD3_16 + 12u) * convert_float16(vload16(0, p + 3 * step));
+    *acc += (float4)((s.s012 + s.s345) + (s.s678 + s.s9ab), 0.f);
 #else
     float16 t =
         (float16)(convert_float4(vload4(0, p)), convert_float4(vload4(0, p + step)),
@@ -369,7 +375,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         float wu = ewa_fold_level(u, cols, &flip), wv = ewa_fold_level(v, rows, &flip);
         float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
         int x0 = ewa_ceil_int(wu - hx), y0 = ewa_ceil_int(wv - hy);
-        if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + 3 < cols && y0 + 3 < rows) {
+        if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + EWA_WINDOW_READ - 1 < cols &&
+            y0 + 3 < rows) {
             float4 sum = (float4)(0.f);
             float wsum = ewa_filter_window4(level, step, x0, y0, wu, wv, V11 * inv_det,
                                             -2.f * flip * V01 * inv_det, V00 * inv_det, gauss_cut,
@@ -708,8 +715,8 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     *b2 *= flip;
     *x0 = ewa_ceil_int8(*px - hx);
     *y0 = ewa_ceil_int8(*py - hy);
-    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 & convert_float8(*x0) + 3.f < c &
-           convert_float8(*y0) + 3.f < r;
+    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 &
+           convert_float8(*x0) + (float)(EWA_WINDOW_READ - 1) < c & convert_float8(*y0) + 3.f < r;
 }
 
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
