@@ -294,12 +294,12 @@ inline float8 ewa_fold_level8(float8 p, float8 n, float8* flip) {
 }
 
 // The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
-// row's EWA_WINDOW_READ texels from x0 too), with the ellipse q = (a dx + b2 dy) dx + c dy^2 (b2 =
-// 2 b) around (u, v): the sixteen weights exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one
-// vector, and each row of four texels as one load. ewa_filter_level's path for the ellipses that
-// fit (the common case: the pyramid keeps ellipses near a texel wide, and unwarped pixels have
-// small ones), with no per-line set-up and no branch per texel. Adds to *acc, returns the weight
-// sum.
+// row's EWA_WINDOW_READ texels from x0 too), with the ellipse
+// q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
+// exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four texels
+// as one load. ewa_filter_level's path for the ellipses that fit (the common case: the
+// pyramid keeps ellipses near a texel wide, and unwarped pixels have small ones), with no
+// per-line set-up and no branch per texel. Adds to *acc, returns the weight sum.
 inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
                                 float v, float a, float b2, float c, float gauss_cut, float cutoff2,
                                 float4* acc, int* texels) {
