@@ -6,14 +6,7 @@
 # usage: bench/run_magick.sh [BUILD_DIR]
 set -euo pipefail
 BUILD="${1:-build}"
-export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
-export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
-if ! convert -version 2>/dev/null | grep -q ImageMagick; then
-    echo "ImageMagick is not installed (apt-get install imagemagick); nothing to compare"
-    exit 0
-fi
-WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
+source "$(dirname "$0")/magick_setup.sh"
 "$BUILD/ewa-warp" --demo "$WORK" --quiet
 IN="$WORK/demo_checkerboard.png"
 source "$(dirname "$0")/plane_view.sh"

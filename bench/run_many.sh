@@ -13,15 +13,8 @@
 set -euo pipefail
 BUILD="$(cd "${1:-build}" && pwd)"
 RUNS="${2:-7}"
-export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$BUILD/pocl_cache}"
-export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$BUILD/ewa_kernel_cache}"
-if ! convert -version 2>/dev/null | grep -q ImageMagick; then
-    echo "ImageMagick is not installed (apt-get install imagemagick); nothing to compare"
-    exit 0
-fi
+source "$(dirname "$0")/magick_setup.sh"
 TOOL="$BUILD/ewa-warp"
-WORK="$(mktemp -d)"
-trap 'rm -rf "$WORK"' EXIT
 "$TOOL" --demo "$WORK/demo" --quiet
 convert "$WORK/demo/demo_page_photo.png" -resize '400x320!' "$WORK/small.png"
 # The page's corners in the small photo, to a 400x320 page; ImageMagick's coordinates (pixel
