@@ -407,6 +407,8 @@ cv::Mat readImage(const std::string& path) {
 }
 
 bool declaredImage(const std::string& path, cv::Size* size, int* type) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;  // a FIFO blocks
     std::ifstream in(path, std::ios::binary);
     if (!in) return false;
     std::string head(kHeaderBytes, '\0');

@@ -237,6 +237,12 @@ cmp -s "$WORK/bom.png" "$WORK/plain.png" || bad "points-file with BOM differs fr
 # from its header, before decoding; a truncated JPEG is refused.
 expect_error "input directory" "a directory" "$O" "$WORK" "$O" --matrix "$ID"
 expect_error "input dev zero" "not a regular file" "$O" /dev/zero "$O" --matrix "$ID"
+# A FIFO with no writer: refused at once, never opened (opening it would wait for a writer).
+mkfifo "$WORK/fifo.png"
+timeout 20 "$BIN" "$WORK/fifo.png" "$O" --matrix "$ID" >"$WORK/out.txt" 2>"$WORK/err.txt"
+rc=$?
+[ "$rc" -eq 2 ] && grep -q "not a regular file" "$WORK/err.txt" && ok \
+    || bad "input fifo: exit $rc ($(cat "$WORK/err.txt"))"
 python3 - "$WORK/bomb.png" <<'PY'
 import struct, sys, zlib
 def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
