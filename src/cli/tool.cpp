@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -125,8 +126,12 @@ int runWarp(ewa_cli::Options o) {
         (o.size.empty() || static_cast<double>(o.size.area()) < kProgressPixels) &&
         ewa_cli::declaredImage(o.input, &declared_size, &declared_type) &&
         static_cast<double>(declared_size.area()) < kProgressPixels) {
-        early.emplace(o, declared_size, declared_type);
-        early->waitForRuntime();
+        try {
+            early.emplace(o, declared_size, declared_type);
+            early->waitForRuntime();
+        } catch (const std::system_error&) {
+            early.reset();  // no thread to be had: the one-shot call does it all
+        }
     }
     for (const std::string& out : {o.output, o.compare, o.coverage}) {
         if (!out.empty() && !ewa_cli::haveImageWriter(out)) {
