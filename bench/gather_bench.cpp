@@ -166,7 +166,7 @@ void BM_cv_UMat(benchmark::State& state, int scene, cv::Size dsize, int type) {
 
 void registerAll() {
     const cv::Size sizes[] = {{1280, 720}, {1920, 1080}, {3840, 2160}};
-    const int types[] = {CV_8UC1, CV_8UC4, CV_32FC1, CV_32FC4};
+    const int types[] = {CV_8UC1, CV_8UC3, CV_8UC4, CV_32FC1, CV_32FC4};
     for (cv::Size size : sizes) {
         for (int type : types) {
             for (int scene = kIdentity; scene <= kGroundPlane; ++scene) {
