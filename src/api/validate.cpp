@@ -44,7 +44,10 @@ void checkImageSides(cv::Size size, const char* name) {
 }
 
 void checkSourceShape(cv::Size size, int type, int dims) {
-    if (size.area() == 0) CV_Error(cv::Error::StsBadArg, "ewa: src is empty");
+    if (size.width <= 0 || size.height <= 0) {
+        CV_Error(cv::Error::StsBadArg,
+                 cv::format("ewa: src is empty (%dx%d)", size.width, size.height));
+    }
     int depth = CV_MAT_DEPTH(type);
     if (depth != CV_8U && depth != CV_16U && depth != CV_32F) {
         CV_Error(cv::Error::StsUnsupportedFormat,
@@ -58,7 +61,7 @@ void checkSourceShape(cv::Size size, int type, int dims) {
     }
     if (dims != 2) CV_Error(cv::Error::StsBadArg, "ewa: src must be a 2D image");
     if (size.height > kMaxSourceSide || size.width > kMaxSourceSide ||
-        static_cast<double>(size.area()) * CV_ELEM_SIZE(type) > kMaxSourceBytes) {
+        static_cast<double>(size.width) * size.height * CV_ELEM_SIZE(type) > kMaxSourceBytes) {
         CV_Error(cv::Error::StsBadSize,
                  cv::format("ewa: src %dx%d is too large (at most %d per side and 2 GiB)",
                             size.width, size.height, kMaxSourceSide));

@@ -41,6 +41,9 @@ std::string lowerExtension(const std::string& path);
 // Sets the pixel budget every later readImage enforces. Call once, before the first read.
 void setInputPixelBudget(long long pixels);
 
+// The pixels of an image of this size, without cv::Size::area()'s int overflow.
+inline double pixelCount(cv::Size size) { return static_cast<double>(size.width) * size.height; }
+
 // Whether OpenCV here has an encoder for path's extension (cv::haveImageWriter).
 bool haveImageWriter(const std::string& path);
 

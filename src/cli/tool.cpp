@@ -123,9 +123,9 @@ int runWarp(ewa_cli::Options o) {
     cv::Size declared_size;
     int declared_type = -1;
     if (o.params.backend == ewa::Backend::OpenCL && !o.fit &&
-        (o.size.empty() || static_cast<double>(o.size.area()) < kProgressPixels) &&
+        (o.size.empty() || ewa_cli::pixelCount(o.size) < kProgressPixels) &&
         ewa_cli::declaredImage(o.input, &declared_size, &declared_type) &&
-        static_cast<double>(declared_size.area()) < kProgressPixels) {
+        ewa_cli::pixelCount(declared_size) < kProgressPixels) {
         try {
             early.emplace(o, declared_size, declared_type);
             early->waitForRuntime();
@@ -158,7 +158,7 @@ int runWarp(ewa_cli::Options o) {
     // A large output shows its rows' progress (the library then works in bands: same bits).
     const cv::Size out_size = dsize.empty() ? src.size() : dsize;
     std::unique_ptr<ewa_cli::Progress> rows;
-    if (!o.quiet && static_cast<double>(out_size.area()) >= kProgressPixels) {
+    if (!o.quiet && ewa_cli::pixelCount(out_size) >= kProgressPixels) {
         rows = std::make_unique<ewa_cli::Progress>("rows", out_size.height, false);
         ewa::setCallProgress([&rows](int done, int) { rows->update(done); }, kProgressBands);
     }

@@ -44,7 +44,7 @@ int runVideo(const Options& o) {
     checkDistinct({{"INPUT", o.input}, {"OUTPUT", o.output}}, false);
     std::unique_ptr<VideoReader> reader = openVideoReader(o.input);
     const long long budget = o.max_input_pixels;
-    if (static_cast<long long>(reader->size.area()) > budget) {
+    if (pixelCount(reader->size) > static_cast<double>(budget)) {
         throw UsageError(
             cv::format("cannot read video '%s': its %dx%d frames are above "
                        "--max-input-pixels (%lld)",

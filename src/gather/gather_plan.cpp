@@ -239,8 +239,9 @@ int bandRows(const GatherPlan& plan, size_t budget_bytes) {
     Context::Impl& ctx = defaultContext();
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
     // From a level on (startAtLevel), the source is not on the device, nor the finer levels.
-    const size_t src_bytes =
-        plan.first_level > 0 ? 0 : static_cast<size_t>(plan.src_size.area()) * elem;
+    const size_t src_bytes = plan.first_level > 0 ? 0
+                                                  : static_cast<size_t>(plan.src_size.width) *
+                                                        plan.src_size.height * elem;
     const size_t levels_bytes =
         plan.layout.sizes.empty()
             ? 0

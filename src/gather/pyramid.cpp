@@ -20,7 +20,7 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int bor
         layout.sizes.push_back(stored);
         layout.origins.push_back(margin);
         layout.offsets.push_back(layout.total_floats);
-        layout.total_floats += static_cast<size_t>(stored.area()) * channels;
+        layout.total_floats += static_cast<size_t>(stored.width) * stored.height * channels;
         if ((size.width == 1 && size.height == 1) ||
             static_cast<int>(layout.sizes.size()) >= std::min(max_levels, EWA_MAX_LEVELS)) {
             break;

@@ -23,8 +23,9 @@ bool ewa_forward_map(const SplatPlan& plan, int u, int v, double x[2], double J[
 // Per-pixel sums: sum rho f (4 channels), sum rho, and the source's own sum rho.
 struct Sums {
     std::vector<double> value, weight, coverage;
-    explicit Sums(cv::Size size)
-        : value(4 * size.area(), 0.0), weight(size.area(), 0.0), coverage(size.area(), 0.0) {}
+    explicit Sums(cv::Size size) : Sums(static_cast<size_t>(size.width) * size.height) {}
+    explicit Sums(size_t pixels)
+        : value(4 * pixels, 0.0), weight(pixels, 0.0), coverage(pixels, 0.0) {}
 };
 
 // Value of sample (u, v) (ring samples by the border mode); *real when it is the source's own.

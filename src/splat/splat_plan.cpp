@@ -98,7 +98,7 @@ ewa_splat_args splatArgs(const SplatPlan& plan) {
 void planMemory(SplatPlan& plan, size_t budget_bytes) {
     const size_t samples = static_cast<size_t>(plan.args.ext_rows) * plan.args.ext_cols;
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
-    const size_t src_bytes = static_cast<size_t>(plan.src_size.area()) * elem;
+    const size_t src_bytes = static_cast<size_t>(plan.src_size.width) * plan.src_size.height * elem;
     const size_t map_bytes = plan.map.total() * plan.map.elemSize();
     const size_t footprint_bytes = samples * (sizeof(cl_float8) + sizeof(cl_int));
     const size_t offsets_bytes = (samples + 1) * sizeof(cl_ulong);

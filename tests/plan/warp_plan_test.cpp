@@ -185,6 +185,11 @@ TEST_F(WarpPlanTest, RefusesWhatTheOneShotCallRefusesWhenBuilt) {
                   cv::Error::StsUnsupportedFormat, "src depth");
     expectRefused([&] { ewa::WarpPlan::perspective(cv::Size(), CV_8UC3, kM); },
                   cv::Error::StsBadArg, "src is empty");
+    expectRefused([&] { ewa::WarpPlan::perspective(cv::Size(-4, -3), CV_8UC3, kM); },
+                  cv::Error::StsBadArg, "src is empty (-4x-3)");
+    // Sides whose product is beyond int: refused by size, computed without overflow.
+    expectRefused([&] { ewa::WarpPlan::perspective(cv::Size(100000, 100000), CV_8UC3, kM); },
+                  cv::Error::StsBadSize, "too large");
     expectRefused(
         [&] {
             ewa::WarpPlan::perspective(size, CV_8UC3, kM, cv::Size(), 0, cv::BORDER_CONSTANT,
