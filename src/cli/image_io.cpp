@@ -56,8 +56,7 @@ const Codecs& codecs() {
         if (!c.read || !c.write || !c.have_writer) error = "its entry points are missing";
     });
     if (!c.read || !c.write || !c.have_writer) {
-        throw UsageError("image support (libewa_imgcodecs.so, installed beside ewa-warp) is " +
-                         std::string(error == "missing" ? error : "broken: " + error));
+        throw UsageError(moduleProblem("image support", "libewa_imgcodecs.so", error));
     }
     return c;
 }
@@ -319,6 +318,25 @@ long long g_pixel_budget = kDefaultMaxInputPixels;  // setInputPixelBudget
 
 void setInputPixelBudget(long long pixels) { g_pixel_budget = pixels; }
 
+namespace {
+
+// The first bytes of a regular file of file_size bytes, at most kHeaderBytes: where
+// declaredSize finds its header.
+std::string fileHead(const std::string& path, size_t file_size) {
+    std::string head(std::min(file_size, kHeaderBytes), '\0');
+    std::ifstream in(path, std::ios::binary);
+    in.read(&head[0], static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    return head;
+}
+
+// Whether a header's w x h is above the input budget (a side beyond 2^31 always is).
+bool aboveBudget(uint64_t w, uint64_t h) {
+    return w > (1ULL << 31) || h > (1ULL << 31) || w * h > static_cast<uint64_t>(g_pixel_budget);
+}
+
+}  // namespace
+
 std::mutex QuietStderr::mutex_;
 int QuietStderr::count_ = 0, QuietStderr::saved_ = -1;
 
@@ -368,15 +386,9 @@ cv::Mat readImage(const std::string& path) {
                          "': not a regular file (a device, pipe or socket)");
     }
     // The header's size against the budget, before anything is decoded.
-    std::string head(std::min<size_t>(static_cast<size_t>(st.st_size), kHeaderBytes), '\0');
-    {
-        std::ifstream in(path, std::ios::binary);
-        in.read(&head[0], static_cast<std::streamsize>(head.size()));
-        head.resize(static_cast<size_t>(in.gcount()));
-    }
+    const std::string head = fileHead(path, static_cast<size_t>(st.st_size));
     uint64_t w = 0, h = 0;
-    if (declaredSize(head, &w, &h) &&
-        (w > (1ULL << 31) || h > (1ULL << 31) || w * h > static_cast<uint64_t>(g_pixel_budget))) {
+    if (declaredSize(head, &w, &h) && aboveBudget(w, h)) {
         throw UsageError(
             cv::format("cannot read image '%s': its header declares %llux%llu "
                        "pixels, above the input budget of %lld (not decoded; "
@@ -409,14 +421,9 @@ cv::Mat readImage(const std::string& path) {
 bool declaredImage(const std::string& path, cv::Size* size, int* type) {
     struct stat st;
     if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;  // a FIFO blocks
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::string head(kHeaderBytes, '\0');
-    in.read(&head[0], static_cast<std::streamsize>(head.size()));
-    head.resize(static_cast<size_t>(in.gcount()));
     uint64_t w = 0, h = 0;
-    if (!declaredSize(head, &w, &h, type) || *type < 0 || w == 0 || h == 0 || w > (1u << 30) ||
-        h > (1u << 30) || w * h > static_cast<uint64_t>(g_pixel_budget)) {
+    if (!declaredSize(fileHead(path, static_cast<size_t>(st.st_size)), &w, &h, type) || *type < 0 ||
+        w == 0 || h == 0 || w > (1u << 30) || h > (1u << 30) || aboveBudget(w, h)) {
         return false;
     }
     *size = cv::Size(static_cast<int>(w), static_cast<int>(h));

@@ -33,4 +33,9 @@ void* openModule(const char* file, std::string* error) {
     return nullptr;
 }
 
+std::string moduleProblem(const char* support, const char* file, const std::string& error) {
+    return std::string(support) + " (" + file + ", installed beside ewa-warp) is " +
+           (error == "missing" ? error : "broken: " + error);
+}
+
 }  // namespace ewa_cli

@@ -14,4 +14,9 @@ namespace ewa_cli {
 // dlopen's message for a module that exists but does not load).
 void* openModule(const char* file, std::string* error);
 
+// What the tool says of a module that did not open, or lacks an entry point (error as
+// openModule sets it): "<support> (<file>, installed beside ewa-warp) is missing", or
+// "... is broken: <error>".
+std::string moduleProblem(const char* support, const char* file, const std::string& error);
+
 }  // namespace ewa_cli

@@ -64,7 +64,7 @@ class EarlyPlan {
                 M_ = ewa_cli::runHomography(quiet);
                 plan_.emplace(ewa_cli::makePlan(quiet, M_, size_, type_));
             } catch (...) {
-                plan_.reset();
+                // No plan: the one-shot call redoes this and reports what failed.
             }
         });
     }

@@ -45,8 +45,7 @@ const Module& module() {
         if (!m.open_reader || !m.open_writer) error = "its entry points are missing";
     });
     if (!m.open_reader || !m.open_writer) {
-        throw UsageError("video support (libewa_videoio.so, installed beside ewa-warp) is " +
-                         std::string(error == "missing" ? error : "broken: " + error));
+        throw UsageError(moduleProblem("video support", "libewa_videoio.so", error));
     }
     return m;
 }
