@@ -81,6 +81,9 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
 // Three channels as sixteen elements, the last four weighing nothing (shuffle2 with a zero
 // vector: indices from 16 on pick its zeros).
 #define EWA_SPREAD3_16 ((uint16)(0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 16, 16, 16, 16))
+// Eight texels of three channels as sixteen elements and eight.
+#define EWA_SPREAD3_8_LO ((uint16)(0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4, 5))
+#define EWA_SPREAD3_8_HI ((uint8)(5, 5, 6, 6, 6, 7, 7, 7))
 // Texels a row of ewa_filter_window4 reads from its first: four, or with three channels the
 // six that its sixteen elements reach into.
 #if CN == 3
@@ -93,30 +96,28 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
 // three or four channels a float8 and a float4, or a float16.
 #if CN == 1
 #define EWA_RUN_STEP 8
+typedef float8 ewa_run_weights;  // one weight per texel of a step
 #else
 #define EWA_RUN_STEP 4
+typedef float4 ewa_run_weights;
 #endif
 
 // ewa_gauss_run over consecutive texels (stride CN) as vectors: EWA_RUN_STEP texels at a
-// time, their CN channels loaded together, their weights exp(-q / 2) - gauss_cut computed as
-// one vector (0 from the cut-off on, so lanes past the run's end weigh nothing). Reads the
-// run rounded up to a whole number of steps: the caller keeps that inside the stored line.
+// time, their CN channels loaded together, their weights exp(-q / 2) - gauss_cut as one
+// vector (0 from the cut-off on, so lanes past the run's end weigh nothing). The Gaussian
+// comes by forward differencing: q is quadratic along the line, so from one step to the next
+// each lane's exp(-q / 2) is multiplied by a ratio that itself changes by one constant factor
+// (two multiplications per step, where an exp costs about twenty instructions; the products
+// drift from exp by a few float roundings per step, 1e-6 over a long run). Reads the run
+// rounded up to a whole number of steps: the caller keeps that inside the stored line.
 inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a, float bj, float qj,
-                              float gauss_cut, float4* sum, float* wsum) {
+                              float k, float gauss_cut, float4* sum, float* wsum) {
+    const float S = (float)EWA_RUN_STEP;
 #if CN == 1
-    const float8 lane = (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+    float8 d = di + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
     float8 acc = (float8)(0.f), ws = (float8)(0.f);
-    for (int c = 0; c < n; c += 8, di += 8.f) {
-        float8 d = di + lane;
-        float8 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
-        acc += w * convert_float8(vload8(0, t + c));
-        ws += w;
-    }
-    float4 a4 = acc.lo + acc.hi, w4 = ws.lo + ws.hi;
-    (*sum).x += (a4.x + a4.y) + (a4.z + a4.w);
-    *wsum += (w4.x + w4.y) + (w4.z + w4.w);
 #else
-    const float4 lane = (float4)(0.f, 1.f, 2.f, 3.f);
+    float4 d = di + (float4)(0.f, 1.f, 2.f, 3.f);
     float4 ws = (float4)(0.f);
 #if CN == 4
     float16 acc = (float16)(0.f);
@@ -124,11 +125,23 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
     float8 acc_a = (float8)(0.f);
     float4 acc_b = (float4)(0.f);
 #endif
-    for (int c = 0; c < n; c += 4, di += 4.f) {
-        float4 d = di + lane;
-        float4 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
+#endif
+    // g: each lane's exp(-q / 2); r: its ratio to the next step's (one exp for both); k: r's
+    // own ratio, exp(-a S^2), the same along every line.
+#if CN == 1
+    float16 e = exp(-0.5f * (float16)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
+#else
+    float8 e = exp(-0.5f * (float8)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
+#endif
+    ewa_run_weights g = e.lo, r = e.hi;
+    for (int c = 0; c < n; c += EWA_RUN_STEP) {
+        ewa_run_weights w = fmax(g - gauss_cut, 0.f);
+        g *= r;
+        r *= k;
         ws += w;
-#if CN == 4
+#if CN == 1
+        acc += w * convert_float8(vload8(0, t + c));
+#elif CN == 4
         acc += shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, t + c * 4));
 #else
         // Four texels of three channels: twelve elements, as a float8 and a float4.
@@ -137,6 +150,11 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
         acc_b += shuffle(w, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
 #endif
     }
+#if CN == 1
+    float4 a4 = acc.lo + acc.hi, w4 = ws.lo + ws.hi;
+    (*sum).x += (a4.x + a4.y) + (a4.z + a4.w);
+    *wsum += (w4.x + w4.y) + (w4.z + w4.w);
+#else
 #if CN == 4
     *sum += (acc.s0123 + acc.s4567) + (acc.s89ab + acc.scdef);
 #else
@@ -236,6 +254,101 @@ inline void ewa_run_next(int n, int* k, int* dir) {
 // (dir 0: before i = 0 if i < 0), capped at left.
 inline int ewa_run_length(int i, int n, int k, int dir, int left) {
     return dir > 0 ? min(left, n - k) : dir < 0 ? min(left, k + 1) : i < 0 ? min(left, -i) : left;
+}
+
+// Largest q at which ewa_gauss_columns starts or ends a lane: its forward differencing
+// multiplies from exp(-q / 2), which must stay a normal float.
+#define EWA_COLUMNS_MAX_Q 100.f
+
+// Eight adjacent columns of a level (lines of an ellipse taller than wide) at once, or the
+// first four (`eight` false), rows lo to lo + n - 1 of col (the group's first column): each
+// row's texels of the columns lie at consecutive addresses, read as vectors, one lane per
+// column. Lane l weighs its texels by exp(-q / 2) - gauss_cut, q = (a di + bj) di + qj with
+// di = di0 + i at row lo + i, by forward differencing as ewa_gauss_run_vec (k = exp(-a)):
+// rows outside its own line's interval have q beyond the cut-off and weigh nothing
+// (TRANSPARENT's cut lines: rows [i0, i1] only). A lane that is not live weighs nothing;
+// live lanes keep q <= EWA_COLUMNS_MAX_Q at rows lo and lo + n - 1 (the caller checks). Rows
+// beyond the level's n_rows come as the border mode stores them (ewa_run_start: runs up, down
+// or repeated); CONSTANT's unstored ones weigh the border value.
+inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
+                              float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
+                              bool eight, float k, float gauss_cut, float4 border, float4* sum,
+                              float* wsum) {
+    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
+    float8 g = select((float8)(0.f), e.lo, live), r = select((float8)(0.f), e.hi, live);
+    float8 ws = (float8)(0.f), wb = (float8)(0.f);
+#if CN == 1
+    float8 acc = (float8)(0.f);
+#elif CN == 3
+    float16 acc = (float16)(0.f);
+    float8 acc2 = (float8)(0.f);
+#else
+    float16 acc = (float16)(0.f), acc2 = (float16)(0.f);
+#endif
+    int row = lo, dir = 1;
+    bool inside = lo >= 0 && lo + n <= n_rows;
+    if (!inside) ewa_run_start(lo, n_rows, &row, &dir);
+    for (int i = 0; i < n;) {
+        int end = i + (inside ? n : ewa_run_length(lo + i, n_rows, row, dir, n - i));
+        if (row >= 0) {
+            __global const SRC_T* p = col + row * step;
+            int p_step = dir * step;
+            for (; i < end; ++i, p += p_step) {
+                float8 w = fmax(g - gauss_cut, 0.f);
+#if BORDER == EWA_BORDER_TRANSPARENT
+                w = select((float8)(0.f), w, (int8)(i) >= i0 & (int8)(i) <= i1);
+#endif
+                g *= r;
+                r *= k;
+                ws += w;
+#if CN == 1
+                if (eight) {
+                    acc += w * convert_float8(vload8(0, p));
+                } else {
+                    acc.lo += w.lo * convert_float4(vload4(0, p));
+                }
+#elif CN == 3
+                if (eight) {
+                    acc += shuffle(w, EWA_SPREAD3_8_LO) * convert_float16(vload16(0, p));
+                    acc2 += shuffle(w, EWA_SPREAD3_8_HI) * convert_float8(vload8(0, p + 16));
+                } else {
+                    acc.lo += shuffle(w.lo, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
+                    acc2.lo += shuffle(w.lo, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
+                }
+#else
+                acc += shuffle(w.lo, EWA_SPREAD4) * convert_float16(vload16(0, p));
+                if (eight) acc2 += shuffle(w.hi, EWA_SPREAD4) * convert_float16(vload16(1, p));
+#endif
+            }
+        } else {
+            for (; i < end; ++i) {  // CONSTANT's unstored rows: the border value's weight
+                wb += fmax(g - gauss_cut, 0.f);
+                g *= r;
+                r *= k;
+            }
+        }
+        ewa_run_next(n_rows, &row, &dir);
+    }
+#if CN == 1
+    float4 a4 = acc.lo + acc.hi;
+    (*sum).x += (a4.x + a4.y) + (a4.z + a4.w);
+#elif CN == 3
+    if (eight) {
+        *sum += (float4)((acc.s012 + acc.s345) + (acc.s678 + acc.s9ab) +
+                             ((float3)(acc.scde) + (float3)(acc.sf, acc2.s01)) +
+                             (acc2.s234 + acc2.s567),
+                         0.f);
+    } else {
+        *sum += (float4)((acc.s012 + acc.s345) + ((float3)(acc.s67, acc2.s0) + acc2.s123), 0.f);
+    }
+#else
+    acc += acc2;
+    *sum += (acc.s0123 + acc.s4567) + (acc.s89ab + acc.scdef);
+#endif
+    float4 b4 = wb.lo + wb.hi, w4 = ws.lo + ws.hi;
+    float b = (b4.x + b4.y) + (b4.z + b4.w);
+    *sum += b * border;
+    *wsum += (w4.x + w4.y) + (w4.z + w4.w) + b;
 }
 
 // ewa_line_interval (common.cl) for the eight lines dj[0..7] at once, as vectors: each line's
@@ -358,6 +471,12 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,
                               float gauss_cut, float4* acc, float4* lo, float4* hi, int* texels) {
+    // Positions on the image's periodic copies moved onto the image (a mirror flips the
+    // ellipse's tilt): its lines then mostly lie inside it, where the fast paths apply.
+    float flip = 1.f;
+    u = ewa_fold_level(u, cols, &flip);
+    v = ewa_fold_level(v, rows, &flip);
+    V01 *= flip;
     // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
     // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
     bool by_columns = V11 > V00;
@@ -369,18 +488,15 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     float inv_det = 1.f / det;
 #if FILTER == EWA_FILTER_GAUSSIAN
     {
-        // An ellipse within 4 x 4 texels of the stored level: ewa_filter_window4. Positions on
-        // the image's periodic copies are moved onto the image first.
-        float flip = 1.f;
-        float wu = ewa_fold_level(u, cols, &flip), wv = ewa_fold_level(v, rows, &flip);
+        // An ellipse within 4 x 4 texels of the stored level: ewa_filter_window4.
         float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
-        int x0 = ewa_ceil_int(wu - hx), y0 = ewa_ceil_int(wv - hy);
+        int x0 = ewa_ceil_int(u - hx), y0 = ewa_ceil_int(v - hy);
         if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + EWA_WINDOW_READ - 1 < cols &&
             y0 + 3 < rows) {
             float4 sum = (float4)(0.f);
-            float wsum = ewa_filter_window4(level, step, x0, y0, wu, wv, V11 * inv_det,
-                                            -2.f * flip * V01 * inv_det, V00 * inv_det, gauss_cut,
-                                            cutoff2, &sum, texels);
+            float wsum =
+                ewa_filter_window4(level, step, x0, y0, u, v, V11 * inv_det, -2.f * V01 * inv_det,
+                                   V00 * inv_det, gauss_cut, cutoff2, &sum, texels);
             *acc = sum;
             *lo = sum;
             *hi = sum;
@@ -389,6 +505,10 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     }
 #endif
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
+#if FILTER == EWA_FILTER_GAUSSIAN
+    float step_ratio = exp(-a * (float)(EWA_RUN_STEP * EWA_RUN_STEP));  // ewa_gauss_run_vec's k
+    float column_ratio = exp(-a);                                       // ewa_gauss_columns' k
+#endif
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float half_p = ewa_half_extent(cutoff2, Vpp);
     int j0 = ewa_ceil_int(p - half_p), j1 = ewa_floor_int(p + half_p);
@@ -409,7 +529,42 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         int i0s[8], i1s[8];
         ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
         int n_block = min(8, j1 - jb + 1);
+        int grouped = 0;  // the block's lines that ewa_gauss_columns filtered, one bit each
+#if FILTER == EWA_FILTER_GAUSSIAN
+        // Columns inside the stored level: eight at a time (or the first four, where only
+        // they are stored or the block has no more), each row's texels of them read as
+        // vectors, unless a line's Gaussian would start too small for its differencing.
+        bool eight = n_block > 4 && jb + 7 < n_lines;
+        if (by_columns && jb >= 0 && (eight || jb + EWA_WINDOW_READ - 1 < n_lines)) {
+            int8 gi0 = vload8(0, i0s), gi1 = vload8(0, i1s);
+#if BORDER == EWA_BORDER_TRANSPARENT
+            gi0 = max(gi0, 0);  // as the line path: only the image's texels
+            gi1 = min(gi1, n_along - 1);
+#endif
+            int8 live = (int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(eight ? n_block : min(n_block, 4)) &
+                        gi1 >= gi0;
+            int8 lo8 = select((int8)(INT_MAX), gi0, live), hi8 = select((int8)(INT_MIN), gi1, live);
+            int4 lo4 = min(lo8.lo, lo8.hi), hi4 = max(hi8.lo, hi8.hi);
+            int lo = min(min(lo4.x, lo4.y), min(lo4.z, lo4.w));
+            int hi = max(max(hi4.x, hi4.y), max(hi4.z, hi4.w));
+            float8 bj = 2.f * b * djv, qj = c * djv * djv;
+            float8 dlo = (float8)((float)lo - q), dhi = (float8)((float)hi - q);
+            float8 qlo = (a * dlo + bj) * dlo + qj, qhi = (a * dhi + bj) * dhi + qj;
+            if (!any(live)) {
+                grouped = eight ? 0xFF : 0xF;
+            } else if (!any(live & (qlo > EWA_COLUMNS_MAX_Q | qhi > EWA_COLUMNS_MAX_Q))) {
+                grouped = eight ? 0xFF : 0xF;
+                ewa_gauss_columns(level + jb * CN, along_stride, n_along, lo, hi - lo + 1,
+                                  (float)lo - q, a, bj, qj, live, gi0 - lo, gi1 - lo, eight,
+                                  column_ratio, gauss_cut, border, &sum, &wsum);
+                int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
+                int4 n4 = n8.lo + n8.hi;
+                *texels += (n4.x + n4.y) + (n4.z + n4.w);
+            }
+        }
+#endif
         for (int l = 0; l < n_block; ++l) {
+            if (grouped & (1 << l)) continue;
             int j = jb + l;
             float dj = (float)j - p;
             int i0 = i0s[l], i1 = i1s[l];
@@ -438,7 +593,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     // vectors; otherwise one texel at a time.
                     int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
                     if (along_stride == CN && dir > 0 && k + span <= n_along) {
-                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, gauss_cut, &sum, &wsum);
+                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, step_ratio, gauss_cut,
+                                          &sum, &wsum);
                     } else {
                         ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
                                       qj, table, table_scale, &sum, &wsum);
