@@ -351,6 +351,14 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
     *wsum += (w4.x + w4.y) + (w4.z + w4.w) + b;
 }
 
+// The rows from the first to the last of the live lines' intervals [i0, i1].
+inline void ewa_rows_of_lines(int8 i0, int8 i1, int8 live, int* lo, int* hi) {
+    int8 lo8 = select((int8)(INT_MAX), i0, live), hi8 = select((int8)(INT_MIN), i1, live);
+    int4 lo4 = min(lo8.lo, lo8.hi), hi4 = max(hi8.lo, hi8.hi);
+    *lo = min(min(lo4.x, lo4.y), min(lo4.z, lo4.w));
+    *hi = max(max(hi4.x, hi4.y), max(hi4.z, hi4.w));
+}
+
 // ewa_line_interval (common.cl) for the eight lines dj[0..7] at once, as vectors: each line's
 // set-up is a dependent chain (square root, roundings) that then overlaps with the others'.
 inline void ewa_line_intervals8(float8 dj, float q, float b_over_a, float a_r2, float inv_det,
@@ -526,41 +534,61 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         // di along the line and dj across; eight lines at a time, as vectors (the set-up's
         // latency chain, from the square root to the rounding, then overlaps).
         float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
-        int i0s[8], i1s[8];
+        // Eight lines' intervals, then eight empty ones for the columns' shifted read.
+        int i0s[16], i1s[16];
         ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
+        vstore8((int8)(1), 1, i0s);
+        vstore8((int8)(0), 1, i1s);
         int n_block = min(8, j1 - jb + 1);
         int grouped = 0;  // the block's lines that ewa_gauss_columns filtered, one bit each
 #if FILTER == EWA_FILTER_GAUSSIAN
-        // Columns inside the stored level: eight at a time (or the first four, where only
-        // they are stored or the block has no more), each row's texels of them read as
-        // vectors, unless a line's Gaussian would start too small for its differencing.
-        bool eight = n_block > 4 && jb + 7 < n_lines;
-        if (by_columns && jb >= 0 && (eight || jb + EWA_WINDOW_READ - 1 < n_lines)) {
-            int8 gi0 = vload8(0, i0s), gi1 = vload8(0, i1s);
+        // The block's columns as stored runs of adjacent columns (WRAP: up to the edge, then
+        // on from column 0; other modes: those inside the level), eight at a time (or four,
+        // where only they are stored or the run has no more), each row's texels of them read
+        // as vectors, unless a line's Gaussian would start too small for the differencing.
+        // The others go line by line.
+#if BORDER == EWA_BORDER_WRAP
+        for (int l = 0; by_columns && l < n_block;) {
+            int col = ewa_mod(jb + l, n_lines);
+#else
+        for (int l = max(-jb, 0); by_columns && l < n_block && jb + l < n_lines;) {
+            int col = jb + l;
+#endif
+            int avail = n_lines - col;
+            int n_live = min(n_block - l, avail);
+            bool eight = n_live > 4 && avail >= 8;
+            n_live = min(n_live, eight ? 8 : 4);
+            if (!eight && avail < EWA_WINDOW_READ) {  // too near the edge for a vector read
+                l += n_live;
+                continue;
+            }
+            int8 gi0 = vload8(0, i0s + l), gi1 = vload8(0, i1s + l);
 #if BORDER == EWA_BORDER_TRANSPARENT
             gi0 = max(gi0, 0);  // as the line path: only the image's texels
             gi1 = min(gi1, n_along - 1);
 #endif
-            int8 live = (int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(eight ? n_block : min(n_block, 4)) &
-                        gi1 >= gi0;
-            int8 lo8 = select((int8)(INT_MAX), gi0, live), hi8 = select((int8)(INT_MIN), gi1, live);
-            int4 lo4 = min(lo8.lo, lo8.hi), hi4 = max(hi8.lo, hi8.hi);
-            int lo = min(min(lo4.x, lo4.y), min(lo4.z, lo4.w));
-            int hi = max(max(hi4.x, hi4.y), max(hi4.z, hi4.w));
-            float8 bj = 2.f * b * djv, qj = c * djv * djv;
+            int8 live = ((int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(n_live)) & (gi1 >= gi0);
+            float8 dj = djv + (float)l;
+            float8 bj = 2.f * b * dj, qj = c * dj * dj;
+            // A line too far from the others' rows for the differencing (its Gaussian too
+            // small at the group's first or last row) leaves the group to the line path.
+            int lo, hi;
+            ewa_rows_of_lines(gi0, gi1, live, &lo, &hi);
             float8 dlo = (float8)((float)lo - q), dhi = (float8)((float)hi - q);
-            float8 qlo = (a * dlo + bj) * dlo + qj, qhi = (a * dhi + bj) * dhi + qj;
-            if (!any(live)) {
-                grouped = eight ? 0xFF : 0xF;
-            } else if (!any(live & (qlo > EWA_COLUMNS_MAX_Q | qhi > EWA_COLUMNS_MAX_Q))) {
-                grouped = eight ? 0xFF : 0xF;
-                ewa_gauss_columns(level + jb * CN, along_stride, n_along, lo, hi - lo + 1,
-                                  (float)lo - q, a, bj, qj, live, gi0 - lo, gi1 - lo, eight,
-                                  column_ratio, gauss_cut, border, &sum, &wsum);
-                int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
-                int4 n4 = n8.lo + n8.hi;
-                *texels += (n4.x + n4.y) + (n4.z + n4.w);
+            int8 far = ((a * dlo + bj) * dlo + qj > EWA_COLUMNS_MAX_Q) |
+                       ((a * dhi + bj) * dhi + qj > EWA_COLUMNS_MAX_Q);
+            if (!any(live & far)) {
+                grouped |= ((1 << n_live) - 1) << l;
+                if (any(live)) {
+                    ewa_gauss_columns(level + col * CN, along_stride, n_along, lo, hi - lo + 1,
+                                      (float)lo - q, a, bj, qj, live, gi0 - lo, gi1 - lo, eight,
+                                      column_ratio, gauss_cut, border, &sum, &wsum);
+                    int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
+                    int4 n4 = n8.lo + n8.hi;
+                    *texels += (n4.x + n4.y) + (n4.z + n4.w);
+                }
             }
+            l += n_live;
         }
 #endif
         for (int l = 0; l < n_block; ++l) {
