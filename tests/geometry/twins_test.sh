@@ -25,6 +25,7 @@ declare -A KERNEL_ONLY=(
     [ewa_run_length]="as ewa_run_start"
     [ewa_gauss_run_vec]="ewa_gauss_run as vectors of consecutive texels"
     [ewa_gauss_columns]="ewa_gauss_run for eight adjacent columns at once, as vector lanes"
+    [ewa_rows_of_lines]="the rows ewa_gauss_columns spans"
     [ewa_filter_window4]="a 4 x 4 window as vectors, a case of the reference's ewa_filter_level"
     [ewa_gather_pixel]="one pixel of the kernel's band; the reference loops over pixels"
     [ewa_gather_lanes]="pixels as vector lanes; the reference takes them one by one"
