@@ -558,7 +558,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             int n_live = min(n_block - l, avail);
             bool eight = n_live > 4 && avail >= 8;
             n_live = min(n_live, eight ? 8 : 4);
-            if (!eight && avail < EWA_WINDOW_READ) {  // too near the edge for a vector read
+            if (!eight && avail < 4) {  // too near the edge for a vector read
                 l += n_live;
                 continue;
             }
