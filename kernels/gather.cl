@@ -414,29 +414,10 @@ inline float8 ewa_fold_level8(float8 p, float8 n, float8* flip) {
 #endif
 }
 
-// The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
-// row's EWA_WINDOW_READ texels from x0 too), with the ellipse
-// q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
-// exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four texels
-// as one load. ewa_filter_level's path for the ellipses that fit (the common case: the
-// pyramid keeps ellipses near a texel wide, and unwarped pixels have small ones), with no
-// per-line set-up and no branch per texel. Adds to *acc, returns the weight sum.
-inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
-                                float v, float a, float b2, float c, float gauss_cut, float cutoff2,
-                                float4* acc, int* texels) {
-    const float16 col =
-        (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f);
-    const float16 row =
-        (float16)(0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f, 2.f, 2.f, 2.f, 2.f, 3.f, 3.f, 3.f, 3.f);
-    float16 dx = ((float)x0 - u) + col, dy = ((float)y0 - v) + row;
-    float16 q = (a * dx + b2 * dy) * dx + c * dy * dy;
-    float16 w = fmax(exp(-0.5f * q) - gauss_cut, 0.f);
-#if COUNT_TEXELS
-    int16 inside = q <= cutoff2;  // -1 per texel inside
-    int8 i8 = inside.lo + inside.hi;
-    int4 i4 = i8.lo + i8.hi;
-    *texels -= (i4.x + i4.y) + (i4.z + i4.w);
-#endif
+// ewa_filter_window4's sums for its sixteen weights w (row by row): adds the weighted texels
+// to *acc and returns the weights' sum.
+inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int y0, float16 w,
+                             float4* acc) {
     __global const SRC_T* p = level + y0 * step + x0 * CN;
 #if CN == 4
     float16 s = shuffle(w, EWA_SPREAD4) * convert_float16(vload16(0, p));
@@ -465,6 +446,32 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
     float8 w8 = w.lo + w.hi;
     float4 w4 = w8.lo + w8.hi;
     return (w4.x + w4.y) + (w4.z + w4.w);
+}
+
+// The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
+// row's EWA_WINDOW_READ texels from x0 too), with the ellipse
+// q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
+// exp(-q / 2) - gauss_cut, 0 outside the ellipse, as one vector, and each row of four texels
+// as one load. ewa_filter_level's path for the ellipses that fit (the common case: the
+// pyramid keeps ellipses near a texel wide, and unwarped pixels have small ones), with no
+// per-line set-up and no branch per texel. Adds to *acc, returns the weight sum.
+inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
+                                float v, float a, float b2, float c, float gauss_cut, float cutoff2,
+                                float4* acc, int* texels) {
+    const float16 col =
+        (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f);
+    const float16 row =
+        (float16)(0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f, 2.f, 2.f, 2.f, 2.f, 3.f, 3.f, 3.f, 3.f);
+    float16 dx = ((float)x0 - u) + col, dy = ((float)y0 - v) + row;
+    float16 q = (a * dx + b2 * dy) * dx + c * dy * dy;
+    float16 w = fmax(exp(-0.5f * q) - gauss_cut, 0.f);
+#if COUNT_TEXELS
+    int16 inside = q <= cutoff2;  // -1 per texel inside
+    int8 i8 = inside.lo + inside.hi;
+    int4 i4 = i8.lo + i8.hi;
+    *texels -= (i4.x + i4.y) + (i4.z + i4.w);
+#endif
+    return ewa_window4_sum(level, step, x0, y0, w, acc);
 }
 
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
@@ -1022,6 +1029,28 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(cc, 0, g[WC]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
+    // An affine warp without a cross term (the identity, scalings): a window's weights at the
+    // finer level are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a column factor times a row factor,
+    // and the eight lanes, on one row of pixels, share the row's. The lanes' column factors
+    // come as two float16 exps, where each window takes one.
+    bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[0][1] == 0.f &&
+                     all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
+    float col_factors[4 * EWA_GATHER_LANES];
+    float4 row_factors = (float4)(0.f);
+    if (separable) {
+        const float16 col = (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f,
+                                      0.f, 1.f, 2.f, 3.f);
+        float8 first = convert_float8(fx0) - fpx;  // each lane's first column, from its centre
+        float16 d_lo =
+            shuffle(first, (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3)) + col;
+        float16 d_hi =
+            shuffle(first, (uint16)(4, 4, 4, 4, 5, 5, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7)) + col;
+        float a = args->uniform_ellipse[0][0], c = args->uniform_ellipse[0][2];
+        vstore16(exp(-0.5f * a * d_lo * d_lo), 0, col_factors);
+        vstore16(exp(-0.5f * a * d_hi * d_hi), 1, col_factors);
+        float4 dy = ((float)fy0.s0 - fpy.s0) + (float4)(0.f, 1.f, 2.f, 3.f);
+        row_factors = exp(-0.5f * c * dy * dy);
+    }
     // The window path's sums per lane (f: the finer level, c: the coarser), and which lanes
     // took it.
     float4 sums[EWA_GATHER_LANES], sums_c[EWA_GATHER_LANES];
@@ -1057,9 +1086,19 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         if (oks[l]) {
             int L = Ls[l];
             float4 fine = (float4)(0.f), coarse = (float4)(0.f);
-            float wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L],
-                                          fxs[l], fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l],
-                                          f[WC][l], args->gauss_cut, args->cutoff2, &fine, &texels);
+            float wf;
+            if (separable) {
+                float16 w =
+                    shuffle(vload4(l, col_factors),
+                            (uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3)) *
+                    shuffle(row_factors, (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3));
+                wf = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
+                                     fys[l], fmax(w - args->gauss_cut, 0.f), &fine);
+            } else {
+                wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L], fxs[l],
+                                        fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
+                                        args->gauss_cut, args->cutoff2, &fine, &texels);
+            }
             float wc = 1.f;
             if (ts[l] > 0.f) {
                 wc = ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
