@@ -1029,27 +1029,35 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(cc, 0, g[WC]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
-    // An affine warp without a cross term (the identity, scalings): a window's weights at the
-    // finer level are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a column factor times a row factor,
-    // and the eight lanes, on one row of pixels, share the row's. The lanes' column factors
-    // come as two float16 exps, where each window takes one.
-    bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[0][1] == 0.f &&
-                     all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
-    float col_factors[4 * EWA_GATHER_LANES];
-    float4 row_factors = (float4)(0.f);
+    // An affine warp without a cross term (the identity, scalings, rotations of an isotropic
+    // ellipse): a window's weights at the finer level are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a
+    // column factor times a row factor. The eight lanes' column factors come as two float16
+    // exps, their row factors as two more, or one float4 where the lanes share their row
+    // (no rotation), where each window took a float16 exp.
+    bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[0][1] == 0.f;
+    bool shared_row = all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
+    float col_factors[4 * EWA_GATHER_LANES], row_factors[4 * EWA_GATHER_LANES];
     if (separable) {
         const float16 col = (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f,
                                       0.f, 1.f, 2.f, 3.f);
-        float8 first = convert_float8(fx0) - fpx;  // each lane's first column, from its centre
-        float16 d_lo =
-            shuffle(first, (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3)) + col;
-        float16 d_hi =
-            shuffle(first, (uint16)(4, 4, 4, 4, 5, 5, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7)) + col;
+        const uint16 lo = (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3);
+        const uint16 hi = lo + 4u;
         float a = args->uniform_ellipse[0][0], c = args->uniform_ellipse[0][2];
-        vstore16(exp(-0.5f * a * d_lo * d_lo), 0, col_factors);
-        vstore16(exp(-0.5f * a * d_hi * d_hi), 1, col_factors);
-        float4 dy = ((float)fy0.s0 - fpy.s0) + (float4)(0.f, 1.f, 2.f, 3.f);
-        row_factors = exp(-0.5f * c * dy * dy);
+        // Each lane's first column and row, from its centre.
+        float8 dx = convert_float8(fx0) - fpx, dy = convert_float8(fy0) - fpy;
+        float16 d = shuffle(dx, lo) + col;
+        vstore16(exp(-0.5f * a * d * d), 0, col_factors);
+        d = shuffle(dx, hi) + col;
+        vstore16(exp(-0.5f * a * d * d), 1, col_factors);
+        if (shared_row) {
+            float4 e = dy.s0 + col.s0123;
+            vstore4(exp(-0.5f * c * e * e), 0, row_factors);
+        } else {
+            d = shuffle(dy, lo) + col;
+            vstore16(exp(-0.5f * c * d * d), 0, row_factors);
+            d = shuffle(dy, hi) + col;
+            vstore16(exp(-0.5f * c * d * d), 1, row_factors);
+        }
     }
     // The window path's sums per lane (f: the finer level, c: the coarser), and which lanes
     // took it.
@@ -1088,10 +1096,10 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             float4 fine = (float4)(0.f), coarse = (float4)(0.f);
             float wf;
             if (separable) {
-                float16 w =
-                    shuffle(vload4(l, col_factors),
-                            (uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3)) *
-                    shuffle(row_factors, (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3));
+                float16 w = shuffle(vload4(l, col_factors),
+                                    (uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3)) *
+                            shuffle(vload4(shared_row ? 0 : l, row_factors),
+                                    (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3));
                 wf = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
                                      fys[l], fmax(w - args->gauss_cut, 0.f), &fine);
             } else {
