@@ -76,6 +76,8 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
 // (shuffle: one permute each, where the equivalent swizzle expressions compile to several):
 // four channels, or three (the first eight elements and the last four).
 #define EWA_SPREAD4 ((uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3))
+// Four values repeated four times: a 4 x 4 window's column of each of its sixteen texels.
+#define EWA_REPEAT4 ((uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3))
 #define EWA_SPREAD3_LO ((uint8)(0, 0, 0, 1, 1, 1, 2, 2))
 #define EWA_SPREAD3_HI ((uint4)(2, 3, 3, 3))
 // Three channels as sixteen elements, the last four weighing nothing (shuffle2 with a zero
@@ -458,10 +460,7 @@ inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int 
 inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, int y0, float u,
                                 float v, float a, float b2, float c, float gauss_cut, float cutoff2,
                                 float4* acc, int* texels) {
-    const float16 col =
-        (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f);
-    const float16 row =
-        (float16)(0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f, 2.f, 2.f, 2.f, 2.f, 3.f, 3.f, 3.f, 3.f);
+    const float16 col = convert_float16(EWA_REPEAT4), row = convert_float16(EWA_SPREAD4);
     float16 dx = ((float)x0 - u) + col, dy = ((float)y0 - v) + row;
     float16 q = (a * dx + b2 * dy) * dx + c * dy * dy;
     float16 w = fmax(exp(-0.5f * q) - gauss_cut, 0.f);
@@ -476,12 +475,13 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
 
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
-// cancellation). Every filter's weight is table(q) (ewa_table_weight): the Gaussian's is
-// shifted to reach zero at the cut-off (exp(-q/2) - exp(-r^2/2)), so it is continuous
-// there; a table filter's negative part is limited to EWA_MAX_NEGATIVE_SHARE of the
-// positive. Adds to *acc and returns the weight sum; *lo, *hi get the range of the texels of
-// positive weight (table filters; for the anti-ringing clamp). Level texel (i, j) sits at
-// (u, v) = (i, j) in the level's own units.
+// cancellation). The Gaussian's weight is shifted to reach zero at the cut-off
+// (exp(-q/2) - exp(-r^2/2)), so it is continuous there: computed as vectors in the window
+// and the vector paths (column groups, row runs), elsewhere read from the table
+// (ewa_table_weight), as every table filter's is; a table filter's negative part is limited
+// to EWA_MAX_NEGATIVE_SHARE of the positive. Adds to *acc and returns the weight sum; *lo,
+// *hi get the range of the texels of positive weight (table filters; for the anti-ringing
+// clamp). Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,
@@ -1035,13 +1035,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     // exps, their row factors as two more, or one float4 where the lanes share their row
     // (no rotation), where each window took a float16 exp.
     bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[0][1] == 0.f;
-    bool shared_row = all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
+    bool shared_row = separable && all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
     float col_factors[4 * EWA_GATHER_LANES], row_factors[4 * EWA_GATHER_LANES];
     if (separable) {
-        const float16 col = (float16)(0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f, 0.f, 1.f, 2.f, 3.f,
-                                      0.f, 1.f, 2.f, 3.f);
-        const uint16 lo = (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3);
-        const uint16 hi = lo + 4u;
+        // Lanes 0-3, then 4-7, each spread over four columns (or rows).
+        const float16 col = convert_float16(EWA_REPEAT4);
+        const uint16 lo = EWA_SPREAD4, hi = EWA_SPREAD4 + 4u;
         float a = args->uniform_ellipse[0][0], c = args->uniform_ellipse[0][2];
         // Each lane's first column and row, from its centre.
         float8 dx = convert_float8(fx0) - fpx, dy = convert_float8(fy0) - fpy;
@@ -1096,10 +1095,8 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             float4 fine = (float4)(0.f), coarse = (float4)(0.f);
             float wf;
             if (separable) {
-                float16 w = shuffle(vload4(l, col_factors),
-                                    (uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3)) *
-                            shuffle(vload4(shared_row ? 0 : l, row_factors),
-                                    (uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3));
+                float16 w = shuffle(vload4(l, col_factors), EWA_REPEAT4) *
+                            shuffle(vload4(shared_row ? 0 : l, row_factors), EWA_SPREAD4);
                 wf = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
                                      fys[l], fmax(w - args->gauss_cut, 0.f), &fine);
             } else {

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "image_io.hpp"
 #include "options.hpp"
 #include "tool.hpp"
 
@@ -82,7 +83,7 @@ std::set<std::string> sandboxFiles() {
 // Whether a parsed command line is cheap enough to run (see the header).
 bool cheap(const ewa_cli::Options& o) {
     if (o.demo || o.fit || !o.device.empty()) return false;
-    if (static_cast<double>(o.size.width) * o.size.height > kMaxOutputPixels) return false;
+    if (ewa_cli::pixelCount(o.size) > kMaxOutputPixels) return false;
     const ewa::Params& p = o.params;
     return p.pyramid && p.backend == ewa::Backend::OpenCL && p.cutoff <= 4 &&
            p.max_anisotropy <= 16 && p.max_footprint <= 256;
