@@ -36,7 +36,7 @@ elseif(EWA_SANITIZE)
 endif()
 
 # Kernel sources embedded as C++ strings; editing a .cl (or the shared header) rebuilds.
-set(EWA_KERNELS gather pyramid splat sort)
+set(EWA_KERNELS gather pyramid splat)
 set(EWA_KERNEL_SOURCES)
 foreach(k IN LISTS EWA_KERNELS)
     set(out "${CMAKE_CURRENT_BINARY_DIR}/kernels/${k}_cl.cpp")

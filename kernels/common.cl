@@ -46,6 +46,13 @@ inline int ewa_mod(int i, int p) {
     return k;
 }
 
+// Masks that spread four texels' weights over their channels as the texels lie in memory
+// (shuffle: one permute each, where the equivalent swizzle expressions compile to several),
+// and, converted to float, a 4 x 4 window's row of each of its sixteen elements.
+#define EWA_SPREAD4 ((uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3))
+// Four values repeated four times: a 4 x 4 window's column of each of its sixteen elements.
+#define EWA_REPEAT4 ((uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3))
+
 // Loads the CN channels of the pixel whose first element is base[idx].
 inline float4 ewa_load(__global const SRC_T* base, int idx) {
 #if CN == 1

@@ -115,30 +115,24 @@ typedef struct {
     int src_origin, dst_origin;
 } ewa_pyr_args;
 
-/* Forward splatting (kernels/splat.cl): the destination is cut into square tiles of
- * EWA_SPLAT_TILE pixels; one work-group (of one work-item) sums each tile in private
- * memory. */
-#define EWA_SPLAT_TILE 16
-/* Source samples per work-item of ewa_splat_setup (vector lanes). */
+/* Forward splatting (kernels/splat.cl): one work-item of ewa_splat_accumulate sums
+ * EWA_SPLAT_BAND destination rows in scratch planes of its own. */
+#define EWA_SPLAT_BAND 16
+/* Source samples per vector of ewa_splat_setup, and destination pixels per vector of
+ * ewa_splat_accumulate (the scratch planes' rows are padded by as many floats). */
 #define EWA_SPLAT_LANES 8
-
-/* The splat's footprint weight exp(-q/2) - exp(-r^2/2) comes from a table of
- * EWA_SPLAT_TABLE_SIZE entries over q in [0, r^2], linearly interpolated (relative error
- * below 1e-5, far under the float sums' own), plus one 0 entry past the end. */
-#define EWA_SPLAT_TABLE_SIZE 256
+/* Source samples per work-item of ewa_splat_setup: the accumulation skips a chunk whose
+ * samples' boxes all miss its band. */
+#define EWA_SPLAT_CHUNK 64
+/* Footprint quantities stored per sample, in this order (kernels/splat.cl): centre x, y,
+ * conic a, b, c, weight. */
+#define EWA_SPLAT_FP_COUNT 6
 
 /* What ewa_splat_setup stores per sample for the accumulation to fetch its value: an element
  * index >= 0 for the source's own samples, EWA_SPLAT_BORDER_VALUE for CONSTANT's ring, and
  * EWA_SPLAT_RING_INDEX(e) (< -1) for a ring sample that fetches element e. */
 #define EWA_SPLAT_BORDER_VALUE (-1)
 #define EWA_SPLAT_RING_INDEX(e) (-(e)-2)
-
-/* Prefix sums (kernels/sort.cl): elements scanned serially by one work-item. */
-#define EWA_SCAN_BLOCK 4096
-
-/* Radix sort of the (tile, sample) pairs: digits of EWA_RADIX_BITS bits. */
-#define EWA_RADIX_BITS 8
-#define EWA_RADIX_BUCKETS 256
 
 /* Arguments of the splat kernels, passed by value as one struct. */
 typedef struct {
@@ -150,7 +144,7 @@ typedef struct {
     float weight_scale;  /* 1 / (2 pi m(r)), m(r) the shifted, cut Gaussian's mass */
     float max_footprint; /* largest footprint side (pixels); larger samples are skipped */
     float min_coverage;  /* pixels below it get the border value (TRANSPARENT: untouched) */
-    float table_scale;   /* (EWA_SPLAT_TABLE_SIZE - 1) / r^2: weight table entries per unit q */
+    float gauss_cut;     /* exp(-r^2 / 2): the Gaussian's value at the cut-off */
     int src_rows;
     int src_cols;
     int src_step; /* in elements of the source type */
@@ -159,12 +153,12 @@ typedef struct {
     int ext_cols; /* src_cols + 2 ring */
     int dst_rows;
     int dst_cols;
-    int dst_step;  /* in elements of the destination type */
-    int tiles_x;   /* tiles per destination row */
-    int tiles_y;   /* tile rows of this band */
-    int band_y0;   /* first destination row of this band (dst and coverage hold the band) */
-    int band_rows; /* rows of this band */
-    int map_step;  /* forward map: step of the float2 map, in float2 elements */
+    int dst_step;       /* in elements of the destination type */
+    int scratch_stride; /* floats per row of ewa_splat_accumulate's scratch planes */
+    int sample_stride;  /* elements per footprint or box quantity: the samples, padded */
+    int band_y0;        /* first destination row of this launch (dst and coverage hold them) */
+    int band_rows;      /* rows of this launch */
+    int map_step;       /* forward map: step of the float2 map, in float2 elements */
 } ewa_splat_args;
 
 #endif /* EWA_SHARED_H */

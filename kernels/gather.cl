@@ -72,12 +72,8 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     *wsum += ws0 + ws1;
 }
 
-// Masks that spread four texels' weights over their channels as the texels lie in memory
-// (shuffle: one permute each, where the equivalent swizzle expressions compile to several):
-// four channels, or three (the first eight elements and the last four).
-#define EWA_SPREAD4 ((uint16)(0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3))
-// Four values repeated four times: a 4 x 4 window's column of each of its sixteen texels.
-#define EWA_REPEAT4 ((uint16)(0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3))
+// Masks that spread three texels' weights over their channels as the texels lie in memory
+// (with EWA_SPREAD4 of common.cl): the first eight elements and the last four.
 #define EWA_SPREAD3_LO ((uint8)(0, 0, 0, 1, 1, 1, 2, 2))
 #define EWA_SPREAD3_HI ((uint4)(2, 3, 3, 3))
 // Three channels as sixteen elements, the last four weighing nothing (shuffle2 with a zero

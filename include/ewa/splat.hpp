@@ -1,6 +1,7 @@
 // Forward EWA splatting: each source sample throws a Gaussian footprint onto the destination
 // (DESIGN.md 4), the footprints are summed and normalised. Deterministic: the same call gives
-// the same bits every time (no atomics; footprints are binned into tiles on the device).
+// the same bits every time (no atomics: each band of destination rows sums its samples in
+// sample order on its own).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -9,11 +10,11 @@
 
 namespace ewa {
 
-// Most (footprint, 16x16 destination tile) pairs one call may bin: four 4-byte arrays of
-// this length are allocated (1 GiB at the limit). Calls past it are refused with
-// cv::Error::StsOutOfRange, before the pairs are allocated.
-constexpr long long kMaxSplatPairs = 1LL << 26;
-// Most source samples (ring included) one call may splat: 40 bytes each on the device.
+// Most vector steps (a footprint's row of up to 8 destination pixels) one call may sum, over
+// all its footprints: about 10 s on two cores at the limit. Calls past it are refused with
+// cv::Error::StsOutOfRange after the footprints are set up, before any is summed.
+constexpr long long kMaxSplatSteps = 1LL << 30;
+// Most source samples (ring included) one call may splat: 52 bytes each on the device.
 constexpr long long kMaxSplatSamples = 1LL << 26;
 
 // Forward warp of src by the homography M (3x3, CV_32F or CV_64F; with cv::WARP_INVERSE_MAP

@@ -68,7 +68,7 @@ const char* const kUsage =
     "                        that would visit more than 4e9 texels (10-20 s) is refused\n"
     "  --min-coverage C      forward: pixels covered less get the border value (default 0.5)\n"
     "  --max-footprint PX    forward: widest footprint; wider samples are skipped (default 128);\n"
-    "                        cost grows as its square (2^26 footprint-tile pairs at most)\n"
+    "                        cost grows as its square (2^30 vector steps at most)\n"
     "  --max-input-pixels N  largest input decoded, in pixels, checked from the file's header\n"
     "                        before decoding (default 134217728 = 2^27)\n"
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"

@@ -4,7 +4,6 @@
 extern const char* const ewa_kernel_gather;
 extern const char* const ewa_kernel_pyramid;
 extern const char* const ewa_kernel_splat;
-extern const char* const ewa_kernel_sort;
 
 #include "../../kernels/ewa_shared.h"
 

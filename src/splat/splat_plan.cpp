@@ -34,7 +34,6 @@ SplatFootprint footprintOf(const Params& p) {
     f.weight_scale = weightScale(p.cutoff);
     f.max_footprint = p.max_footprint;
     f.min_coverage = p.min_coverage;
-    f.table = gaussianTable(p.cutoff, EWA_SPLAT_TABLE_SIZE);
     return f;
 }
 
@@ -76,7 +75,7 @@ ewa_splat_args splatArgs(const SplatPlan& plan) {
     args.weight_scale = static_cast<float>(f.weight_scale);
     args.max_footprint = static_cast<float>(f.max_footprint);
     args.min_coverage = static_cast<float>(f.min_coverage);
-    args.table_scale = static_cast<float>((EWA_SPLAT_TABLE_SIZE - 1) / f.cutoff2);
+    args.gauss_cut = static_cast<float>(std::exp(-0.5 * f.cutoff2));
     const int cn = CV_MAT_CN(plan.src_type);
     args.src_rows = plan.src_size.height;
     args.src_cols = plan.src_size.width;
@@ -87,30 +86,51 @@ ewa_splat_args splatArgs(const SplatPlan& plan) {
     args.dst_rows = plan.dsize.height;
     args.dst_cols = plan.dsize.width;
     args.dst_step = plan.dsize.width * cn;
-    args.tiles_x = static_cast<int>(ceilDiv(plan.dsize.width, EWA_SPLAT_TILE));
+    args.scratch_stride =
+        static_cast<int>(ceilDiv(plan.dsize.width, EWA_SPLAT_LANES) + 1) * EWA_SPLAT_LANES;
     args.map_step = plan.map.empty() ? 0 : plan.map.cols;
+    args.sample_stride = static_cast<int>(
+        ceilDiv(static_cast<size_t>(args.ext_rows) * args.ext_cols, EWA_SPLAT_LANES) *
+        EWA_SPLAT_LANES);
     setSplatBand(args, 0, plan.dsize.height);
     return args;
 }
 
 // Device memory, checked before anything is allocated: the source, map and footprints
-// whole, the destination (and coverage) in bands of rows that fit with their pairs.
+// whole, the destination (and coverage) in launches of whole bands of rows, each band with
+// its scratch planes.
 void planMemory(SplatPlan& plan, size_t budget_bytes) {
     const size_t samples = static_cast<size_t>(plan.args.ext_rows) * plan.args.ext_cols;
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
     const size_t src_bytes = static_cast<size_t>(plan.src_size.width) * plan.src_size.height * elem;
     const size_t map_bytes = plan.map.total() * plan.map.elemSize();
-    const size_t footprint_bytes = samples * (sizeof(cl_float8) + sizeof(cl_int));
-    const size_t offsets_bytes = (samples + 1) * sizeof(cl_ulong);
+    const size_t footprint_bytes =
+        plan.args.sample_stride * (EWA_SPLAT_FP_COUNT + 4 + 1) * sizeof(cl_float);
+    const size_t chunk_bytes =
+        ceilDiv(samples, EWA_SPLAT_CHUNK) * (sizeof(cl_int2) + sizeof(cl_ulong));
     plan.limits = deviceMemoryLimits(defaultContext(), budget_bytes);
     plan.whole = {{"the source", src_bytes},
                   {"the forward map", map_bytes},
-                  {"the footprints", footprint_bytes},
-                  {"the pair offsets", offsets_bytes}};
-    plan.whole_bytes = src_bytes + map_bytes + footprint_bytes + offsets_bytes;
-    plan.row_bytes = plan.dsize.width * (elem + sizeof(cl_float));
-    plan.band_rows =
-        bandRows(plan.limits, plan.whole, plan.row_bytes, plan.row_bytes, plan.dsize.height);
+                  {"the footprints and their boxes", footprint_bytes},
+                  {"the chunks' rows and costs", chunk_bytes}};
+    plan.whole_bytes = src_bytes + map_bytes + footprint_bytes + chunk_bytes;
+    plan.scratch_row_bytes = splatPlanes(plan) * plan.args.scratch_stride * sizeof(cl_float);
+    plan.row_bytes = plan.dsize.width * (elem + sizeof(cl_float)) + plan.scratch_row_bytes;
+    // Whole bands: a launch of fewer rows than the destination's is a multiple of them.
+    const int band_rows = EWA_SPLAT_BAND;
+    const int padded_rows = static_cast<int>(ceilDiv(plan.dsize.height, band_rows)) * band_rows;
+    int rows =
+        bandRows(plan.limits, plan.whole, plan.row_bytes, plan.scratch_row_bytes, padded_rows);
+    if (rows < padded_rows) {
+        rows = rows / band_rows * band_rows;
+        if (rows == 0) {
+            std::vector<NamedBytes> need = plan.whole;
+            need.push_back({"one band of rows and its scratch", band_rows * plan.row_bytes});
+            checkDeviceMemory(plan.limits, need);
+            rows = band_rows;
+        }
+    }
+    plan.band_rows = std::min(rows, plan.dsize.height);
 }
 
 void decide(SplatPlan& plan, const Params& params) {
@@ -129,7 +149,8 @@ void decide(SplatPlan& plan, const Params& params) {
     const int depth = CV_MAT_DEPTH(plan.src_type);
     plan.options =
         pixelOptions(elementTypeName(depth), depth, CV_MAT_CN(plan.src_type), plan.border) +
-        " -DMAP_KIND=" + std::to_string(plan.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP);
+        " -DMAP_KIND=" + std::to_string(plan.homography ? EWA_MAP_HOMOGRAPHY : EWA_MAP_REMAP) +
+        " -DSPLAT_RING=" + (plan.ring > 0 ? "1" : "0");
     plan.args = splatArgs(plan);
     if (!plan.reference) planMemory(plan, params.device_memory_budget);
 }
@@ -165,8 +186,9 @@ SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::
 void setSplatBand(ewa_splat_args& args, int y0, int rows) {
     args.band_y0 = y0;
     args.band_rows = rows;
-    args.tiles_y = static_cast<int>(ceilDiv(rows, EWA_SPLAT_TILE));
 }
+
+int splatPlanes(const SplatPlan& plan) { return CV_MAT_CN(plan.src_type) + 1 + (plan.ring > 0); }
 
 }  // namespace detail
 }  // namespace ewa

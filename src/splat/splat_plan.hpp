@@ -27,7 +27,6 @@ struct SplatFootprint {
     double weight_scale = 0;  // 1 / (2 pi m(r)), m(r) the shifted, cut Gaussian's mass
     double max_footprint = 0;
     double min_coverage = 0;
-    std::vector<float> table;  // EWA_SPLAT_TABLE_SIZE weights over q (geometry.hpp)
 };
 
 struct SplatPlan : CallShape {
@@ -45,12 +44,14 @@ struct SplatPlan : CallShape {
     std::string options;    // build options of kernels/splat.cl
     ewa_splat_args args{};  // the whole destination as one band
 
-    // Device memory (OpenCL only): the limits, what stays whole (source, map, footprints,
-    // pair offsets) and what a band needs per row; the first band's rows.
+    // Device memory (OpenCL only): the limits, what stays whole (source, map, footprints and
+    // boxes, chunks) and what a launch needs per destination row (the row, its coverage and
+    // its scratch planes); the rows per launch (a multiple of EWA_SPLAT_BAND, or all).
     DeviceMemoryLimits limits;
     std::vector<NamedBytes> whole;
     size_t whole_bytes = 0;
     size_t row_bytes = 0;
+    size_t scratch_row_bytes = 0;
     int band_rows = 0;
 };
 
@@ -62,8 +63,12 @@ SplatPlan planHomographySplat(cv::Size src_size, int src_type, const cv::Matx33d
 SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::Size dsize,
                        const cv::Scalar& border_value, const Params& params);
 
-// Sets the band of rows [y0, y0 + rows) of the destination in args.
+// Sets the launch's rows [y0, y0 + rows) of the destination in args.
 void setSplatBand(ewa_splat_args& args, int y0, int rows);
+
+// Scratch planes per destination pixel of ewa_splat_accumulate: the channels' sums, the total
+// weight and, where the border mode adds a ring, the source's own weight.
+int splatPlanes(const SplatPlan& plan);
 
 }  // namespace detail
 }  // namespace ewa

@@ -310,9 +310,10 @@ TEST(SplatErrors, ForwardMaps) {
                   "dsize");
 }
 
-TEST(SplatErrors, TooManyPairsRefusedBeforeAllocating) {
-    // 1100x1100 samples, each magnified 50x (footprints ~110 pixels wide: ~64 tiles each),
-    // folded into a 256x256 destination: ~8e7 (footprint, tile) pairs, past kMaxSplatPairs.
+TEST(SplatErrors, TooMuchWorkRefusedBeforeSumming) {
+    // 1100x1100 samples, each magnified 50x (footprints ~110 pixels wide: 110 rows of 14
+    // vector steps each), folded into a 256x256 destination: ~1.9e9 steps, past
+    // kMaxSplatSteps.
     cv::Size size(1100, 1100);
     cv::Mat src(size, CV_8UC1, cv::Scalar(9)), dst;
     cv::Mat mx(size, CV_32FC1), my(size, CV_32FC1);
@@ -323,7 +324,7 @@ TEST(SplatErrors, TooManyPairsRefusedBeforeAllocating) {
         }
     }
     expectRefused([&] { ewa::splat(src, dst, mx, my, cv::Size(256, 256)); },
-                  cv::Error::StsOutOfRange, "(footprint, tile) pairs");
+                  cv::Error::StsOutOfRange, "vector steps");
 }
 
 TEST(SplatErrors, TooManySamples) {

@@ -39,11 +39,13 @@ declare -A KERNEL_ONLY=(
     [ewa_gauss_run]="the Gaussian's loop over one run, inside the reference's ewa_filter_level"
     [ewa_table_run]="a table filter's loop over one run, as ewa_gauss_run"
     [ewa_add_signed]="a table filter's texel, signed; inside the reference's ewa_filter_level"
-    [ewa_splat_tiles]="binning into tiles; the reference scatters directly"
-    [ewa_splat_tile_count]="as ewa_splat_tiles"
     [ewa_splat_value_index]="where a sample's value lies; the reference's ewa_splat_value reads it"
-    [ewa_splat_footprint]="a sample's conic, weight and box; the reference's splatSample has them inline"
-    [ewa_splat_store_sample]="a set-up sample's three outputs; the reference splats each sample directly"
+    [ewa_splat_store8]="eight samples' conics, weights and boxes as vectors; the reference's splatSample has them inline"
+    [ewa_map_valid8]="ewa_map_valid for eight entries"
+    [ewa_map_derivative8]="ewa_map_derivative for eight entries, as vectors"
+    [ewa_splat_add8]="a footprint row's weights added to a band's scratch planes; the reference sums into its own"
+    [ewa_splat_add4]="as ewa_splat_add8, for four pixels"
+    [ewa_splat_window4]="a footprint's 4 x 4 box as one vector; the reference weighs each pixel"
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
 )
 

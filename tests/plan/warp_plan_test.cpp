@@ -229,27 +229,32 @@ TEST_F(WarpPlanTest, ApplyRefusesAnImageOfAnotherSizeOrType) {
                   cv::Error::StsBadArg, "coverage is for splat plans");
 }
 
-TEST_F(WarpPlanTest, SplatPlanBeyondTheBudgetIsRefusedWhileTheOneShotCallRunsInBands) {
+TEST_F(WarpPlanTest, SplatPlanRunsInBandsAsTheOneShotCallDoes) {
     // Footprints ~30 pixels wide on a 960x960 destination: 4 MiB holds the source and its
-    // footprints but not the whole destination with every pair (the one-shot call: 4 bands).
+    // footprints but not the whole destination's rows with their scratch planes, so both the
+    // one-shot call and the plan's apply run in launches of fewer rows, with the same bits.
     cv::Mat img = ewa_test::randomImage(cv::Size(32, 32), CV_8UC4, 9);
     ewa::Params params;
     params.device_memory_budget = 4 << 20;
     const cv::Matx33d magnify(30, 0, 0, 0, 30, 0, 0, 0, 1);
-    cv::Mat dst;
+    cv::Mat dst, planned;
     ewa::splatPerspective(img, dst, magnify, cv::Size(960, 960), 0, cv::BORDER_CONSTANT,
                           cv::Scalar(), params);
     EXPECT_GT(ewa::lastCallTimings().bands, 1);
+    ewa::WarpPlan plan =
+        ewa::WarpPlan::splatPerspective(img.size(), img.type(), magnify, cv::Size(960, 960), 0,
+                                        cv::BORDER_CONSTANT, cv::Scalar(), params);
+    plan.apply(img, planned);
+    EXPECT_GT(ewa::lastCallTimings().bands, 1);
+    EXPECT_TRUE(ewa_test::bitIdentical(planned, dst));
+    // A budget below the footprints themselves refuses the plan, naming them.
+    params.device_memory_budget = 64 << 10;
     expectRefused(
         [&] {
             ewa::WarpPlan::splatPerspective(img.size(), img.type(), magnify, cv::Size(960, 960), 0,
                                             cv::BORDER_CONSTANT, cv::Scalar(), params);
         },
-        cv::Error::StsNoMem, "a splat plan holds the whole destination");
-    params.device_memory_budget = 16 << 20;
-    EXPECT_NO_THROW(ewa::WarpPlan::splatPerspective(img.size(), img.type(), magnify,
-                                                    cv::Size(960, 960), 0, cv::BORDER_CONSTANT,
-                                                    cv::Scalar(), params));
+        cv::Error::StsNoMem, "device memory");
 }
 
 }  // namespace
