@@ -326,7 +326,7 @@ inline void ewa_splat_window4(__global float* acc, int stride, int plane, int4 b
 __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulate(
     __global const SRC_T* src, __global const float* fps, __global const int* boxes,
     __global const int* value_index, __global const int2* chunk_rows, uint num_samples,
-    __global float* scratch, __global DST_T* dst, __global float* coverage,
+    __global float* scratch, __global DST_T* dst, __global float* coverage, int store_coverage,
     const ewa_splat_args args) {
     int band = get_global_id(0);
     int y0 = args.band_y0 + band * EWA_SPLAT_BAND;
@@ -395,7 +395,7 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
         for (int px = 0; px < args.dst_cols; ++px) {
             float wsum = row[CN * plane + px];
             float cov = SPLAT_RING ? row[(CN + 1) * plane + px] : wsum;
-            coverage[band_py * args.dst_cols + px] = cov;
+            if (store_coverage) coverage[band_py * args.dst_cols + px] = cov;
             float gate = BORDER == EWA_BORDER_CONSTANT ? wsum : cov;
             float4 out = border;
             if (gate >= args.min_coverage && wsum > 0.f) {

@@ -34,12 +34,10 @@ struct SplatRun {
 // footprints' vector steps exceed kMaxSplatSteps.
 void setUpFootprints(SplatRun& run, const SplatPlan& plan) {
     Context::Impl& ctx = run.ctx;
-    const size_t map_bytes = plan.map.total() * plan.map.elemSize();
-    cl::Buffer map_buf(ctx.context, CL_MEM_READ_ONLY, std::max(map_bytes, sizeof(cl_float2)));
-    if (!plan.homography) {
-        ctx.queue.enqueueWriteBuffer(map_buf, CL_FALSE, 0, map_bytes, plan.map.data, nullptr,
-                                     ctx.newEvent(&run.uploads));
-    }
+    cl::Buffer map_buf =
+        plan.homography
+            ? cl::Buffer(ctx.context, CL_MEM_READ_ONLY, sizeof(cl_float2))
+            : ctx.inputBuffer(plan.map.data, plan.map.total() * plan.map.elemSize(), &run.uploads);
     run.program = ctx.program(ewa_kernel_splat, plan.options);
     const size_t chunks = ceilDiv(run.samples, EWA_SPLAT_CHUNK);
     const size_t stride = plan.args.sample_stride;
@@ -98,8 +96,38 @@ void recordTimings(const SplatRun& run, int bands) {
     setLastCallTimings(t);
 }
 
+// A buffer of the bytes at data for one launch's rows: the host memory itself where the device
+// works in it (current again after ewa_splat_accumulate by mapHostRows), else a device buffer
+// (TRANSPARENT's pixels uploaded first, when upload).
+cl::Buffer rowsBuffer(SplatRun& run, void* data, size_t bytes, size_t capacity, bool upload,
+                      cl::Buffer& device_buf) {
+    Context::Impl& ctx = run.ctx;
+    if (ctx.host_memory) {
+        return cl::Buffer(ctx.context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, bytes, data);
+    }
+    if (device_buf() == nullptr) device_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, capacity);
+    if (upload) {
+        ctx.queue.enqueueWriteBuffer(device_buf, CL_FALSE, 0, bytes, data, nullptr,
+                                     ctx.newEvent(&run.uploads));
+    }
+    return device_buf;
+}
+
+// The launch's rows back in data (blocking: the next launch reuses the buffers).
+void downloadRows(SplatRun& run, const cl::Buffer& buf, void* data, size_t bytes) {
+    cl::CommandQueue& queue = run.ctx.queue;
+    if (run.ctx.host_memory) {  // a copy only if the runtime shadows the memory
+        void* p = queue.enqueueMapBuffer(buf, CL_TRUE, CL_MAP_READ, 0, bytes, nullptr,
+                                         run.ctx.newEvent(&run.downloads));
+        queue.enqueueUnmapMemObject(buf, p);
+    } else {
+        queue.enqueueReadBuffer(buf, CL_TRUE, 0, bytes, data, nullptr,
+                                run.ctx.newEvent(&run.downloads));
+    }
+}
+
 // The accumulation, in launches of plan.band_rows rows (fewer where progress is reported):
-// TRANSPARENT's pixels up, ewa_splat_accumulate, the rows (and their coverage) down.
+// ewa_splat_accumulate writes each launch's rows of dst (and of the coverage, when asked).
 void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* coverage) {
     cv::Mat out = stagedDestination(plan, dst, coverage);
     const CallProgress& progress = callProgress();
@@ -107,10 +135,9 @@ void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* cov
     if (launch_rows < dst.rows) launch_rows = launch_rows / EWA_SPLAT_BAND * EWA_SPLAT_BAND;
     const size_t launch_bands = ceilDiv(launch_rows, EWA_SPLAT_BAND);
     Context::Impl& ctx = run.ctx;
-    cl::CommandQueue& queue = ctx.queue;
-    cl::Buffer dst_buf(ctx.context, CL_MEM_READ_WRITE, launch_rows * dst.cols * dst.elemSize());
-    cl::Buffer coverage_buf(ctx.context, CL_MEM_WRITE_ONLY,
-                            launch_rows * dst.cols * sizeof(cl_float));
+    const size_t row_bytes = out.cols * out.elemSize(), coverage_row_bytes = out.cols * 4;
+    cl::Buffer dst_dev, coverage_dev, no_coverage;
+    if (!coverage) no_coverage = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_float));
     cl::Buffer scratch(ctx.context, CL_MEM_READ_WRITE,
                        launch_bands * EWA_SPLAT_BAND * plan.scratch_row_bytes);
     cl::Kernel kernel(run.program, "ewa_splat_accumulate");
@@ -121,29 +148,26 @@ void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* cov
     kernel.setArg(4, run.chunk_rows);
     kernel.setArg(5, static_cast<cl_uint>(run.samples));
     kernel.setArg(6, scratch);
-    kernel.setArg(7, dst_buf);
-    kernel.setArg(8, coverage_buf);
     ewa_splat_args args = plan.args;
     int launches = 0;
     for (int y0 = 0; y0 < dst.rows; y0 += launch_rows, ++launches) {
         const int rows = std::min(launch_rows, dst.rows - y0);
-        const size_t bytes = rows * out.cols * out.elemSize();
-        if (plan.border == cv::BORDER_TRANSPARENT) {
-            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, bytes, out.ptr(y0), nullptr,
-                                     ctx.newEvent(&run.uploads));
-        }
+        cl::Buffer dst_buf = rowsBuffer(run, out.ptr(y0), rows * row_bytes, launch_rows * row_bytes,
+                                        plan.border == cv::BORDER_TRANSPARENT, dst_dev);
+        cl::Buffer coverage_buf =
+            coverage ? rowsBuffer(run, coverage->ptr(y0), rows * coverage_row_bytes,
+                                  launch_rows * coverage_row_bytes, false, coverage_dev)
+                     : no_coverage;
         setSplatBand(args, y0, rows);
-        kernel.setArg(9, sizeof(args), &args);
-        queue.enqueueNDRangeKernel(kernel, cl::NullRange,
-                                   cl::NDRange(ceilDiv(rows, EWA_SPLAT_BAND)), cl::NDRange(1),
-                                   nullptr, ctx.newEvent(&run.kernels));
-        // Blocking: the next launch reuses the buffers.
-        queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, bytes, out.ptr(y0), nullptr,
-                                ctx.newEvent(&run.downloads));
-        if (coverage) {
-            queue.enqueueReadBuffer(coverage_buf, CL_TRUE, 0, rows * out.cols * sizeof(cl_float),
-                                    coverage->ptr(y0));
-        }
+        kernel.setArg(7, dst_buf);
+        kernel.setArg(8, coverage_buf);
+        kernel.setArg(9, static_cast<cl_int>(coverage != nullptr));
+        kernel.setArg(10, sizeof(args), &args);
+        ctx.queue.enqueueNDRangeKernel(kernel, cl::NullRange,
+                                       cl::NDRange(ceilDiv(rows, EWA_SPLAT_BAND)), cl::NDRange(1),
+                                       nullptr, ctx.newEvent(&run.kernels));
+        downloadRows(run, dst_buf, out.ptr(y0), rows * row_bytes);
+        if (coverage) downloadRows(run, coverage_buf, coverage->ptr(y0), rows * coverage_row_bytes);
         progress.report(y0 + rows, dst.rows);
     }
     if (out.data != dst.data) out.copyTo(dst);
