@@ -117,7 +117,7 @@ typedef struct {
 
 /* Forward splatting (kernels/splat.cl): one work-item of ewa_splat_accumulate sums
  * EWA_SPLAT_BAND destination rows in scratch planes of its own. */
-#define EWA_SPLAT_BAND 16
+#define EWA_SPLAT_BAND 32
 /* Source samples per vector of ewa_splat_setup, and destination pixels per vector of
  * ewa_splat_accumulate (the scratch planes' rows are padded by as many floats). */
 #define EWA_SPLAT_LANES 8

@@ -7,7 +7,8 @@
 // antialiased (no moire at the horizon), magnified regions are smoothly reconstructed.
 // A Gaussian source pyramid bounds the cost per pixel at any minification.
 // Forward warps (splatPerspective, splat) throw one Gaussian footprint per source sample
-// (Zwicker et al.'s EWA splatting), binned into tiles on the device, with a coverage output.
+// (Zwicker et al.'s EWA splatting), summed by bands of destination rows on the device in a
+// fixed order (the same bits every run), with a coverage output.
 // Filters: the Gaussian (default), ImageMagick's Robidoux and Lanczos; premultiplied alpha and
 // linear light (sRGB decoded) as working colour spaces.
 // What it does not do: colour management beyond sRGB; 2-channel or 64-bit images.

@@ -18,8 +18,8 @@ namespace ewa {
 //               count, the exact filter's cost bound, the kernels' programs (built at the
 //               first apply of a plan of that kind);
 //   remap       the map, packed and uploaded to the device once;
-//   splat       every footprint and its (footprint, tile) pairs, sorted by tile, on the
-//               device: apply() only uploads the image, accumulates and downloads.
+//   splat       every footprint and its box of pixels on the device: apply() only
+//               uploads the image, accumulates and downloads.
 // The gather's per-pixel set-up (map, Jacobian, ellipse, level) is recomputed by each apply:
 // on PoCL it costs about what storing it would cost to read back (docs/design.md, section 6).
 //
@@ -27,11 +27,10 @@ namespace ewa {
 // several threads at once (each call has its own buffers; the plan's are read-only). A plan
 // is cheap to copy (copies share their device data).
 //
-// Memory: memoryBytes() is what the plan holds on the device between calls. The splat
-// keeps its pairs for the whole destination at once, so a splat plan whose source,
-// footprints, pairs and destination would not fit Params::device_memory_budget (or the
-// device) is refused with cv::Error::StsNoMem; the one-shot splat, which works in bands,
-// still runs such a warp.
+// Memory: memoryBytes() is what the plan holds on the device between calls. A splat plan
+// keeps its footprints whole (44 bytes a source sample) and, as the one-shot splat does,
+// works through the destination in bands of rows that fit; one whose footprints would not
+// fit Params::device_memory_budget (or the device) is refused with cv::Error::StsNoMem.
 class WarpPlan {
   public:
     // warpPerspective's plan.

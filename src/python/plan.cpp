@@ -94,7 +94,7 @@ void bindPlan(nb::module_& m) {
         "(video frames, scanned pages). Build it with WarpPlan.perspective, .remap, "
         ".splatPerspective or .splat (the arguments of the calls of those names, with the "
         "source's shape and dtype in place of the source); apply() gives the bits the call "
-        "gives. Splat plans keep their footprints and sorted pairs on the device. apply() "
+        "gives. Splat plans keep their footprints on the device. apply() "
         "may run from several threads at once.")
         .def_static("perspective", &homographyPlan<&ewa::WarpPlan::perspective>, "srcShape"_a,
                     "dtype"_a, "M"_a, "dsize"_a = nb::none(), "flags"_a = 0,

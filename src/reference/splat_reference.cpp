@@ -1,6 +1,6 @@
 // The CPU reference of the splat: a direct scatter in double precision, sample by sample,
 // with the kernels' footprint, weight, cut-off and gating (kernels/splat.cl), on the ellipse
-// maths of src/geometry/. Executes a SplatPlan; no tiles, no sort.
+// maths of src/geometry/. Executes a SplatPlan; no bands, no vectors.
 #include <cmath>
 #include <vector>
 

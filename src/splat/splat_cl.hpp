@@ -9,15 +9,14 @@
 namespace ewa {
 namespace detail {
 
-// What a splat plan keeps on ewa's device between calls (ewa::WarpPlan): every footprint and
-// the (footprint, tile) pairs of the whole destination sorted by tile; read-only.
+// What a splat plan keeps on ewa's device between calls (ewa::WarpPlan): every footprint, its
+// box and value index, and the chunks' rows; read-only.
 struct SplatDeviceGeometry {
     struct State;
     std::shared_ptr<const State> state;
     size_t bytes = 0;
 };
-// The plan's geometry, computed on the device; refuses (StsNoMem) a plan whose destination
-// and pairs do not fit the device budget in one band.
+// The plan's geometry, computed on the device (the plan's memory checks came first).
 SplatDeviceGeometry splatGeometryOpenCL(const SplatPlan& plan);
 
 // dst must already have plan.dsize and src's type (TRANSPARENT keeps its pixels). coverage,

@@ -42,8 +42,8 @@ cv::Matx33d scaleAbout(double s, cv::Point2d centre) {
 }
 
 TEST_F(SplatProperties, BitIdenticalFromRunToRun) {
-    // Thousands of footprints overlap each tile, in an order fixed by the stable sort: any
-    // race or order dependence would change low bits of the float sums.
+    // Many footprints overlap each pixel, summed in sample order by the band that holds it:
+    // any race or order dependence would change low bits of the float sums.
     cv::Size size(300, 200);
     cv::Mat src = ewa_test::randomImage(size, CV_32FC4, 7);
     for (const auto& warp : ewa_test::standardWarps(size)) {
