@@ -349,6 +349,15 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
     *wsum += (w4.x + w4.y) + (w4.z + w4.w) + b;
 }
 
+// Which of eight lines (dj as bj = 2 b dj, qj = c dj^2) have q > EWA_COLUMNS_MAX_Q at row
+// lo or at row lo + n - 1 (rows at di = row - q along them): too far for ewa_gauss_columns's
+// differencing to start or end there.
+inline int8 ewa_columns_far(int lo, int n, float q, float a, float8 bj, float8 qj) {
+    float8 dlo = (float8)((float)lo - q), dhi = (float8)((float)(lo + n - 1) - q);
+    return ((a * dlo + bj) * dlo + qj > EWA_COLUMNS_MAX_Q) |
+           ((a * dhi + bj) * dhi + qj > EWA_COLUMNS_MAX_Q);
+}
+
 // The rows from the first to the last of the live lines' intervals [i0, i1].
 inline void ewa_rows_of_lines(int8 i0, int8 i1, int8 live, int* lo, int* hi) {
     int8 lo8 = select((int8)(INT_MAX), i0, live), hi8 = select((int8)(INT_MIN), i1, live);
@@ -573,23 +582,39 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             int8 live = ((int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(n_live)) & (gi1 >= gi0);
             float8 dj = djv + (float)l;
             float8 bj = 2.f * b * dj, qj = c * dj * dj;
-            // A line too far from the others' rows for the differencing (its Gaussian too
-            // small at the group's first or last row) leaves the group to the line path.
             int lo, hi;
             ewa_rows_of_lines(gi0, gi1, live, &lo, &hi);
-            float8 dlo = (float8)((float)lo - q), dhi = (float8)((float)hi - q);
-            int8 far = ((a * dlo + bj) * dlo + qj > EWA_COLUMNS_MAX_Q) |
-                       ((a * dhi + bj) * dhi + qj > EWA_COLUMNS_MAX_Q);
-            if (!any(live & far)) {
-                grouped |= ((1 << n_live) - 1) << l;
-                if (any(live)) {
-                    ewa_gauss_columns(level + col * CN, along_stride, n_along, lo, hi - lo + 1,
-                                      (float)lo - q, a, bj, qj, live, gi0 - lo, gi1 - lo, eight,
-                                      column_ratio, gauss_cut, border, &sum, &wsum);
-                    int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
-                    int4 n4 = n8.lo + n8.hi;
-                    *texels += (n4.x + n4.y) + (n4.z + n4.w);
+            // Its rows in segments: one where every line's Gaussian stays in float's normal
+            // range at the group's first and last row (ewa_columns_far), else segments of
+            // 8 / sqrt(a) rows, each for the lines whose rows meet it (the others weigh
+            // nothing there): at the default cut-off (r = 2) a line's q is then at most
+            // (r + 8)^2 = 100 at the segment's ends. Where even that fails (larger cut-offs)
+            // the group goes line by line.
+            int seg = any(live) ? hi - lo + 1 : 1;  // no line: nothing to read
+            if (any(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
+                seg = clamp((int)(8.f * rsqrt(a)), 4, seg);
+                for (int s0 = lo; s0 <= hi; s0 += seg) {
+                    int n_seg = min(seg, hi - s0 + 1);
+                    int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
+                    if (any(meets & ewa_columns_far(s0, n_seg, q, a, bj, qj))) {
+                        seg = 0;  // line by line
+                        break;
+                    }
                 }
+            }
+            if (seg > 0) {
+                grouped |= ((1 << n_live) - 1) << l;
+                for (int s0 = lo; s0 <= hi; s0 += seg) {
+                    int n_seg = min(seg, hi - s0 + 1);
+                    int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
+                    if (!any(meets)) continue;
+                    ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
+                                      (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
+                                      column_ratio, gauss_cut, border, &sum, &wsum);
+                }
+                int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
+                int4 n4 = n8.lo + n8.hi;
+                *texels += (n4.x + n4.y) + (n4.z + n4.w);
             }
             l += n_live;
         }

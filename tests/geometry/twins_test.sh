@@ -26,6 +26,7 @@ declare -A KERNEL_ONLY=(
     [ewa_gauss_run_vec]="ewa_gauss_run as vectors of consecutive texels"
     [ewa_gauss_columns]="ewa_gauss_run for eight adjacent columns at once, as vector lanes"
     [ewa_rows_of_lines]="the rows ewa_gauss_columns spans"
+    [ewa_columns_far]="whether ewa_gauss_columns can start and end its rows at a line"
     [ewa_filter_window4]="a 4 x 4 window as vectors, a case of the reference's ewa_filter_level"
     [ewa_window4_sum]="ewa_filter_window4's sums for given weights"
     [ewa_gather_pixel]="one pixel of the kernel's band; the reference loops over pixels"
