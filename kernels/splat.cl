@@ -122,9 +122,10 @@ inline void ewa_splat_store8(const ewa_splat_args* args, uint k0, int n, float8 
         int4 f4 = min(first.lo, first.hi), l4 = max(last.lo, last.hi);
         int2 f2 = min(f4.lo, f4.hi), l2 = max(l4.lo, l4.hi);
         *rows = (int2)(min(rows->x, min(f2.x, f2.y)), max(rows->y, max(l2.x, l2.y)));
-        int8 steps = ny * ((nx + (EWA_SPLAT_LANES - 1)) / EWA_SPLAT_LANES);
-        int4 s4 = steps.lo + steps.hi;
-        *cost += (ulong)(s4.x + s4.y) + (ulong)(s4.z + s4.w);
+        long8 steps =
+            convert_long8(ny) * convert_long8((nx + (EWA_SPLAT_LANES - 1)) / EWA_SPLAT_LANES);
+        long4 s4 = steps.lo + steps.hi;
+        *cost += (ulong)((s4.x + s4.y) + (s4.z + s4.w));
     }
 }
 

@@ -52,8 +52,8 @@ TEST(Threads, FourThreadsWarpAtOnce) {
 }
 
 TEST(Threads, FourThreadsSplatAtOnce) {
-    // The splat's many small kernels (set-up, scans, radix passes, accumulation) from four
-    // threads interleave on the one in-order queue; each result must equal the lone call's.
+    // The splat's kernels (set-up, accumulation) and reads from four threads interleave on
+    // the one in-order queue; each result must equal the lone call's.
     ewa_test::announceDevice();
     cv::Mat img = ewa_test::randomImage(cv::Size(150, 110), CV_32FC4, 78);
     const int kThreads = 4, kCallsEach = 4;
