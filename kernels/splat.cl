@@ -261,41 +261,26 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float* fps, _
     chunk_cost[chunk] = cost;
 }
 
-// Adds weights w (EWA_SPLAT_LANES pixels from p, in the first scratch plane) times the
+// ewa_splat_addN: adds weights w (N pixels from p, in the first scratch plane) times the
 // sample's value f to the channels' planes, w to the total weight's and, for the source's own
-// samples (real), to the coverage's.
-inline void ewa_splat_add8(__global float* p, int plane, float8 w, float4 f, bool real) {
-    vstore8(vload8(0, p) + w * f.x, 0, p);
-#if CN > 1
-    vstore8(vload8(0, p + plane) + w * f.y, 0, p + plane);
-    vstore8(vload8(0, p + 2 * plane) + w * f.z, 0, p + 2 * plane);
-#endif
-#if CN > 3
-    vstore8(vload8(0, p + 3 * plane) + w * f.w, 0, p + 3 * plane);
-#endif
-    p += CN * plane;
-    vstore8(vload8(0, p) + w, 0, p);
-#if SPLAT_RING
-    if (real) vstore8(vload8(0, p + plane) + w, 0, p + plane);
-#endif
-}
-
-// As ewa_splat_add8 for four pixels.
-inline void ewa_splat_add4(__global float* p, int plane, float4 w, float4 f, bool real) {
-    vstore4(vload4(0, p) + w * f.x, 0, p);
-#if CN > 1
-    vstore4(vload4(0, p + plane) + w * f.y, 0, p + plane);
-    vstore4(vload4(0, p + 2 * plane) + w * f.z, 0, p + 2 * plane);
-#endif
-#if CN > 3
-    vstore4(vload4(0, p + 3 * plane) + w * f.w, 0, p + 3 * plane);
-#endif
-    p += CN * plane;
-    vstore4(vload4(0, p) + w, 0, p);
-#if SPLAT_RING
-    if (real) vstore4(vload4(0, p + plane) + w, 0, p + plane);
-#endif
-}
+// samples (real), to the coverage's. Eight pixels (a footprint row's vector) and four (a
+// 4 x 4 box's row: four-wide loads and stores, cheaper there than eight with four of no
+// weight).
+#define EWA_SPLAT_ADD(N)                                                                          \
+    inline void ewa_splat_add##N(__global float* p, int plane, float##N w, float4 f, bool real) { \
+        vstore##N(vload##N(0, p) + w * f.x, 0, p);                                                \
+        if (CN > 1) {                                                                             \
+            vstore##N(vload##N(0, p + plane) + w * f.y, 0, p + plane);                            \
+            vstore##N(vload##N(0, p + 2 * plane) + w * f.z, 0, p + 2 * plane);                    \
+        }                                                                                         \
+        if (CN > 3) vstore##N(vload##N(0, p + 3 * plane) + w * f.w, 0, p + 3 * plane);            \
+        p += CN * plane;                                                                          \
+        vstore##N(vload##N(0, p) + w, 0, p);                                                      \
+        if (SPLAT_RING && real) vstore##N(vload##N(0, p + plane) + w, 0, p + plane);              \
+    }
+EWA_SPLAT_ADD(8)
+EWA_SPLAT_ADD(4)
+#undef EWA_SPLAT_ADD
 
 // A footprint whose box is at most 4 x 4 pixels (most of them, where the warp does not
 // magnify): its sixteen weights as one vector, lane 4 r + i the box's pixel (i, r), then

@@ -44,8 +44,6 @@ declare -A KERNEL_ONLY=(
     [ewa_splat_store8]="eight samples' conics, weights and boxes as vectors; the reference's splatSample has them inline"
     [ewa_map_valid8]="ewa_map_valid for eight entries"
     [ewa_map_derivative8]="ewa_map_derivative for eight entries, as vectors"
-    [ewa_splat_add8]="a footprint row's weights added to a band's scratch planes; the reference sums into its own"
-    [ewa_splat_add4]="as ewa_splat_add8, for four pixels"
     [ewa_splat_window4]="a footprint's 4 x 4 box as one vector; the reference weighs each pixel"
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
 )
