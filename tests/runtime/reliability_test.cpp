@@ -86,9 +86,10 @@ TEST_F(Reliability, BandedGatherEqualsOneLaunch) {
 }
 
 TEST_F(Reliability, BandedSplatEqualsOneLaunch) {
-    // The splat keeps its source and footprints whole (36 bytes a sample, 8 more for the pair
-    // offsets) and bands the destination, 16 rows at least: a budget for those plus part of
-    // the rows and their pairs gives several bands, each result the same bits as one launch.
+    // The splat keeps its source and footprints whole (44 bytes a sample, and its chunks'
+    // rows and costs) and runs the destination in launches of whole 32-row bands with their
+    // scratch planes: a budget for those plus part of the rows gives several launches, each
+    // result the same bits as one launch.
     cv::Size size(150, 130);
     cv::Mat src = ewa_test::randomImage(size, CV_32FC3, 26);
     for (const auto& warp : ewa_test::standardWarps(size)) {
@@ -98,10 +99,10 @@ TEST_F(Reliability, BandedSplatEqualsOneLaunch) {
             cv::Mat whole = prior.clone(), banded = prior.clone(), cov_whole, cov_banded;
             ewa::splatPerspective(src, whole, warp.M, size, warp.flags, border, cv::Scalar(), {},
                                   cov_whole);
-            // Whole: the source, footprints and offsets of source and ring; then room for
-            // bands of dst and coverage and their pairs, from 50 KB up in steps of 1.25 until
-            // the call fits: the first budget that fits is too small for one launch (the
-            // densest band fits, not all of them together), so every warp runs in bands.
+            // Whole: the source and the footprints of source and ring; then room for bands
+            // of dst, coverage and scratch, from 50 KB up in steps of 1.25 until the call
+            // fits: the first budget that fits is too small for one launch, so every warp
+            // runs in several.
             int ring =
                 ewa::detail::planHomographySplat(
                     size, src.type(), ewa::detail::forwardHomography(warp.M, warp.flags, size),
