@@ -56,7 +56,8 @@ struct Params {
     double min_coverage = 0.5;
     // Splat only: largest footprint side in destination pixels. A sample whose footprint
     // would be wider (with the default filter: magnified more than ~58 times) is skipped
-    // rather than let one sample stall a tile. Larger allows more magnification at more cost. >= 1.
+    // rather than let one sample stall its band of rows. Larger allows more magnification at
+    // more cost. >= 1.
     double max_footprint = 128.0;
     // Device memory one call may use, in bytes; 0: the device's own size. The gather keeps
     // its source, pyramid and map whole, the splat its source, map and footprints, and both
