@@ -216,7 +216,7 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float* fps, _
             ok = ewa_map_valid8(px, py);
         } else {
             // Sample by sample (ewa_map_at), at the map's edges.
-            float q[7][EWA_SPLAT_LANES];
+            float q[6][EWA_SPLAT_LANES];
             int oks[EWA_SPLAT_LANES], ii[EWA_SPLAT_LANES], jj[EWA_SPLAT_LANES];
             vstore8(is, 0, ii);
             vstore8(js, 0, jj);
@@ -285,8 +285,8 @@ EWA_SPLAT_ADD(4)
 // A footprint whose box is at most 4 x 4 pixels (most of them, where the warp does not
 // magnify): its sixteen weights as one vector, lane 4 r + i the box's pixel (i, r), then
 // the rows [r0, r1) of the band (from its first row y0) that it covers added four pixels at
-// a time (acc: the band's first plane at the box's first column). Each weight is computed
-// as the row path computes it: a footprint takes this path in every band it meets.
+// a time (acc: the band's first plane at the box's first column). Whether a footprint takes
+// this path depends on its box alone, so every band it meets weighs its pixels alike.
 inline void ewa_splat_window4(__global float* acc, int stride, int plane, int4 box, float8 fp,
                               float4 f, bool real, int r0, int r1, int y0, float cutoff2,
                               float gauss_cut) {
@@ -329,12 +329,12 @@ __kernel __attribute__((reqd_work_group_size(1, 1, 1))) void ewa_splat_accumulat
     float4 border = vload4(0, args.border);
     const float8 lane = (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
     uint chunks = (num_samples + EWA_SPLAT_CHUNK - 1) / EWA_SPLAT_CHUNK;
+    const int n = args.sample_stride;  // elements per footprint or box quantity
     for (uint c = 0; c < chunks; ++c) {
         int2 rows = chunk_rows[c];
         if (rows.y < y0 || rows.x >= y_end) continue;
         uint k_end = min((c + 1) * EWA_SPLAT_CHUNK, num_samples);
         for (uint k = c * EWA_SPLAT_CHUNK; k < k_end; ++k) {
-            const int n = args.sample_stride;
             int box_y = boxes[n + k], box_rows = boxes[3 * n + k];
             int r0 = max(box_y, y0), r1 = min(box_y + box_rows, y_end);
             if (r0 >= r1) continue;

@@ -134,9 +134,7 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     if (count) counts->create(dst.size(), CV_32SC1);
     // Where the device works in host memory each band's buffer is out's rows themselves
     // (they hold dst's pixels for keep); otherwise one staging buffer, written and read back.
-    cl::Buffer dst_buf;
-    if (!ctx.host_memory)
-        dst_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, band_rows * row_bytes);
+    cl::Buffer staging;
     cl::Buffer count_buf(ctx.context, CL_MEM_WRITE_ONLY,
                          count ? band_rows * dst.cols * sizeof(cl_int) : sizeof(cl_int));
     ewa_gather_args args = plan.args;
@@ -149,23 +147,10 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
         args.dst_y0 = y0;
         args.band_rows = std::min(band_rows, dst.rows - y0);
         const size_t band_bytes = args.band_rows * row_bytes;
-        if (ctx.host_memory) {
-            dst_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, band_bytes,
-                                 out.ptr(y0));
-        } else if (keep) {
-            queue.enqueueWriteBuffer(dst_buf, CL_FALSE, 0, band_bytes, out.ptr(y0), nullptr,
-                                     ctx.newEvent(&uploads));
-        }
+        cl::Buffer dst_buf = ctx.outputBuffer(out.ptr(y0), band_bytes, band_rows * row_bytes, keep,
+                                              &staging, &uploads);
         enqueueBand(ctx, gather, args, dst_buf, count_buf, &kernels);
-        // Blocking: the next band reuses the buffers.
-        if (ctx.host_memory) {  // the band's rows made current in out (a copy only if shadowed)
-            void* p = queue.enqueueMapBuffer(dst_buf, CL_TRUE, CL_MAP_READ, 0, band_bytes, nullptr,
-                                             ctx.newEvent(&downloads));
-            queue.enqueueUnmapMemObject(dst_buf, p);
-        } else {
-            queue.enqueueReadBuffer(dst_buf, CL_TRUE, 0, band_bytes, out.ptr(y0), nullptr,
-                                    ctx.newEvent(&downloads));
-        }
+        ctx.readBack(dst_buf, out.ptr(y0), band_bytes, &downloads);
         if (count) {
             queue.enqueueReadBuffer(count_buf, CL_TRUE, 0,
                                     args.band_rows * dst.cols * sizeof(cl_int), counts->ptr(y0));

@@ -264,6 +264,29 @@ cl::Buffer Context::Impl::inputBuffer(const void* data, size_t bytes,
     return buffer;
 }
 
+cl::Buffer Context::Impl::outputBuffer(void* data, size_t bytes, size_t capacity, bool upload,
+                                       cl::Buffer* staging, std::vector<cl::Event>* uploads) {
+    if (host_memory) {
+        return cl::Buffer(context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, bytes, data);
+    }
+    if ((*staging)() == nullptr) *staging = cl::Buffer(context, CL_MEM_READ_WRITE, capacity);
+    if (upload) {
+        queue.enqueueWriteBuffer(*staging, CL_FALSE, 0, bytes, data, nullptr, newEvent(uploads));
+    }
+    return *staging;
+}
+
+void Context::Impl::readBack(const cl::Buffer& buffer, void* data, size_t bytes,
+                             std::vector<cl::Event>* downloads) {
+    if (host_memory) {
+        void* p = queue.enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_READ, 0, bytes, nullptr,
+                                         newEvent(downloads));
+        queue.enqueueUnmapMemObject(buffer, p);
+    } else {
+        queue.enqueueReadBuffer(buffer, CL_TRUE, 0, bytes, data, nullptr, newEvent(downloads));
+    }
+}
+
 cl::Program Context::Impl::program(const char* source, const std::string& options) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto key = std::make_pair(source, options);

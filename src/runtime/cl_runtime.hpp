@@ -39,6 +39,17 @@ struct Context::Impl {
     // event in *uploads when profiling). data must stay unchanged until those commands end.
     cl::Buffer inputBuffer(const void* data, size_t bytes, std::vector<cl::Event>* uploads);
 
+    // A read-write buffer for one band of a call's output at data (bytes long): the host
+    // memory itself where the device works in it, else *staging (created at capacity bytes on
+    // first use), with the band's current bytes uploaded first when upload (its event in
+    // *uploads). readBack makes the band's bytes current at data again, blocking (the next
+    // band may reuse *staging): a map and unmap (a copy only if the runtime shadows the host
+    // memory), or a read.
+    cl::Buffer outputBuffer(void* data, size_t bytes, size_t capacity, bool upload,
+                            cl::Buffer* staging, std::vector<cl::Event>* uploads);
+    void readBack(const cl::Buffer& buffer, void* data, size_t bytes,
+                  std::vector<cl::Event>* downloads);
+
     // The program for (source, build options), built at first use and kept. Thread-safe.
     cl::Program program(const char* source, const std::string& options);
 

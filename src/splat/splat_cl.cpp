@@ -96,36 +96,6 @@ void recordTimings(const SplatRun& run, int bands) {
     setLastCallTimings(t);
 }
 
-// A buffer of the bytes at data for one launch's rows: the host memory itself where the device
-// works in it (current again after ewa_splat_accumulate by mapHostRows), else a device buffer
-// (TRANSPARENT's pixels uploaded first, when upload).
-cl::Buffer rowsBuffer(SplatRun& run, void* data, size_t bytes, size_t capacity, bool upload,
-                      cl::Buffer& device_buf) {
-    Context::Impl& ctx = run.ctx;
-    if (ctx.host_memory) {
-        return cl::Buffer(ctx.context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, bytes, data);
-    }
-    if (device_buf() == nullptr) device_buf = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, capacity);
-    if (upload) {
-        ctx.queue.enqueueWriteBuffer(device_buf, CL_FALSE, 0, bytes, data, nullptr,
-                                     ctx.newEvent(&run.uploads));
-    }
-    return device_buf;
-}
-
-// The launch's rows back in data (blocking: the next launch reuses the buffers).
-void downloadRows(SplatRun& run, const cl::Buffer& buf, void* data, size_t bytes) {
-    cl::CommandQueue& queue = run.ctx.queue;
-    if (run.ctx.host_memory) {  // a copy only if the runtime shadows the memory
-        void* p = queue.enqueueMapBuffer(buf, CL_TRUE, CL_MAP_READ, 0, bytes, nullptr,
-                                         run.ctx.newEvent(&run.downloads));
-        queue.enqueueUnmapMemObject(buf, p);
-    } else {
-        queue.enqueueReadBuffer(buf, CL_TRUE, 0, bytes, data, nullptr,
-                                run.ctx.newEvent(&run.downloads));
-    }
-}
-
 // The accumulation, in launches of plan.band_rows rows (fewer where progress is reported):
 // ewa_splat_accumulate writes each launch's rows of dst (and of the coverage, when asked).
 void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* coverage) {
@@ -152,11 +122,13 @@ void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* cov
     int launches = 0;
     for (int y0 = 0; y0 < dst.rows; y0 += launch_rows, ++launches) {
         const int rows = std::min(launch_rows, dst.rows - y0);
-        cl::Buffer dst_buf = rowsBuffer(run, out.ptr(y0), rows * row_bytes, launch_rows * row_bytes,
-                                        plan.border == cv::BORDER_TRANSPARENT, dst_dev);
+        cl::Buffer dst_buf =
+            ctx.outputBuffer(out.ptr(y0), rows * row_bytes, launch_rows * row_bytes,
+                             plan.border == cv::BORDER_TRANSPARENT, &dst_dev, &run.uploads);
         cl::Buffer coverage_buf =
-            coverage ? rowsBuffer(run, coverage->ptr(y0), rows * coverage_row_bytes,
-                                  launch_rows * coverage_row_bytes, false, coverage_dev)
+            coverage ? ctx.outputBuffer(coverage->ptr(y0), rows * coverage_row_bytes,
+                                        launch_rows * coverage_row_bytes, false, &coverage_dev,
+                                        &run.uploads)
                      : no_coverage;
         setSplatBand(args, y0, rows);
         kernel.setArg(7, dst_buf);
@@ -166,8 +138,11 @@ void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* cov
         ctx.queue.enqueueNDRangeKernel(kernel, cl::NullRange,
                                        cl::NDRange(ceilDiv(rows, EWA_SPLAT_BAND)), cl::NDRange(1),
                                        nullptr, ctx.newEvent(&run.kernels));
-        downloadRows(run, dst_buf, out.ptr(y0), rows * row_bytes);
-        if (coverage) downloadRows(run, coverage_buf, coverage->ptr(y0), rows * coverage_row_bytes);
+        ctx.readBack(dst_buf, out.ptr(y0), rows * row_bytes, &run.downloads);
+        if (coverage) {
+            ctx.readBack(coverage_buf, coverage->ptr(y0), rows * coverage_row_bytes,
+                         &run.downloads);
+        }
         progress.report(y0 + rows, dst.rows);
     }
     if (out.data != dst.data) out.copyTo(dst);
@@ -191,8 +166,8 @@ SplatDeviceGeometry splatGeometryOpenCL(const SplatPlan& plan) {
         run.ctx.queue.finish();  // applies, from any thread, read it without waiting on events
         run.uploads.clear();
         run.kernels.clear();
-        g.bytes = static_cast<size_t>(args.sample_stride) * (EWA_SPLAT_FP_COUNT + 4 + 1) * 4 +
-                  ceilDiv(run.samples, EWA_SPLAT_CHUNK) * sizeof(cl_int2);
+        g.bytes =
+            splatFootprintBytes(args) + ceilDiv(run.samples, EWA_SPLAT_CHUNK) * sizeof(cl_int2);
         g.state = std::move(state);
     });
     return g;

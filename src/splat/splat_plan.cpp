@@ -104,8 +104,7 @@ void planMemory(SplatPlan& plan, size_t budget_bytes) {
     const size_t elem = CV_ELEM_SIZE(plan.src_type);
     const size_t src_bytes = static_cast<size_t>(plan.src_size.width) * plan.src_size.height * elem;
     const size_t map_bytes = plan.map.total() * plan.map.elemSize();
-    const size_t footprint_bytes =
-        plan.args.sample_stride * (EWA_SPLAT_FP_COUNT + 4 + 1) * sizeof(cl_float);
+    const size_t footprint_bytes = splatFootprintBytes(plan.args);
     const size_t chunk_bytes =
         ceilDiv(samples, EWA_SPLAT_CHUNK) * (sizeof(cl_int2) + sizeof(cl_ulong));
     plan.limits = deviceMemoryLimits(defaultContext(), budget_bytes);
@@ -186,6 +185,12 @@ SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::
 void setSplatBand(ewa_splat_args& args, int y0, int rows) {
     args.band_y0 = y0;
     args.band_rows = rows;
+}
+
+size_t splatFootprintBytes(const ewa_splat_args& args) {
+    // ewa_splat_setup's arrays: the footprints' quantities, the boxes' four and the value
+    // indices, 4 bytes each per sample.
+    return static_cast<size_t>(args.sample_stride) * (EWA_SPLAT_FP_COUNT + 4 + 1) * 4;
 }
 
 int splatPlanes(const SplatPlan& plan) { return CV_MAT_CN(plan.src_type) + 1 + (plan.ring > 0); }

@@ -66,6 +66,9 @@ SplatPlan planMapSplat(cv::Size src_size, int src_type, const cv::Mat& map, cv::
 // Sets the launch's rows [y0, y0 + rows) of the destination in args.
 void setSplatBand(ewa_splat_args& args, int y0, int rows);
 
+// Bytes of every sample's footprint, box and value index on the device.
+size_t splatFootprintBytes(const ewa_splat_args& args);
+
 // Scratch planes per destination pixel of ewa_splat_accumulate: the channels' sums, the total
 // weight and, where the border mode adds a ring, the source's own weight.
 int splatPlanes(const SplatPlan& plan);
