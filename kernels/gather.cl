@@ -526,8 +526,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #endif
     float a = Vpp * inv_det, b = -V01 * inv_det, c = Vqq * inv_det;
 #if FILTER == EWA_FILTER_GAUSSIAN
-    float step_ratio = exp(-a * (float)(EWA_RUN_STEP * EWA_RUN_STEP));  // ewa_gauss_run_vec's k
-    float column_ratio = exp(-a);                                       // ewa_gauss_columns' k
+    // The differencing's ratio: ewa_gauss_columns' k (by columns), else ewa_gauss_run_vec's.
+    float ratio = exp(-a * (by_columns ? 1.f : (float)(EWA_RUN_STEP * EWA_RUN_STEP)));
 #endif
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float half_p = ewa_half_extent(cutoff2, Vpp);
@@ -610,11 +610,13 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     if (!any(meets)) continue;
                     ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                       (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
-                                      column_ratio, gauss_cut, border, &sum, &wsum);
+                                      ratio, gauss_cut, border, &sum, &wsum);
                 }
+#if COUNT_TEXELS
                 int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
                 int4 n4 = n8.lo + n8.hi;
                 *texels += (n4.x + n4.y) + (n4.z + n4.w);
+#endif
             }
             l += n_live;
         }
@@ -649,8 +651,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     // vectors; otherwise one texel at a time.
                     int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
                     if (along_stride == CN && dir > 0 && k + span <= n_along) {
-                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, step_ratio, gauss_cut,
-                                          &sum, &wsum);
+                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, ratio, gauss_cut, &sum,
+                                          &wsum);
                     } else {
                         ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
                                       qj, table, table_scale, &sum, &wsum);
@@ -671,7 +673,9 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 i += m;
                 ewa_run_next(n_along, &k, &dir);
             }
+#if COUNT_TEXELS
             *texels += max(i1 - i0 + 1, 0);
+#endif
         }
     }
 #if FILTER == EWA_FILTER_TABLE
