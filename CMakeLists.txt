@@ -70,6 +70,7 @@ add_library(ewa
     src/runtime/binary_cache.cpp
     src/runtime/build_options.cpp
     src/runtime/cl_runtime.cpp
+    src/runtime/scratch.cpp
     src/splat/splat.cpp
     src/splat/splat_cl.cpp
     src/splat/splat_plan.cpp

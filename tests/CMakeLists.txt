@@ -35,6 +35,7 @@ ewa_test(splat/splat_properties_test)
 ewa_test(runtime/threads_test)
 ewa_test(runtime/reliability_test)
 ewa_test(runtime/progress_test)
+ewa_test(runtime/scratch_test)
 ewa_test(homography/homography_test)
 ewa_test(plan/warp_plan_test)
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "ewa/gather.hpp"
+#include "runtime/scratch.hpp"
 
 namespace ewa {
 namespace detail {
@@ -349,6 +350,8 @@ cv::Mat packMap(cv::InputArray map1_, cv::InputArray map2_) {
                      cv::format("ewa: map1 is %dx%d but map2 is %dx%d", map1.cols, map1.rows,
                                 map2.cols, map2.rows));
         }
+        packed.allocator = scratchMatAllocator();  // a large map: the scratch pool's memory
+        packed.create(map1.size(), CV_32FC2);
         cv::merge(std::vector<cv::Mat>{map1, map2}, packed);
     }
     checkDstSize(packed.size());

@@ -68,7 +68,7 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
                         std::vector<cl::Event>* events) {
     const int depth = CV_MAT_DEPTH(plan.src_type);
     cl::Program program = ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
-    cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, layout.total_floats * sizeof(float));
+    cl::Buffer levels = ctx.scratchBuffer(layout.total_floats * sizeof(float));
 
     cv::Size s0 = layout.sizes[0];
     cl::Kernel convert(program, "ewa_pyr_convert");

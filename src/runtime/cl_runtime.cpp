@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "runtime/binary_cache.hpp"
+#include "runtime/scratch.hpp"
 
 namespace ewa {
 namespace detail {
@@ -274,6 +275,36 @@ cl::Buffer Context::Impl::outputBuffer(void* data, size_t bytes, size_t capacity
         queue.enqueueWriteBuffer(*staging, CL_FALSE, 0, bytes, data, nullptr, newEvent(uploads));
     }
     return *staging;
+}
+
+namespace {
+
+void CL_CALLBACK returnScratch(cl_mem, void* user_data) {
+    std::unique_ptr<detail::ScratchBlock> block(static_cast<detail::ScratchBlock*>(user_data));
+    detail::giveScratch(*block);
+}
+
+}  // namespace
+
+cl::Buffer Context::Impl::scratchBuffer(size_t bytes) {
+    if (host_memory && bytes > detail::kScratchMapFrom) {
+        auto block = std::make_unique<detail::ScratchBlock>(detail::takeScratch(bytes));
+        if (block->data != nullptr) {
+            try {
+                cl::Buffer buffer(context, CL_MEM_READ_WRITE | CL_MEM_USE_HOST_PTR, bytes,
+                                  block->data);
+                buffer.setDestructorCallback(returnScratch, block.get());
+                block.release();  // now the callback's
+                return buffer;
+            } catch (...) {
+                detail::giveScratch(*block);
+                throw;
+            }
+        }
+        // No mapping (address space or memory short): the runtime's own allocation, which
+        // reports a failure as it does for any buffer.
+    }
+    return cl::Buffer(context, CL_MEM_READ_WRITE, bytes);
 }
 
 void Context::Impl::readBack(const cl::Buffer& buffer, void* data, size_t bytes,

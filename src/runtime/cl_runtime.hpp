@@ -50,6 +50,12 @@ struct Context::Impl {
     void readBack(const cl::Buffer& buffer, void* data, size_t bytes,
                   std::vector<cl::Event>* downloads);
 
+    // A read-write buffer of bytes that only the kernels use (a call's footprints, pyramid
+    // levels, sums): where the device works in host memory and the buffer is large, a block
+    // of the scratch pool (runtime/scratch.hpp), back in the pool when the runtime frees the
+    // buffer; elsewhere a plain device buffer.
+    cl::Buffer scratchBuffer(size_t bytes);
+
     // The program for (source, build options), built at first use and kept. Thread-safe.
     cl::Program program(const char* source, const std::string& options);
 

@@ -7,6 +7,7 @@
 #include "api/validate.hpp"
 #include "geometry/geometry.hpp"
 #include "reference/reference.hpp"
+#include "runtime/scratch.hpp"
 #include "splat/splat_cl.hpp"
 #include "splat/splat_plan.hpp"
 
@@ -50,6 +51,8 @@ cv::Mat forwardMap(cv::InputArray map_x_, cv::InputArray map_y_, cv::Size src_si
                             src_size.height));
     }
     cv::Mat map;
+    map.allocator = detail::scratchMatAllocator();  // a large map: the scratch pool's memory
+    map.create(src_size, CV_32FC2);
     cv::merge(std::vector<cv::Mat>{map_x, map_y}, map);
     bool any_valid = false;
     for (auto it = map.begin<cv::Vec2f>(); it != map.end<cv::Vec2f>() && !any_valid; ++it) {

@@ -41,10 +41,9 @@ void setUpFootprints(SplatRun& run, const SplatPlan& plan) {
     run.program = ctx.program(ewa_kernel_splat, plan.options);
     const size_t chunks = ceilDiv(run.samples, EWA_SPLAT_CHUNK);
     const size_t stride = plan.args.sample_stride;
-    run.footprints =
-        cl::Buffer(ctx.context, CL_MEM_READ_WRITE, stride * EWA_SPLAT_FP_COUNT * sizeof(cl_float));
-    run.boxes = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, stride * 4 * sizeof(cl_int));
-    run.value_index = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, stride * sizeof(cl_int));
+    run.footprints = ctx.scratchBuffer(stride * EWA_SPLAT_FP_COUNT * sizeof(cl_float));
+    run.boxes = ctx.scratchBuffer(stride * 4 * sizeof(cl_int));
+    run.value_index = ctx.scratchBuffer(stride * sizeof(cl_int));
     run.chunk_rows = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, chunks * sizeof(cl_int2));
     cl::Buffer chunk_cost(ctx.context, CL_MEM_WRITE_ONLY, chunks * sizeof(cl_ulong));
     cl::Kernel setup(run.program, "ewa_splat_setup");
@@ -108,8 +107,7 @@ void accumulate(SplatRun& run, const SplatPlan& plan, cv::Mat& dst, cv::Mat* cov
     const size_t row_bytes = out.cols * out.elemSize(), coverage_row_bytes = out.cols * 4;
     cl::Buffer dst_dev, coverage_dev, no_coverage;
     if (!coverage) no_coverage = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_float));
-    cl::Buffer scratch(ctx.context, CL_MEM_READ_WRITE,
-                       launch_bands * EWA_SPLAT_BAND * plan.scratch_row_bytes);
+    cl::Buffer scratch = ctx.scratchBuffer(launch_bands * EWA_SPLAT_BAND * plan.scratch_row_bytes);
     cl::Kernel kernel(run.program, "ewa_splat_accumulate");
     kernel.setArg(0, run.src);
     kernel.setArg(1, run.footprints);
