@@ -478,6 +478,44 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
     return ewa_window4_sum(level, step, x0, y0, w, acc);
 }
 
+// Rows of ewa_filter_tall4's window at most: an ellipse up to EWA_TALL_MAX_ROWS / 2 texels
+// high (and four wide) goes there.
+#define EWA_TALL_MAX_ROWS 32
+
+// ewa_filter_window4 for an ellipse that fits four columns but not four rows: the four
+// columns from x0 over n4 rows from y0 (a multiple of four, all inside the stored level, each
+// row's EWA_WINDOW_READ texels too), four rows at a time through ewa_window4_sum. The weights
+// exp(-q / 2) - gauss_cut, 0 outside the ellipse, come down the columns by forward
+// differencing (q's step from row to row grows by 2c), the four columns as the lanes.
+// Returns false, having summed nothing, when a column's q at the first or the last row
+// exceeds EWA_COLUMNS_MAX_Q (the differencing would start or end below float's normal range).
+inline bool ewa_filter_tall4(__global const SRC_T* level, int step, int x0, int y0, int n4, float u,
+                             float v, float a, float b2, float c, float gauss_cut, float4* acc,
+                             float* wsum) {
+    float4 dx = ((float)x0 - u) + (float4)(0.f, 1.f, 2.f, 3.f);
+    float dy0 = (float)y0 - v, dy1 = dy0 + (float)(n4 - 1);
+    float4 q0 = (a * dx + b2 * dy0) * dx + c * dy0 * dy0;
+    float4 q1 = (a * dx + b2 * dy1) * dx + c * dy1 * dy1;
+    if (any(fmax(q0, q1) > EWA_COLUMNS_MAX_Q)) return false;
+    float8 e = exp(-0.5f * (float8)(q0, b2 * dx + c * (2.f * dy0 + 1.f)));
+    float4 g = e.lo, r = e.hi;
+    float k = exp(-c);
+    float4 sum = (float4)(0.f);
+    float ws = 0.f;
+    for (int y = y0; y < y0 + n4; y += 4) {
+        float4 g1 = g * r, r1 = r * k;
+        float4 g2 = g1 * r1, r2 = r1 * k;
+        float4 g3 = g2 * r2, r3 = r2 * k;
+        float16 w = fmax((float16)(g, g1, g2, g3) - gauss_cut, 0.f);
+        g = g3 * r3;
+        r = r3 * k;
+        ws += ewa_window4_sum(level, step, x0, y, w, &sum);
+    }
+    *acc += sum;
+    *wsum = ws;
+    return true;
+}
+
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). The Gaussian's weight is shifted to reach zero at the cut-off
@@ -912,7 +950,7 @@ inline void ewa_uniform_ellipse8(const ewa_gather_args* args, int k, float8 ux, 
 // Whether each lane's ellipse at level L fits ewa_filter_window4's window inside the stored
 // level; *x0, *y0 its first texel.
 inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8* px,
-                             float8* py, float8* b2, int8* x0, int8* y0) {
+                             float8* py, float8* b2, int8* x0, int8* y0, int8* tall_rows) {
     float8 c, r, flip = (float8)(1.f);
     if (args->uniform) {  // every lane at the same level
         c = (float8)((float)args->level_cols[L.s0]);
@@ -931,8 +969,14 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     *b2 *= flip;
     *x0 = ewa_ceil_int8(*px - hx);
     *y0 = ewa_ceil_int8(*py - hy);
-    return hx < 2.f & hy < 2.f & *x0 >= 0 & *y0 >= 0 &
-           convert_float8(*x0) + (float)(EWA_WINDOW_READ - 1) < c & convert_float8(*y0) + 3.f < r;
+    int8 columns = hx < 2.f & *x0 >= 0 & convert_float8(*x0) + (float)(EWA_WINDOW_READ - 1) < c;
+    // ewa_filter_tall4's rows (a multiple of four) where the ellipse is narrow but taller than
+    // four rows and they lie inside the level; 0 elsewhere.
+    int8 n4 = (ewa_floor_int8(*py + hy) - *y0 + 4) & ~3;
+    *tall_rows = select((int8)(0), n4,
+                        columns & hy >= 2.f & hy < (float)(EWA_TALL_MAX_ROWS / 2) & *y0 >= 0 &
+                            convert_float8(*y0 + n4) <= r);
+    return columns & hy < 2.f & *y0 >= 0 & convert_float8(*y0) + 3.f < r;
 }
 
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
@@ -1008,26 +1052,30 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         }
     }
     // Whether they fit the window.
-    int8 fx0, fy0, cx0, cy0;
+    int8 fx0, fy0, cx0, cy0, tall, coarse_tall;
     float8 fu = fpx, fv = fpy;  // before the window's fold, for the general path
-    int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0);
+    int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0, &tall);
     float8 cu = (float8)(0.f), cv = (float8)(0.f);
     if (blend) {  // some pixel blends in the next level
         cu = cpx;
         cv = cpy;
-        fits &= (t == 0.f) |
-                ewa_window_fits8(args, min(L0 + 1, top), chx, chy, &cpx, &cpy, &cb, &cx0, &cy0);
+        int8 coarse_fits = (t == 0.f) | ewa_window_fits8(args, min(L0 + 1, top), chx, chy, &cpx,
+                                                         &cpy, &cb, &cx0, &cy0, &coarse_tall);
+        fits &= coarse_fits;
+        tall = select((int8)(0), tall, coarse_fits);
     }
 
     // Each pixel.
     int oks[EWA_GATHER_LANES], fitss[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES],
-        fys[EWA_GATHER_LANES], cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES];
+        fys[EWA_GATHER_LANES], cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES],
+        talls[EWA_GATHER_LANES];
     // Per level (f: the finer, g: the coarser), one row of lanes per quantity: the window's
     // position and coefficients (folded onto the image), the line path's position and V.
     enum { WX, WY, WA, WB2, WC, PX, PY, V00_, V01_, V11_, DET_, ROWS };
     float ts[EWA_GATHER_LANES], f[ROWS][EWA_GATHER_LANES], g[ROWS][EWA_GATHER_LANES];
     vstore8(ok, 0, oks);
     vstore8(fits, 0, fitss);
+    vstore8(tall, 0, talls);
     vstore8(fu, 0, f[PX]);
     vstore8(fv, 0, f[PY]);
     vstore8(cu, 0, g[PX]);
@@ -1092,6 +1140,33 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         int texels = 0;
         bool done = false;
         if (oks[l] && Ls[l] < args->first_level) continue;  // as ewa_sample_pyramid's *finer
+#if !COUNT_TEXELS
+        if (oks[l] && !fitss[l] && talls[l] > 0) {
+            // Narrow but tall at the finer level: ewa_filter_tall4 there, the coarser (if
+            // blended) in its window; normalised and stored after the loop, as the windows.
+            int L = Ls[l];
+            float4 fine = (float4)(0.f), coarse = (float4)(0.f);
+            float wf = 0.f, wc = 1.f;
+            if (ewa_filter_tall4(levels + args->level_offset[L], args->level_step[L], fxs[l],
+                                 fys[l], talls[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l],
+                                 f[WC][l], args->gauss_cut, &fine, &wf)) {
+                if (ts[l] > 0.f) {
+                    wc = ewa_filter_window4(levels + args->level_offset[L + 1],
+                                            args->level_step[L + 1], cxs[l], cys[l], g[WX][l],
+                                            g[WY][l], g[WA][l], g[WB2][l], g[WC][l],
+                                            args->gauss_cut, args->cutoff2, &coarse, &texels);
+                }
+                if (wf > 0.f && wc > 0.f) {
+                    sums[l] = fine;
+                    sums_c[l] = coarse;
+                    weights[l] = wf;
+                    weights_c[l] = wc;
+                    windowed |= 1 << l;
+                    continue;
+                }
+            }
+        }
+#endif
         if (oks[l] && !fitss[l]) {
             // Set up, but wider than the window: each level by the general path
             // (ewa_sample_pyramid's blend, without its set-up).
