@@ -924,9 +924,14 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     *hx = sqrt(args->cutoff2 * v00);
     *hy = sqrt(args->cutoff2 * v11);
     float8 inv = exp2(-Lf);
-    float origin[EWA_GATHER_LANES];
-    for (int l = 0; l < EWA_GATHER_LANES; ++l) origin[l] = (float)args->level_origin[L[l]];
-    float8 o = vload8(0, origin);
+    float8 o;
+    if (all(L == (int8)(L.s0))) {  // the common case: one level for the eight lanes
+        o = (float8)((float)args->level_origin[L.s0]);
+    } else {
+        float origin[EWA_GATHER_LANES];
+        for (int l = 0; l < EWA_GATHER_LANES; ++l) origin[l] = (float)args->level_origin[L[l]];
+        o = vload8(0, origin);
+    }
     *px = ux * inv + o;
     *py = uy * inv + o;
 }
@@ -952,7 +957,7 @@ inline void ewa_uniform_ellipse8(const ewa_gather_args* args, int k, float8 ux, 
 inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, float8 hy, float8* px,
                              float8* py, float8* b2, int8* x0, int8* y0, int8* tall_rows) {
     float8 c, r, flip = (float8)(1.f);
-    if (args->uniform) {  // every lane at the same level
+    if (args->uniform || all(L == (int8)(L.s0))) {  // every lane at the same level
         c = (float8)((float)args->level_cols[L.s0]);
         r = (float8)((float)args->level_rows[L.s0]);
     } else {
