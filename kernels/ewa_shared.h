@@ -52,6 +52,11 @@
  * q in [0, support^2] (linearly interpolated), plus one 0 entry past the end. */
 #define EWA_FILTER_GAUSSIAN 0
 #define EWA_FILTER_TABLE 1
+/* Whether the pyramid path blends a pixel's two neighbouring levels by its fractional level
+ * (the table filters), or filters the finer level alone (the Gaussian: its level variance
+ * is what the pyramid's blur leaves of V, so either level gives the same Gaussian; the finer
+ * one aliases less, and the coarser costs a second filter). */
+#define EWA_BLENDS_LEVELS(filter) ((filter) != EWA_FILTER_GAUSSIAN)
 #define EWA_FILTER_TABLE_SIZE 1024
 /* A table filter's negative weights count for at most this share of its positive weight
  * (scaled down together where they would weigh more: only where a footprint is cut). */

@@ -780,7 +780,8 @@ inline bool ewa_blend_levels(bool has_fine, float4 fine, bool has_coarse, float4
 }
 
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
-// anisotropy clamp, level choice, the two neighbouring levels blended. Writes *result and
+// anisotropy clamp, level choice, the two neighbouring levels blended (EWA_BLENDS_LEVELS;
+// else the finer alone). Writes *result and
 // returns true, or returns false when no texel had weight; sets *finer, and reads nothing,
 // when the level choice needs a level below args->first_level.
 inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_args* args, float2 u,
@@ -792,7 +793,7 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
     int top = args->num_levels - 1;
     float level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
     int L0 = min((int)floor(level), top);
-    float t = L0 < top ? level - (float)L0 : 0.f;
+    float t = EWA_BLENDS_LEVELS(FILTER) && L0 < top ? level - (float)L0 : 0.f;
     *finer = L0 < args->first_level;
     if (*finer) return false;
     if (L0 == top && level > (float)top) {
@@ -1047,7 +1048,8 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
         // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
         L0 = clamp(ewa_floor_int8(level), 0, top);
-        t = select((float8)(0.f), level - convert_float8(L0), L0 < top);
+        t = select((float8)(0.f), level - convert_float8(L0),
+                   (int8)(EWA_BLENDS_LEVELS(FILTER) ? -1 : 0) & (L0 < top));
         ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
                            &fpy, fV);
         blend = any(t > 0.f);

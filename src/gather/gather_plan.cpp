@@ -184,7 +184,7 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
         }
     }
     args.uniform_level = L0;
-    args.uniform_t = static_cast<float>(L0 < top ? level - L0 : 0.0);
+    args.uniform_t = static_cast<float>(EWA_BLENDS_LEVELS(f.kind) && L0 < top ? level - L0 : 0.0);
     args.uniform = 1;
 }
 

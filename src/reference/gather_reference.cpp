@@ -231,7 +231,7 @@ std::vector<Level> buildLevels(const GatherPlan& plan, const cv::Mat& src, const
     return levels;
 }
 
-// Anisotropy clamp, level choice, two levels blended.
+// Anisotropy clamp, level choice, two levels blended (EWA_BLENDS_LEVELS; else the finer).
 bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan, const double u[2],
                         double V00, double V01, double V11, double detV, const Vec4& bval,
                         Vec4* result, int* texels) {
@@ -240,7 +240,7 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan
     int top = static_cast<int>(levels.size()) - 1;
     double level = std::max(0.5 * std::log2(lmin / f.level_target), 0.0);
     int L0 = std::min(static_cast<int>(std::floor(level)), top);
-    double t = L0 < top ? level - L0 : 0.0;
+    double t = EWA_BLENDS_LEVELS(f.kind) && L0 < top ? level - L0 : 0.0;
     if (L0 == top && level > top) {
         double shrink = std::exp2(2 * (top - level));
         V00 *= shrink;
