@@ -17,7 +17,8 @@ namespace {
 // Destination grid sampled per axis, edges included. A homography's minification varies
 // smoothly away from its horizon, so a grid this fine plus kLevelMargin covers every pixel.
 constexpr int kGridPoints = 33;
-// Levels added above the coarsest one the samples ask for (the blend reads level L0 + 1).
+// Levels added above the coarsest one the samples ask for (a table filter's blend reads level
+// L0 + 1).
 constexpr int kLevelMargin = 2;
 // Below this fractional level at every sample, no pixel minifies enough to leave level 0.
 constexpr double kNoPyramidLevel = -0.5;

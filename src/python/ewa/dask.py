@@ -41,7 +41,7 @@ __all__ = ["remap", "splat", "warpPerspective"]
 # Jacobian varies smoothly away from its horizon, so a grid this fine bounds the chunk's
 # ellipses; the margins below absorb what lies between the samples.
 _GRID = 9
-# Levels added above the coarsest one the samples ask for (the blend reads L + 1; the
+# Levels added above the coarsest one the samples ask for (a table filter's blend reads L + 1; the
 # library's own planning adds the same margin).
 _LEVEL_MARGIN = 2
 # Texels added to every window side beyond the computed reach.
