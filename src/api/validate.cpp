@@ -350,12 +350,18 @@ cv::Mat packMap(cv::InputArray map1_, cv::InputArray map2_) {
                      cv::format("ewa: map1 is %dx%d but map2 is %dx%d", map1.cols, map1.rows,
                                 map2.cols, map2.rows));
         }
-        packed.allocator = scratchMatAllocator();  // a large map: the scratch pool's memory
-        packed.create(map1.size(), CV_32FC2);
-        cv::merge(std::vector<cv::Mat>{map1, map2}, packed);
+        packed = interleavedMaps(map1, map2);
     }
     checkDstSize(packed.size());
     return packed;
+}
+
+cv::Mat interleavedMaps(const cv::Mat& map_x, const cv::Mat& map_y) {
+    cv::Mat map;
+    map.allocator = scratchMatAllocator();
+    map.create(map_x.size(), CV_32FC2);
+    cv::merge(std::vector<cv::Mat>{map_x, map_y}, map);
+    return map;
 }
 
 }  // namespace detail

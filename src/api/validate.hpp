@@ -45,6 +45,10 @@ cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size);
 // One CV_32FC2 map from remap's (map1, map2) pair; validated against each other.
 cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);
 
+// Two CV_32FC1 maps of one size (checked by the caller) interleaved as CV_32FC2, a large one
+// in the scratch pool's memory (runtime/scratch.hpp): packMap's pair and the splat's map.
+cv::Mat interleavedMaps(const cv::Mat& map_x, const cv::Mat& map_y);
+
 // dst.create(size, type); under TRANSPARENT a dst this allocates (it was empty or of another
 // size or type) is filled with border_value, so no pixel holds uninitialised memory.
 void createDestination(cv::OutputArray dst, cv::Size size, int type, int border,

@@ -1,13 +1,10 @@
 // Public splat entry points: validate, plan, execute the plan.
 #include "ewa/splat.hpp"
 
-#include <vector>
-
 #include "api/calls.hpp"
 #include "api/validate.hpp"
 #include "geometry/geometry.hpp"
 #include "reference/reference.hpp"
-#include "runtime/scratch.hpp"
 #include "splat/splat_cl.hpp"
 #include "splat/splat_plan.hpp"
 
@@ -50,10 +47,7 @@ cv::Mat forwardMap(cv::InputArray map_x_, cv::InputArray map_y_, cv::Size src_si
                             map_x.cols, map_x.rows, map_y.cols, map_y.rows, src_size.width,
                             src_size.height));
     }
-    cv::Mat map;
-    map.allocator = detail::scratchMatAllocator();  // a large map: the scratch pool's memory
-    map.create(src_size, CV_32FC2);
-    cv::merge(std::vector<cv::Mat>{map_x, map_y}, map);
+    cv::Mat map = detail::interleavedMaps(map_x, map_y);
     bool any_valid = false;
     for (auto it = map.begin<cv::Vec2f>(); it != map.end<cv::Vec2f>() && !any_valid; ++it) {
         any_valid = detail::ewa_map_valid(*it);
