@@ -10,6 +10,7 @@
 //                also a grid of (sigma_h, sigma_r, cutoff): how the defaults were chosen
 //   --no-magick  skip ImageMagick even when `convert` is installed
 //   --scene NAME only the scenes whose name contains NAME
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -267,7 +268,8 @@ cv::Mat runEwa(const Scene& s, const ewa::Params& p) {
 int main(int argc, char** argv) {
     std::string out_dir;
     std::string only;  // --scene: names containing it
-    bool sweep = false, magick = true;
+    bool sweep = false, magick = true, exact_paths = true;
+    int repeat = 1;  // --repeat: timed runs per method (the median is reported)
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--out" && i + 1 < argc) {
@@ -278,9 +280,14 @@ int main(int argc, char** argv) {
             magick = false;
         } else if (a == "--scene" && i + 1 < argc) {
             only = argv[++i];
+        } else if (a == "--no-exact") {
+            exact_paths = false;
+        } else if (a == "--repeat" && i + 1 < argc) {
+            repeat = std::max(1, std::atoi(argv[++i]));
         } else {
             std::fprintf(stderr,
-                         "usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME]\n");
+                         "usage: ewa_quality [--out DIR] [--sweep] [--no-magick] [--scene NAME] "
+                         "[--no-exact] [--repeat N]\n");
             return 2;
         }
     }
@@ -312,27 +319,40 @@ int main(int argc, char** argv) {
                         ms);
             if (!out_dir.empty()) cv::imwrite(out_dir + "/" + s.name + "_" + method + ".png", img);
         };
-        auto timed = [](auto fn, cv::Mat* img) {
-            *img = fn();  // untimed warm-up (kernel build)
-            auto t0 = std::chrono::steady_clock::now();
+        // The median of `repeat` timed runs, after an untimed warm-up (kernel build).
+        auto timed = [repeat](auto fn, cv::Mat* img) {
             *img = fn();
-            return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
+            std::vector<double> ms;
+            for (int r = 0; r < repeat; ++r) {
+                auto t0 = std::chrono::steady_clock::now();
+                *img = fn();
+                ms.push_back(
+                    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                        .count());
+            }
+            std::sort(ms.begin(), ms.end());
+            return ms[ms.size() / 2];
         };
         cv::Mat img;
-        double ms = timed([&] { return runEwa(s, ewa::Params()); }, &img);
-        report("ewa", img, ms);
+        double gauss_ms = timed([&] { return runEwa(s, ewa::Params()); }, &img);
+        report("ewa", img, gauss_ms);
         ewa::Params exact;
         exact.pyramid = false;
-        ms = timed([&] { return runEwa(s, exact); }, &img);
-        report("ewa_exact(no pyramid)", img, ms);
+        double ms = 0;
+        if (exact_paths) {
+            ms = timed([&] { return runEwa(s, exact); }, &img);
+            report("ewa_exact(no pyramid)", img, ms);
+        }
         for (auto [filter, name] : {std::pair(ewa::Filter::Robidoux, "robidoux"),
                                     std::pair(ewa::Filter::Lanczos, "lanczos")}) {
             ewa::Params p;
             p.filter = filter;
             ms = timed([&] { return runEwa(s, p); }, &img);
             report(std::string("ewa_") + name, img, ms);
+            std::printf("%-20s %-34s %35.2f\n", s.name.c_str(),
+                        (std::string("time ") + name + " / Gaussian").c_str(), ms / gauss_ms);
             p.pyramid = false;
+            if (!exact_paths) continue;
             try {
                 ms = timed([&] { return runEwa(s, p); }, &img);
                 report(std::string("ewa_") + name + "_exact", img, ms);

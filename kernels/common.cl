@@ -248,6 +248,16 @@ inline float ewa_clamp_anisotropy(float* V00, float* V01, float* V11, float* det
     return lmin;
 }
 
+// The fractional pyramid level of a footprint whose smaller eigenvalue is lmin before the
+// anisotropy clamp and lmin_c after it: the level where lmin_c is target / rho level
+// texels^2, rho = lmin_c / lmin the clamp's widening, and target / rho not below
+// min(EWA_LEVEL_TARGET_MIN, target). Unclamped (rho = 1): the level target itself. Negative
+// where the footprint is smaller than the target.
+inline float ewa_pyramid_level(float lmin, float lmin_c, float target) {
+    float aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
+    return 0.5f * log2(lmin_c / aim);
+}
+
 // V (level-0 texels^2) on pyramid level L, in that level's texels: V / 4^L less the share
 // prefilter_scale of the blur the pyramid already applied ((1 - 4^-L) / 3), its smallest
 // eigenvalue floored at level_floor.

@@ -46,6 +46,10 @@
 /* Level selection: the level is chosen so that the ellipse's minor axis variance there
  * is about EWA_LEVEL_TARGET_VAR level texels^2 (minor axis sigma ~ 1 texel). */
 #define EWA_LEVEL_TARGET_VAR 2.0f
+/* Where the anisotropy clamp widens a footprint across (its smaller eigenvalue raised by a
+ * factor rho), the level choice aims at the filter's level target / rho, but not below this
+ * (or the target, where that is smaller): ewa_pyramid_level. */
+#define EWA_LEVEL_TARGET_MIN 1.0f
 
 /* The gather's filter family (build option FILTER): the Gaussian, evaluated by recurrence,
  * or a radial weight from a table of EWA_FILTER_TABLE_SIZE entries over the squared radius
@@ -102,13 +106,12 @@ typedef struct {
     int level_offset[EWA_MAX_LEVELS]; /* in elements */
     int level_origin[EWA_MAX_LEVELS]; /* stored index of the level's texel 0 (its margin) */
     /* 1 when every pixel has the same ellipse (an affine warp; the Gaussian on the pyramid),
-     * planned once on the host: the level L0, the blend t, and for L0 and L0 + 1 the window's
-     * coefficients a, b2, c, half-extents hx, hy, the level's V00, V01, V11, |V|, and the
-     * level's scale 2^-L and texel origin. */
+     * planned once on the host: the level L0 and, on it, the window's coefficients a, b2, c,
+     * half-extents hx, hy, the level's V00, V01, V11, |V|, and the level's scale 2^-L0 and
+     * texel origin. */
     int uniform;
     int uniform_level;
-    float uniform_t;
-    float uniform_ellipse[2][EWA_UNIFORM_FIELDS];
+    float uniform_ellipse[EWA_UNIFORM_FIELDS];
 } ewa_gather_args;
 
 /* Arguments of ewa_pyr_down: one level from the one below. Sizes are the stored ones; a

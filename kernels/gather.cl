@@ -349,6 +349,165 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
     *wsum += (w4.x + w4.y) + (w4.z + w4.w) + b;
 }
 
+#if FILTER == EWA_FILTER_TABLE
+// ewa_table_weight for eight values of q, lane by lane.
+inline float8 ewa_table_weight8(__global const float* table, float table_scale, float8 q) {
+    float8 t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
+    int8 k = convert_int8(t);
+    float8 w0 = (float8)(table[k.s0], table[k.s1], table[k.s2], table[k.s3], table[k.s4],
+                         table[k.s5], table[k.s6], table[k.s7]);
+    float8 w1 = (float8)(table[k.s0 + 1], table[k.s1 + 1], table[k.s2 + 1], table[k.s3 + 1],
+                         table[k.s4 + 1], table[k.s5 + 1], table[k.s6 + 1], table[k.s7 + 1]);
+    return mix(w0, w1, t - convert_float8(k));
+}
+
+// A row's texels of eight adjacent columns (`eight`) or four, as ewa_table_columns holds
+// them: 32 elements, the first sixteen in *f0 and the rest in *f1 (RGBA: four columns each;
+// three channels: the 24 elements as they lie, then zeros; one channel: the texels in *f0,
+// then zeros), and the eight lanes' weights w spread over them as *w0, *w1.
+inline void ewa_columns_row(__global const SRC_T* p, bool eight, float8 w, float16* f0, float16* f1,
+                            float16* w0, float16* w1) {
+    const float16 none = (float16)(0.f);
+#if CN == 4
+    *f0 = convert_float16(vload16(0, p));
+    *f1 = eight ? convert_float16(vload16(1, p)) : none;
+    *w0 = shuffle(w.lo, EWA_SPREAD4);
+    *w1 = shuffle(w.hi, EWA_SPREAD4);
+#elif CN == 3
+    if (eight) {
+        *f0 = convert_float16(vload16(0, p));
+        *f1 = (float16)(convert_float8(vload8(0, p + 16)), none.lo);
+    } else {
+        *f0 = (float16)(convert_float8(vload8(0, p)), convert_float4(vload4(0, p + 8)), none.lo.lo);
+        *f1 = none;
+    }
+    *w0 = shuffle(w, EWA_SPREAD3_8_LO);
+    *w1 = (float16)(shuffle(w, EWA_SPREAD3_8_HI), none.lo);
+#else
+    *f0 = eight ? (float16)(convert_float8(vload8(0, p)), none.lo)
+                : (float16)(convert_float4(vload4(0, p)), none.s0123, none.lo);
+    *f1 = none;
+    *w0 = (float16)(w, none.lo);
+    *w1 = none;
+#endif
+}
+
+// The channels' totals of ewa_columns_row's 32 elements (f0, f1) under the reduction OP
+// (+, fmin, fmax) as a float4 (unused channels 0).
+#if CN == 4
+#define EWA_COLUMNS_FOLD(OP, f0, f1)                               \
+    OP(OP(OP((f0).s0123, (f0).s4567), OP((f0).s89ab, (f0).scdef)), \
+       OP(OP((f1).s0123, (f1).s4567), OP((f1).s89ab, (f1).scdef)))
+#elif CN == 3
+#define EWA_COLUMNS_FOLD(OP, f0, f1)                                                       \
+    (float4)(OP(OP(OP((f0).s012, (f0).s345), OP((f0).s678, (f0).s9ab)),                    \
+                OP(OP((f0).scde, (float3)((f0).sf, (f1).s01)), OP((f1).s234, (f1).s567))), \
+             0.f)
+#else
+#define EWA_COLUMNS_FOLD(OP, f0, f1)                             \
+    (float4)(OP(OP(OP((f0).s0, (f0).s1), OP((f0).s2, (f0).s3)),  \
+                OP(OP((f0).s4, (f0).s5), OP((f0).s6, (f0).s7))), \
+             0.f, 0.f, 0.f)
+#endif
+#define EWA_ADD(x, y) ((x) + (y))
+
+// A table filter's sums over rows of ewa_columns_row, lane by lane: the positive weights'
+// part (sp0, sp1), its weights (wp) and, for the anti-ringing clamp, the range of its texels
+// (lo0, lo1, hi0, hi1); the negative part apart (sn0, sn1, wn), as ewa_add_signed keeps it.
+typedef struct {
+    float16 sp0, sp1, sn0, sn1, lo0, lo1, hi0, hi1;
+    float8 wp, wn;
+} ewa_table_sums;
+
+inline void ewa_table_sums_init(ewa_table_sums* s) {
+    s->sp0 = s->sp1 = s->sn0 = s->sn1 = (float16)(0.f);
+    s->lo0 = s->lo1 = (float16)(INFINITY);
+    s->hi0 = s->hi1 = (float16)(-INFINITY);
+    s->wp = s->wn = (float8)(0.f);
+}
+
+// Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed).
+inline void ewa_table_sums_add(ewa_table_sums* s, __global const SRC_T* p, bool eight, float8 w) {
+    float8 pos = fmax(w, 0.f), neg = fmin(w, 0.f);
+    s->wp += pos;
+    s->wn += neg;
+    float16 f0, f1, w0, w1;
+    ewa_columns_row(p, eight, pos, &f0, &f1, &w0, &w1);
+    s->sp0 += w0 * f0;
+    s->sp1 += w1 * f1;
+#if ANTI_RINGING
+    s->lo0 = select(s->lo0, fmin(s->lo0, f0), w0 > 0.f);
+    s->lo1 = select(s->lo1, fmin(s->lo1, f1), w1 > 0.f);
+    s->hi0 = select(s->hi0, fmax(s->hi0, f0), w0 > 0.f);
+    s->hi1 = select(s->hi1, fmax(s->hi1, f1), w1 > 0.f);
+#endif
+    ewa_columns_row(p, eight, neg, &f0, &f1, &w0, &w1);
+    s->sn0 += w0 * f0;
+    s->sn1 += w1 * f1;
+}
+
+// The sums folded over the lanes into ewa_filter_level's.
+inline void ewa_table_sums_fold(const ewa_table_sums* s, float4* sum, float* wsum, float4* low,
+                                float4* high, float4* sum_neg, float* wneg) {
+    float4 p4 = s->wp.lo + s->wp.hi, n4 = s->wn.lo + s->wn.hi;
+    *sum += EWA_COLUMNS_FOLD(EWA_ADD, s->sp0, s->sp1);
+    *wsum += (p4.x + p4.y) + (p4.z + p4.w);
+    *sum_neg += EWA_COLUMNS_FOLD(EWA_ADD, s->sn0, s->sn1);
+    *wneg += (n4.x + n4.y) + (n4.z + n4.w);
+#if ANTI_RINGING
+    *low = fmin(*low, EWA_COLUMNS_FOLD(fmin, s->lo0, s->lo1));
+    *high = fmax(*high, EWA_COLUMNS_FOLD(fmax, s->hi0, s->hi1));
+#endif
+}
+
+// ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by the table
+// at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval [i0, i1] (rows outside
+// it weigh nothing), signed as ewa_add_signed. Every q is computed afresh (no differencing),
+// so any row span will do.
+inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
+                              float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
+                              bool eight, __global const float* table, float table_scale,
+                              float4 border, float4* sum, float* wsum, float4* low, float4* high,
+                              float4* sum_neg, float* wneg) {
+    ewa_table_sums s;
+    ewa_table_sums_init(&s);
+    float8 bp = (float8)(0.f), bn = bp;  // CONSTANT's unstored rows: the border value's weight
+    int row = lo, dir = 1;
+    bool inside = lo >= 0 && lo + n <= n_rows;
+    if (!inside) ewa_run_start(lo, n_rows, &row, &dir);
+    for (int i = 0; i < n;) {
+        int end = i + (inside ? n : ewa_run_length(lo + i, n_rows, row, dir, n - i));
+        __global const SRC_T* p = col + max(row, 0) * step;
+        int p_step = dir * step;
+        for (; i < end; ++i, p += p_step) {
+            float di = di0 + (float)i;
+            float8 w = ewa_table_weight8(table, table_scale, (a * di + bj) * di + qj);
+            w = select((float8)(0.f), w, live & (int8)(i) >= i0 & (int8)(i) <= i1);
+            if (row >= 0) {
+                ewa_table_sums_add(&s, p, eight, w);
+            } else {
+                bp += fmax(w, 0.f);
+                bn += fmin(w, 0.f);
+            }
+        }
+        ewa_run_next(n_rows, &row, &dir);
+    }
+    ewa_table_sums_fold(&s, sum, wsum, low, high, sum_neg, wneg);
+    float4 b4 = bp.lo + bp.hi, c4 = bn.lo + bn.hi;
+    float b = (b4.x + b4.y) + (b4.z + b4.w), c = (c4.x + c4.y) + (c4.z + c4.w);
+    *sum += b * border;
+    *wsum += b;
+    *sum_neg += c * border;
+    *wneg += c;
+#if ANTI_RINGING
+    if (b > 0.f) {
+        *low = fmin(*low, border);
+        *high = fmax(*high, border);
+    }
+#endif
+}
+#endif
+
 // Which of eight lines (dj as bj = 2 b dj, qj = c dj^2) have q > EWA_COLUMNS_MAX_Q at row
 // lo or at row lo + n - 1 (rows at di = row - q along them): too far for ewa_gauss_columns's
 // differencing to start or end there.
@@ -590,13 +749,12 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         vstore8((int8)(1), 1, i0s);
         vstore8((int8)(0), 1, i1s);
         int n_block = min(8, j1 - jb + 1);
-        int grouped = 0;  // the block's lines that ewa_gauss_columns filtered, one bit each
-#if FILTER == EWA_FILTER_GAUSSIAN
+        int grouped = 0;  // the block's lines that the column groups filtered, one bit each
         // The block's columns as stored runs of adjacent columns (WRAP: up to the edge, then
         // on from column 0; other modes: those inside the level), eight at a time (or four,
         // where only they are stored or the run has no more), each row's texels of them read
-        // as vectors, unless a line's Gaussian would start too small for the differencing.
-        // The others go line by line.
+        // as vectors (ewa_gauss_columns, ewa_table_columns), unless a line's Gaussian would
+        // start too small for the differencing. The others go line by line.
 #if BORDER == EWA_BORDER_WRAP
         for (int l = 0; by_columns && l < n_block;) {
             int col = ewa_mod(jb + l, n_lines);
@@ -629,6 +787,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             // (r + 8)^2 = 100 at the segment's ends. Where even that fails (larger cut-offs)
             // the group goes line by line.
             int seg = any(live) ? hi - lo + 1 : 1;  // no line: nothing to read
+#if FILTER == EWA_FILTER_GAUSSIAN
             if (any(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
                 seg = clamp((int)(8.f * rsqrt(a)), 4, seg);
                 for (int s0 = lo; s0 <= hi; s0 += seg) {
@@ -640,15 +799,23 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     }
                 }
             }
+#endif
             if (seg > 0) {
                 grouped |= ((1 << n_live) - 1) << l;
                 for (int s0 = lo; s0 <= hi; s0 += seg) {
                     int n_seg = min(seg, hi - s0 + 1);
                     int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
                     if (!any(meets)) continue;
+#if FILTER == EWA_FILTER_TABLE
+                    ewa_table_columns(level + col * CN, along_stride, n_along, s0, n_seg,
+                                      (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
+                                      table, table_scale, border, &sum, &wsum, &low, &high,
+                                      &sum_neg, &wneg);
+#else
                     ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                       (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
                                       ratio, gauss_cut, border, &sum, &wsum);
+#endif
                 }
 #if COUNT_TEXELS
                 int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
@@ -658,7 +825,6 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             }
             l += n_live;
         }
-#endif
         for (int l = 0; l < n_block; ++l) {
             if (grouped & (1 << l)) continue;
             int j = jb + l;
@@ -788,10 +954,12 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
                                float V00, float V01, float V11, float detV, float4 border,
                                __global const float* table, float4* result, int* texels,
                                bool* finer) {
-    float lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, args->max_aniso2);
-    // Level where the minor axis variance is ~args->level_target texels^2.
+    float lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
+    float lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, args->max_aniso2);
+    // Level where the minor axis variance is ~args->level_target texels^2 (less where the
+    // clamp widened it: ewa_pyramid_level).
     int top = args->num_levels - 1;
-    float level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
+    float level = fmax(ewa_pyramid_level(lmin, lmin_c, args->level_target), 0.f);
     int L0 = min((int)floor(level), top);
     float t = EWA_BLENDS_LEVELS(FILTER) && L0 < top ? level - (float)L0 : 0.f;
     *finer = L0 < args->first_level;
@@ -937,12 +1105,12 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     *py = uy * inv + o;
 }
 
-// The host's ellipse of an affine warp (ewa_gather_args.uniform) at its level k (0: L0, 1:
-// L0 + 1), as ewa_level_ellipse8 gives it, at the lanes' positions (ux, uy).
-inline void ewa_uniform_ellipse8(const ewa_gather_args* args, int k, float8 ux, float8 uy,
-                                 float8* a, float8* b2, float8* c, float8* hx, float8* hy,
-                                 float8* px, float8* py, float8* V) {
-    const float* e = args->uniform_ellipse[k];
+// The host's ellipse of an affine warp (ewa_gather_args.uniform) at its level, as
+// ewa_level_ellipse8 gives it, at the lanes' positions (ux, uy).
+inline void ewa_uniform_ellipse8(const ewa_gather_args* args, float8 ux, float8 uy, float8* a,
+                                 float8* b2, float8* c, float8* hx, float8* hy, float8* px,
+                                 float8* py, float8* V) {
+    const float* e = args->uniform_ellipse;
     *a = (float8)(e[0]);
     *b2 = (float8)(e[1]);
     *c = (float8)(e[2]);
@@ -986,10 +1154,12 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
 }
 
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
-// the per-pixel set-up (map, variance, anisotropy clamp, level choice, each level's ellipse)
-// as vectors, one pixel per lane, then each pixel whose ellipses fit a 4 x 4 window of their
-// levels filtered there (ewa_filter_window4); the others, and any pixel near a case the set-up
-// leaves out (far positions, the horizon, past the top level), by ewa_gather_pixel.
+// the per-pixel set-up (map, variance, anisotropy clamp, level choice, the level's ellipse)
+// as vectors, one pixel per lane, then each pixel whose ellipse fits a 4 x 4 window of its
+// level filtered there (ewa_filter_window4), or four columns of it (ewa_filter_tall4); the
+// others by the line path on their level, and any pixel near a case the set-up leaves out
+// (far positions, the horizon, past the top level) by ewa_gather_pixel. The Gaussian filters
+// one level (EWA_BLENDS_LEVELS): nothing here blends.
 inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                              __global const float2* map, __global int* texel_counts,
                              const ewa_gather_args* args, __global const float* table, int x0,
@@ -1008,19 +1178,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
 #endif
     int top = args->num_levels - 1;
     int8 L0;
-    float8 t;
-    // Both levels' ellipses (the coarser where some pixel blends it in).
-    float8 fa, fb, fc, fhx, fhy, fpx, fpy, ca, cb, cc, chx, chy, cpx, cpy, fV[4], cV[4];
-    bool blend;
+    // The level's ellipse: window coefficients, half-extents, position, V and |V|.
+    float8 fa, fb, fc, fhx, fhy, fpx, fpy, fV[4];
     if (args->uniform) {
         // An affine warp: one ellipse for every pixel, planned on the host.
         L0 = (int8)(args->uniform_level);
-        t = (float8)(args->uniform_t);
-        ewa_uniform_ellipse8(args, 0, ux, uy, &fa, &fb, &fc, &fhx, &fhy, &fpx, &fpy, fV);
-        blend = args->uniform_t > 0.f;
-        if (blend) {
-            ewa_uniform_ellipse8(args, 1, ux, uy, &ca, &cb, &cc, &chx, &chy, &cpx, &cpy, cV);
-        }
+        ewa_uniform_ellipse8(args, ux, uy, &fa, &fb, &fc, &fhx, &fhy, &fpx, &fpy, fV);
     } else {
         float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
         float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
@@ -1042,86 +1205,58 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         V01 = select(V01, s * V01, clamped);
         V11 = select(V11, lmin_new + s * (V11 - lmin), clamped);
         detV = select(detV, lmax * lmin_new, clamped);
-        lmin = select(lmin, lmin_new, clamped);
-        float8 level = fmax(0.5f * log2(lmin / args->level_target), 0.f);
+        // ewa_pyramid_level: the level target, divided by the clamp's widening (floored).
+        float8 lmin_c = select(lmin, lmin_new, clamped);
+        float target = args->level_target;
+        float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
+        float8 level = fmax(0.5f * log2(lmin_c / aim), 0.f);
         ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
         // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
         // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
         L0 = clamp(ewa_floor_int8(level), 0, top);
-        t = select((float8)(0.f), level - convert_float8(L0),
-                   (int8)(EWA_BLENDS_LEVELS(FILTER) ? -1 : 0) & (L0 < top));
         ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
                            &fpy, fV);
-        blend = any(t > 0.f);
-        if (blend) {
-            ewa_level_ellipse8(args, min(L0 + 1, top), ux, uy, V00, V01, V11, detV, &ca, &cb, &cc,
-                               &chx, &chy, &cpx, &cpy, cV);
-        }
     }
-    // Whether they fit the window.
-    int8 fx0, fy0, cx0, cy0, tall, coarse_tall;
-    float8 fu = fpx, fv = fpy;  // before the window's fold, for the general path
+    // Whether it fits the window.
+    int8 fx0, fy0, tall;
+    float8 fu = fpx, fv = fpy;  // before the window's fold, for the line path
     int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0, &tall);
-    float8 cu = (float8)(0.f), cv = (float8)(0.f);
-    if (blend) {  // some pixel blends in the next level
-        cu = cpx;
-        cv = cpy;
-        int8 coarse_fits = (t == 0.f) | ewa_window_fits8(args, min(L0 + 1, top), chx, chy, &cpx,
-                                                         &cpy, &cb, &cx0, &cy0, &coarse_tall);
-        fits &= coarse_fits;
-        tall = select((int8)(0), tall, coarse_fits);
-    }
 
-    // Each pixel.
+    // Each pixel: one row of lanes per quantity, the window's position and coefficients
+    // (folded onto the image), the line path's position and V.
     int oks[EWA_GATHER_LANES], fitss[EWA_GATHER_LANES], Ls[EWA_GATHER_LANES], fxs[EWA_GATHER_LANES],
-        fys[EWA_GATHER_LANES], cxs[EWA_GATHER_LANES], cys[EWA_GATHER_LANES],
-        talls[EWA_GATHER_LANES];
-    // Per level (f: the finer, g: the coarser), one row of lanes per quantity: the window's
-    // position and coefficients (folded onto the image), the line path's position and V.
+        fys[EWA_GATHER_LANES], talls[EWA_GATHER_LANES];
     enum { WX, WY, WA, WB2, WC, PX, PY, V00_, V01_, V11_, DET_, ROWS };
-    float ts[EWA_GATHER_LANES], f[ROWS][EWA_GATHER_LANES], g[ROWS][EWA_GATHER_LANES];
+    float f[ROWS][EWA_GATHER_LANES];
     vstore8(ok, 0, oks);
     vstore8(fits, 0, fitss);
     vstore8(tall, 0, talls);
     vstore8(fu, 0, f[PX]);
     vstore8(fv, 0, f[PY]);
-    vstore8(cu, 0, g[PX]);
-    vstore8(cv, 0, g[PY]);
-    for (int k = 0; k < 4; ++k) {
-        vstore8(fV[k], 0, f[V00_ + k]);
-        vstore8(cV[k], 0, g[V00_ + k]);
-    }
+    for (int k = 0; k < 4; ++k) vstore8(fV[k], 0, f[V00_ + k]);
     vstore8(L0, 0, Ls);
     vstore8(fx0, 0, fxs);
     vstore8(fy0, 0, fys);
-    vstore8(cx0, 0, cxs);
-    vstore8(cy0, 0, cys);
-    vstore8(t, 0, ts);
     vstore8(fpx, 0, f[WX]);
     vstore8(fpy, 0, f[WY]);
     vstore8(fa, 0, f[WA]);
     vstore8(fb, 0, f[WB2]);
     vstore8(fc, 0, f[WC]);
-    vstore8(cpx, 0, g[WX]);
-    vstore8(cpy, 0, g[WY]);
-    vstore8(ca, 0, g[WA]);
-    vstore8(cb, 0, g[WB2]);
-    vstore8(cc, 0, g[WC]);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
     // An affine warp without a cross term (the identity, scalings, rotations of an isotropic
-    // ellipse): a window's weights at the finer level are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a
-    // column factor times a row factor. The eight lanes' column factors come as two float16
-    // exps, their row factors as two more, or one float4 where the lanes share their row
-    // (no rotation), where each window took a float16 exp.
-    bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[0][1] == 0.f;
+    // ellipse): a window's weights are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a column factor
+    // times a row factor. The eight lanes' column factors come as two float16 exps, their row
+    // factors as two more, or one float4 where the lanes share their row (no rotation), where
+    // each window took a float16 exp.
+    bool separable = !COUNT_TEXELS && args->uniform && args->uniform_ellipse[1] == 0.f;
     bool shared_row = separable && all(fpy == (float8)(fpy.s0)) && all(fy0 == (int8)(fy0.s0));
     float col_factors[4 * EWA_GATHER_LANES], row_factors[4 * EWA_GATHER_LANES];
     if (separable) {
         // Lanes 0-3, then 4-7, each spread over four columns (or rows).
         const float16 col = convert_float16(EWA_REPEAT4);
         const uint16 lo = EWA_SPREAD4, hi = EWA_SPREAD4 + 4u;
-        float a = args->uniform_ellipse[0][0], c = args->uniform_ellipse[0][2];
+        float a = args->uniform_ellipse[0], c = args->uniform_ellipse[2];
         // Each lane's first column and row, from its centre.
         float8 dx = convert_float8(fx0) - fpx, dy = convert_float8(fy0) - fpy;
         float16 d = shuffle(dx, lo) + col;
@@ -1138,55 +1273,41 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             vstore16(exp(-0.5f * c * d * d), 1, row_factors);
         }
     }
-    // The window path's sums per lane (f: the finer level, c: the coarser), and which lanes
-    // took it.
-    float4 sums[EWA_GATHER_LANES], sums_c[EWA_GATHER_LANES];
-    float weights[EWA_GATHER_LANES], weights_c[EWA_GATHER_LANES];
+    // The window paths' sums per lane, and which lanes took them.
+    float4 sums[EWA_GATHER_LANES];
+    float weights[EWA_GATHER_LANES];
     int windowed = 0;
     for (int l = 0; l < n; ++l) {
         int texels = 0;
-        bool done = false;
         if (oks[l] && Ls[l] < args->first_level) continue;  // as ewa_sample_pyramid's *finer
+        if (!oks[l]) {
+            ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+            continue;
+        }
+        int L = Ls[l];
+        float4 sum = (float4)(0.f);
+        float wsum = 0.f;
 #if !COUNT_TEXELS
-        if (oks[l] && !fitss[l] && talls[l] > 0) {
-            // Narrow but tall at the finer level: ewa_filter_tall4 there, the coarser (if
-            // blended) in its window; normalised and stored after the loop, as the windows.
-            int L = Ls[l];
-            float4 fine = (float4)(0.f), coarse = (float4)(0.f);
-            float wf = 0.f, wc = 1.f;
-            if (ewa_filter_tall4(levels + args->level_offset[L], args->level_step[L], fxs[l],
-                                 fys[l], talls[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l],
-                                 f[WC][l], args->gauss_cut, &fine, &wf)) {
-                if (ts[l] > 0.f) {
-                    wc = ewa_filter_window4(levels + args->level_offset[L + 1],
-                                            args->level_step[L + 1], cxs[l], cys[l], g[WX][l],
-                                            g[WY][l], g[WA][l], g[WB2][l], g[WC][l],
-                                            args->gauss_cut, args->cutoff2, &coarse, &texels);
-                }
-                if (wf > 0.f && wc > 0.f) {
-                    sums[l] = fine;
-                    sums_c[l] = coarse;
-                    weights[l] = wf;
-                    weights_c[l] = wc;
-                    windowed |= 1 << l;
-                    continue;
-                }
-            }
+        // Narrow but tall: ewa_filter_tall4, normalised and stored after the loop, as the
+        // windows.
+        if (!fitss[l] && talls[l] > 0 &&
+            ewa_filter_tall4(levels + args->level_offset[L], args->level_step[L], fxs[l], fys[l],
+                             talls[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
+                             args->gauss_cut, &sum, &wsum) &&
+            wsum > 0.f) {
+            sums[l] = sum;
+            weights[l] = wsum;
+            windowed |= 1 << l;
+            continue;
         }
 #endif
-        if (oks[l] && !fitss[l]) {
-            // Set up, but wider than the window: each level by the general path
-            // (ewa_sample_pyramid's blend, without its set-up).
-            int L = Ls[l];
-            float4 fine, coarse, result = border;
-            bool has_fine =
+        if (!fitss[l]) {
+            // Set up, but wider than the window: the level by the line path (without
+            // ewa_sample_pyramid's set-up).
+            float4 result = border;
+            bool hit =
                 ewa_filter_normalised(levels, args, L, f[PX][l], f[PY][l], f[V00_][l], f[V01_][l],
-                                      f[V11_][l], f[DET_][l], border, table, &fine, &texels);
-            bool has_coarse =
-                ts[l] > 0.f && ewa_filter_normalised(levels, args, L + 1, g[PX][l], g[PY][l],
-                                                     g[V00_][l], g[V01_][l], g[V11_][l], g[DET_][l],
-                                                     border, table, &coarse, &texels);
-            bool hit = ewa_blend_levels(has_fine, fine, has_coarse, coarse, ts[l], &result);
+                                      f[V11_][l], f[DET_][l], border, table, &result, &texels);
 #if COUNT_TEXELS
             texel_counts[band_y * args->dst_cols + x0 + l] = texels;
 #endif
@@ -1197,47 +1318,32 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                       ewa_encode_colour(result));
             continue;
         }
-        if (oks[l]) {
-            int L = Ls[l];
-            float4 fine = (float4)(0.f), coarse = (float4)(0.f);
-            float wf;
-            if (separable) {
-                float16 w = shuffle(vload4(l, col_factors), EWA_REPEAT4) *
-                            shuffle(vload4(shared_row ? 0 : l, row_factors), EWA_SPREAD4);
-                wf = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
-                                     fys[l], fmax(w - args->gauss_cut, 0.f), &fine);
-            } else {
-                wf = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L], fxs[l],
-                                        fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
-                                        args->gauss_cut, args->cutoff2, &fine, &texels);
-            }
-            float wc = 1.f;
-            if (ts[l] > 0.f) {
-                wc = ewa_filter_window4(levels + args->level_offset[L + 1], args->level_step[L + 1],
-                                        cxs[l], cys[l], g[WX][l], g[WY][l], g[WA][l], g[WB2][l],
-                                        g[WC][l], args->gauss_cut, args->cutoff2, &coarse, &texels);
-            }
-            if (wf > 0.f && wc > 0.f) {
-#if COUNT_TEXELS
-                texel_counts[band_y * args->dst_cols + x0 + l] = texels;
-#endif
-                // Normalised and stored after the loop, apart from the next pixel's window.
-                sums[l] = fine;
-                sums_c[l] = coarse;
-                weights[l] = wf;
-                weights_c[l] = wc;
-                windowed |= 1 << l;
-                done = true;
-            }
+        if (separable) {
+            float16 w = shuffle(vload4(l, col_factors), EWA_REPEAT4) *
+                        shuffle(vload4(shared_row ? 0 : l, row_factors), EWA_SPREAD4);
+            wsum = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
+                                   fys[l], fmax(w - args->gauss_cut, 0.f), &sum);
+        } else {
+            wsum = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L], fxs[l],
+                                      fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
+                                      args->gauss_cut, args->cutoff2, &sum, &texels);
         }
-        if (!done) ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+        if (wsum > 0.f) {
+#if COUNT_TEXELS
+            texel_counts[band_y * args->dst_cols + x0 + l] = texels;
+#endif
+            // Normalised and stored after the loop, apart from the next pixel's window.
+            sums[l] = sum;
+            weights[l] = wsum;
+            windowed |= 1 << l;
+        } else {
+            ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+        }
     }
     for (int l = 0; l < n; ++l) {
         if (!(windowed & (1 << l))) continue;
-        float4 result = sums[l] / weights[l];
-        if (ts[l] > 0.f) result = mix(result, sums_c[l] / weights_c[l], ts[l]);
         ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                  ewa_encode_colour(result));
+                  ewa_encode_colour(sums[l] / weights[l]));
     }
 }
 #endif

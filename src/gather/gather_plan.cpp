@@ -53,9 +53,10 @@ double levelAt(const GatherPlan& plan, double x, double y) {
     }
     const GatherFilter& f = plan.filter;
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
-    double lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
-    if (!std::isfinite(lmin)) return HUGE_VAL;
-    return 0.5 * std::log2(lmin / f.level_target);
+    const double lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
+    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
+    if (!std::isfinite(lmin_c) || !std::isfinite(lmin)) return HUGE_VAL;
+    return ewa_pyramid_level(lmin, lmin_c, f.level_target);
 }
 
 // Levels the gather can use (GatherPlan::num_levels), from the warp's minification at a grid
@@ -156,36 +157,33 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
     double V00, V01, V11, detV;
     ewa_gaussian_variance(K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
     if (!std::isfinite(V00 + V11 + detV)) return;
-    const double lmin = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
+    const double lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
+    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
     const int top = args.num_levels - 1;
-    const double level = std::max(0.5 * std::log2(lmin / f.level_target), 0.0);
+    const double level = std::max(ewa_pyramid_level(lmin, lmin_c, f.level_target), 0.0);
     if (!(level <= top)) return;
+    // The Gaussian filters one level, the finer (EWA_BLENDS_LEVELS), as the lanes do.
     const int L0 = std::min(static_cast<int>(std::floor(level)), top);
-    for (int k = 0; k < 2; ++k) {
-        const int L = std::min(L0 + k, top);
-        double v00 = V00, v01 = V01, v11 = V11, det = detV;  // level 0 keeps V as it is
-        if (L > 0) {
-            ewa_level_variance(V00, V01, V11, L, f.prefilter_scale, f.level_floor, &v00, &v01,
-                               &v11);
-            det = v00 * v11 - v01 * v01;
-        }
-        const double e[EWA_UNIFORM_FIELDS] = {v11 / det,
-                                              -2 * v01 / det,
-                                              v00 / det,
-                                              ewa_half_extent(f.cutoff2, v00),
-                                              ewa_half_extent(f.cutoff2, v11),
-                                              v00,
-                                              v01,
-                                              v11,
-                                              det,
-                                              std::ldexp(1.0, -L),
-                                              static_cast<double>(args.level_origin[L])};
-        for (int i = 0; i < EWA_UNIFORM_FIELDS; ++i) {
-            args.uniform_ellipse[k][i] = static_cast<float>(e[i]);
-        }
+    double v00 = V00, v01 = V01, v11 = V11, det = detV;  // level 0 keeps V as it is
+    if (L0 > 0) {
+        ewa_level_variance(V00, V01, V11, L0, f.prefilter_scale, f.level_floor, &v00, &v01, &v11);
+        det = v00 * v11 - v01 * v01;
+    }
+    const double e[EWA_UNIFORM_FIELDS] = {v11 / det,
+                                          -2 * v01 / det,
+                                          v00 / det,
+                                          ewa_half_extent(f.cutoff2, v00),
+                                          ewa_half_extent(f.cutoff2, v11),
+                                          v00,
+                                          v01,
+                                          v11,
+                                          det,
+                                          std::ldexp(1.0, -L0),
+                                          static_cast<double>(args.level_origin[L0])};
+    for (int i = 0; i < EWA_UNIFORM_FIELDS; ++i) {
+        args.uniform_ellipse[i] = static_cast<float>(e[i]);
     }
     args.uniform_level = L0;
-    args.uniform_t = static_cast<float>(EWA_BLENDS_LEVELS(f.kind) && L0 < top ? level - L0 : 0.0);
     args.uniform = 1;
 }
 

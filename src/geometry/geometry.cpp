@@ -164,6 +164,12 @@ double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV,
     return lmin;
 }
 
+double ewa_pyramid_level(double lmin, double lmin_c, double target) {
+    const double aim =
+        std::max(target * (lmin / lmin_c), std::min<double>(EWA_LEVEL_TARGET_MIN, target));
+    return 0.5 * std::log2(lmin_c / aim);
+}
+
 void ewa_level_variance(double V00, double V01, double V11, int L, double prefilter_scale,
                         double level_floor, double* v00, double* v01, double* v11) {
     const double scale = std::ldexp(1.0, -2 * L);

@@ -92,6 +92,12 @@ bool ewa_source_variance(int filter, const double K[4], double sigma_h2, double 
 // smaller eigenvalue after the clamp.
 double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV, double max_aniso2);
 
+// The fractional pyramid level of a footprint whose smaller eigenvalue is lmin before the
+// anisotropy clamp and lmin_c after it: the level where lmin_c is target / rho level
+// texels^2, rho = lmin_c / lmin the clamp's widening, and target / rho not below
+// min(EWA_LEVEL_TARGET_MIN, target). Negative where the footprint is smaller than the target.
+double ewa_pyramid_level(double lmin, double lmin_c, double target);
+
 // V (level-0 texels^2) on pyramid level L, in that level's texels: V / 4^L less the share
 // prefilter_scale of the blur the pyramid already applied ((1 - 4^-L) / 3), its smallest
 // eigenvalue floored at level_floor.

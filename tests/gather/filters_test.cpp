@@ -9,6 +9,8 @@
 
 #include "ewa/ewa.hpp"
 #include "gather/texel_counts.hpp"
+#include "geometry/geometry.hpp"
+#include "runtime/kernels.hpp"
 #include "scenes.hpp"
 #include "test_util.hpp"
 
@@ -190,6 +192,42 @@ TEST_F(Filters, PyramidBoundsTexelsPerPixel) {
         const double bound = CV_PI * S * S * A * 4 * T * 1.25 + 4 * (S + 1);
         EXPECT_LE(hi, bound) << filterName(f);
         EXPECT_GT(hi, 0.1 * bound) << filterName(f) << ": the bound is not a loose guess";
+    }
+}
+
+TEST_F(Filters, ClampedFootprintsVisitFewerTexels) {
+    // Where the anisotropy clamp widens a footprint across by rho >= T / EWA_LEVEL_TARGET_MIN,
+    // the level choice aims at EWA_LEVEL_TARGET_MIN (ewa_pyramid_level), so the pixel visits at
+    // most pi S^2 A (4 T_min) texels (times 1.25 with the blended coarser level, plus line
+    // ends), not the unclamped bound's T / T_min = 16 or 36 times as many.
+    cv::Size size(320, 240);
+    cv::Mat src = ewa_scenes::checkerboard(256, 16), counts;
+    cv::Matx33d N = ewa_scenes::groundPlane(size, 30.0, 220.0, 48.0);
+    for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
+        ewa::Params params;
+        params.filter = f;
+        ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
+                                       params);
+        const double S = ewa::detail::filterSupport(f, params), A = params.max_anisotropy;
+        const double T = ewa::detail::filterLevelTarget(f);
+        const double bound = CV_PI * S * S * A * 4 * EWA_LEVEL_TARGET_MIN * 1.25 + 4 * (S + 1);
+        int widened = 0;
+        for (int y = 0; y < size.height; ++y) {
+            for (int x = 0; x < size.width; ++x) {
+                double u[2], K[4], V00, V01, V11, detV;
+                if (!ewa::detail::ewa_projective_map(N, x, y, u, K)) continue;
+                ewa::detail::ewa_source_variance(EWA_FILTER_TABLE, K, 0, 0, &V00, &V01, &V11,
+                                                 &detV);
+                const double lmin = detV / ewa::detail::ewa_max_eigenvalue(V00, V01, V11);
+                const double lmin_c = ewa::detail::ewa_clamp_anisotropy(&V00, &V01, &V11, &detV,
+                                                                        A * A);
+                if (lmin_c < 1.01 * lmin * T / EWA_LEVEL_TARGET_MIN) continue;
+                ++widened;
+                ASSERT_LE(counts.at<int>(y, x), bound)
+                    << filterName(f) << " at (" << x << ", " << y << ")";
+            }
+        }
+        EXPECT_GT(widened, 1000) << filterName(f) << ": the horizon's rows are widened";
     }
 }
 

@@ -140,6 +140,21 @@ TEST(Geometry, VarianceDeterminantAndEigenvalues) {
         ewa_source_variance(EWA_FILTER_GAUSSIAN, inf_K, 0.16, 0.3, &V00, &V01, &V11, &detV));
 }
 
+TEST(Geometry, ClampedFootprintsAimAtACoarserLevel) {
+    // Unclamped: the level where the minor axis variance is the target.
+    EXPECT_NEAR(ewa_pyramid_level(72.0, 72.0, 2.0), 0.5 * std::log2(36.0), 1e-12);
+    EXPECT_LT(ewa_pyramid_level(1.0, 1.0, 2.0), 0.0);  // magnified: below level 0
+    // The clamp widened the minor axis 4x: aimed at target / 4, one level coarser than the
+    // clamped footprint alone would choose.
+    EXPECT_NEAR(ewa_pyramid_level(18.0, 72.0, 36.0), ewa_pyramid_level(72.0, 72.0, 36.0) + 1.0,
+                1e-12);
+    // Widened further than target / EWA_LEVEL_TARGET_MIN: aimed at the floor.
+    EXPECT_NEAR(ewa_pyramid_level(1.0, 1000.0, 36.0),
+                0.5 * std::log2(1000.0 / EWA_LEVEL_TARGET_MIN), 1e-12);
+    // A target already under the floor stays the target.
+    EXPECT_NEAR(ewa_pyramid_level(1.0, 1000.0, 0.5), 0.5 * std::log2(1000.0 / 0.5), 1e-12);
+}
+
 TEST(Geometry, LineIntervalHoldsExactlyTheEllipsesTexels) {
     const double V00 = 7.3, V01 = -2.1, V11 = 3.4, cutoff2 = 4.0;
     const double det = V00 * V11 - V01 * V01, inv_det = 1 / det;
