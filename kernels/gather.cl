@@ -361,117 +361,153 @@ inline float8 ewa_table_weight8(__global const float* table, float table_scale, 
     return mix(w0, w1, t - convert_float8(k));
 }
 
-// A row's texels of eight adjacent columns (`eight`) or four, as ewa_table_columns holds
-// them: 32 elements, the first sixteen in *f0 and the rest in *f1 (RGBA: four columns each;
-// three channels: the 24 elements as they lie, then zeros; one channel: the texels in *f0,
-// then zeros), and the eight lanes' weights w spread over them as *w0, *w1.
-inline void ewa_columns_row(__global const SRC_T* p, bool eight, float8 w, float16* f0, float16* f1,
-                            float16* w0, float16* w1) {
-    const float16 none = (float16)(0.f);
-#if CN == 4
-    *f0 = convert_float16(vload16(0, p));
-    *f1 = eight ? convert_float16(vload16(1, p)) : none;
-    *w0 = shuffle(w.lo, EWA_SPREAD4);
-    *w1 = shuffle(w.hi, EWA_SPREAD4);
+// A table filter's sums over rows of eight (`eight`) or four consecutive texels, lane by lane:
+// the signed weights' sum of the texels (s: one element per channel of each lane's texel, as
+// they lie in memory), the positive and the negative weights apart (wp, wn) and, for the
+// anti-ringing clamp, the range of the texels of positive weight (lo, hi). The negative
+// lobes' part of the texels is not kept apart: ewa_filter_level redoes the level without the
+// vector paths where EWA_MAX_NEGATIVE_SHARE binds (only where a footprint is cut).
+typedef struct {
+#if CN == 1
+    float8 s, lo, hi;
 #elif CN == 3
-    if (eight) {
-        *f0 = convert_float16(vload16(0, p));
-        *f1 = (float16)(convert_float8(vload8(0, p + 16)), none.lo);
-    } else {
-        *f0 = (float16)(convert_float8(vload8(0, p)), convert_float4(vload4(0, p + 8)), none.lo.lo);
-        *f1 = none;
-    }
-    *w0 = shuffle(w, EWA_SPREAD3_8_LO);
-    *w1 = (float16)(shuffle(w, EWA_SPREAD3_8_HI), none.lo);
+    float16 s, lo, hi;  // the first sixteen of the 24 elements
+    float8 s2, lo2, hi2;
 #else
-    *f0 = eight ? (float16)(convert_float8(vload8(0, p)), none.lo)
-                : (float16)(convert_float4(vload4(0, p)), none.s0123, none.lo);
-    *f1 = none;
-    *w0 = (float16)(w, none.lo);
-    *w1 = none;
+    float16 s, lo, hi;  // the first four texels, then the last four
+    float16 s2, lo2, hi2;
+#endif
+    float8 wp, wn;
+} ewa_table_sums;
+
+inline void ewa_table_sums_init(ewa_table_sums* t) {
+#if CN == 1
+    t->s = (float8)(0.f);
+    t->lo = (float8)(INFINITY);
+    t->hi = (float8)(-INFINITY);
+#else
+    t->s = (float16)(0.f);
+    t->lo = (float16)(INFINITY);
+    t->hi = (float16)(-INFINITY);
+#if CN == 3
+    t->s2 = (float8)(0.f);
+    t->lo2 = (float8)(INFINITY);
+    t->hi2 = (float8)(-INFINITY);
+#else
+    t->s2 = (float16)(0.f);
+    t->lo2 = (float16)(INFINITY);
+    t->hi2 = (float16)(-INFINITY);
+#endif
+#endif
+    t->wp = t->wn = (float8)(0.f);
+}
+
+// The range of the texels f whose weights w are positive, into lo and hi.
+#define EWA_RANGE_ADD(lo, hi, f, w)            \
+    do {                                       \
+        lo = select(lo, fmin(lo, f), w > 0.f); \
+        hi = select(hi, fmax(hi, f), w > 0.f); \
+    } while (0)
+
+// Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed; lanes past
+// the four weigh nothing then).
+inline void ewa_table_sums_add(ewa_table_sums* t, __global const SRC_T* p, bool eight, float8 w) {
+    t->wp += fmax(w, 0.f);
+    t->wn += fmin(w, 0.f);
+#if CN == 1
+    float8 f = eight ? convert_float8(vload8(0, p))
+                     : (float8)(convert_float4(vload4(0, p)), (float4)(0.f));
+    t->s += w * f;
+#if ANTI_RINGING
+    EWA_RANGE_ADD(t->lo, t->hi, f, w);
+#endif
+#elif CN == 3
+    float16 f, w0 = shuffle(w, EWA_SPREAD3_8_LO);
+    if (eight) {
+        f = convert_float16(vload16(0, p));
+        float8 f2 = convert_float8(vload8(0, p + 16)), w2 = shuffle(w, EWA_SPREAD3_8_HI);
+        t->s2 += w2 * f2;
+#if ANTI_RINGING
+        EWA_RANGE_ADD(t->lo2, t->hi2, f2, w2);
+#endif
+    } else {
+        f = (float16)(convert_float8(vload8(0, p)), convert_float4(vload4(0, p + 8)),
+                      (float4)(0.f));
+    }
+    t->s += w0 * f;
+#if ANTI_RINGING
+    EWA_RANGE_ADD(t->lo, t->hi, f, w0);
+#endif
+#else
+    float16 f = convert_float16(vload16(0, p)), w0 = shuffle(w.lo, EWA_SPREAD4);
+    t->s += w0 * f;
+#if ANTI_RINGING
+    EWA_RANGE_ADD(t->lo, t->hi, f, w0);
+#endif
+    if (eight) {
+        float16 f2 = convert_float16(vload16(1, p)), w2 = shuffle(w.hi, EWA_SPREAD4);
+        t->s2 += w2 * f2;
+#if ANTI_RINGING
+        EWA_RANGE_ADD(t->lo2, t->hi2, f2, w2);
+#endif
+    }
 #endif
 }
 
-// The channels' totals of ewa_columns_row's 32 elements (f0, f1) under the reduction OP
-// (+, fmin, fmax) as a float4 (unused channels 0).
+// The channels' totals of ewa_table_sums' elements under the reduction OP (+, fmin, fmax), as
+// a float4 (unused channels 0).
 #if CN == 4
-#define EWA_COLUMNS_FOLD(OP, f0, f1)                               \
-    OP(OP(OP((f0).s0123, (f0).s4567), OP((f0).s89ab, (f0).scdef)), \
-       OP(OP((f1).s0123, (f1).s4567), OP((f1).s89ab, (f1).scdef)))
+#define EWA_SUMS_FOLD(OP, a, b)                                \
+    OP(OP(OP((a).s0123, (a).s4567), OP((a).s89ab, (a).scdef)), \
+       OP(OP((b).s0123, (b).s4567), OP((b).s89ab, (b).scdef)))
 #elif CN == 3
-#define EWA_COLUMNS_FOLD(OP, f0, f1)                                                       \
-    (float4)(OP(OP(OP((f0).s012, (f0).s345), OP((f0).s678, (f0).s9ab)),                    \
-                OP(OP((f0).scde, (float3)((f0).sf, (f1).s01)), OP((f1).s234, (f1).s567))), \
+#define EWA_SUMS_FOLD(OP, a, b)                                                       \
+    (float4)(OP(OP(OP((a).s012, (a).s345), OP((a).s678, (a).s9ab)),                   \
+                OP(OP((a).scde, (float3)((a).sf, (b).s01)), OP((b).s234, (b).s567))), \
              0.f)
 #else
-#define EWA_COLUMNS_FOLD(OP, f0, f1)                             \
-    (float4)(OP(OP(OP((f0).s0, (f0).s1), OP((f0).s2, (f0).s3)),  \
-                OP(OP((f0).s4, (f0).s5), OP((f0).s6, (f0).s7))), \
+#define EWA_SUMS_FOLD(OP, a, b)                              \
+    (float4)(OP(OP(OP((a).s0, (a).s1), OP((a).s2, (a).s3)),  \
+                OP(OP((a).s4, (a).s5), OP((a).s6, (a).s7))), \
              0.f, 0.f, 0.f)
 #endif
 #define EWA_ADD(x, y) ((x) + (y))
 
-// A table filter's sums over rows of ewa_columns_row, lane by lane: the positive weights'
-// part (sp0, sp1), its weights (wp) and, for the anti-ringing clamp, the range of its texels
-// (lo0, lo1, hi0, hi1); the negative part apart (sn0, sn1, wn), as ewa_add_signed keeps it.
-typedef struct {
-    float16 sp0, sp1, sn0, sn1, lo0, lo1, hi0, hi1;
-    float8 wp, wn;
-} ewa_table_sums;
-
-inline void ewa_table_sums_init(ewa_table_sums* s) {
-    s->sp0 = s->sp1 = s->sn0 = s->sn1 = (float16)(0.f);
-    s->lo0 = s->lo1 = (float16)(INFINITY);
-    s->hi0 = s->hi1 = (float16)(-INFINITY);
-    s->wp = s->wn = (float8)(0.f);
-}
-
-// Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed).
-inline void ewa_table_sums_add(ewa_table_sums* s, __global const SRC_T* p, bool eight, float8 w) {
-    float8 pos = fmax(w, 0.f), neg = fmin(w, 0.f);
-    s->wp += pos;
-    s->wn += neg;
-    float16 f0, f1, w0, w1;
-    ewa_columns_row(p, eight, pos, &f0, &f1, &w0, &w1);
-    s->sp0 += w0 * f0;
-    s->sp1 += w1 * f1;
-#if ANTI_RINGING
-    s->lo0 = select(s->lo0, fmin(s->lo0, f0), w0 > 0.f);
-    s->lo1 = select(s->lo1, fmin(s->lo1, f1), w1 > 0.f);
-    s->hi0 = select(s->hi0, fmax(s->hi0, f0), w0 > 0.f);
-    s->hi1 = select(s->hi1, fmax(s->hi1, f1), w1 > 0.f);
+// The sums folded over the lanes into ewa_filter_level's: the signed sum of the texels into
+// *sum, the positive and negative weights into *wsum and *wneg, the range into *low, *high.
+inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsum, float4* low,
+                                float4* high, float* wneg) {
+    float4 p4 = t->wp.lo + t->wp.hi, n4 = t->wn.lo + t->wn.hi;
+#if CN == 1
+    *sum += EWA_SUMS_FOLD(EWA_ADD, t->s, t->s);
+#else
+    *sum += EWA_SUMS_FOLD(EWA_ADD, t->s, t->s2);
 #endif
-    ewa_columns_row(p, eight, neg, &f0, &f1, &w0, &w1);
-    s->sn0 += w0 * f0;
-    s->sn1 += w1 * f1;
-}
-
-// The sums folded over the lanes into ewa_filter_level's.
-inline void ewa_table_sums_fold(const ewa_table_sums* s, float4* sum, float* wsum, float4* low,
-                                float4* high, float4* sum_neg, float* wneg) {
-    float4 p4 = s->wp.lo + s->wp.hi, n4 = s->wn.lo + s->wn.hi;
-    *sum += EWA_COLUMNS_FOLD(EWA_ADD, s->sp0, s->sp1);
     *wsum += (p4.x + p4.y) + (p4.z + p4.w);
-    *sum_neg += EWA_COLUMNS_FOLD(EWA_ADD, s->sn0, s->sn1);
     *wneg += (n4.x + n4.y) + (n4.z + n4.w);
 #if ANTI_RINGING
-    *low = fmin(*low, EWA_COLUMNS_FOLD(fmin, s->lo0, s->lo1));
-    *high = fmax(*high, EWA_COLUMNS_FOLD(fmax, s->hi0, s->hi1));
+#if CN == 1
+    *low = fmin(*low, EWA_SUMS_FOLD(fmin, t->lo, t->lo));
+    *high = fmax(*high, EWA_SUMS_FOLD(fmax, t->hi, t->hi));
+#else
+    *low = fmin(*low, EWA_SUMS_FOLD(fmin, t->lo, t->lo2));
+    *high = fmax(*high, EWA_SUMS_FOLD(fmax, t->hi, t->hi2));
+#endif
 #endif
 }
 
 // ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by the table
 // at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval [i0, i1] (rows outside
-// it weigh nothing), signed as ewa_add_signed. Every q is computed afresh (no differencing),
-// so any row span will do.
+// it weigh nothing), the texels' signed sum into *sum (ewa_table_sums). Every q is computed
+// afresh (no differencing), so any row span will do.
 inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
                               float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
                               bool eight, __global const float* table, float table_scale,
                               float4 border, float4* sum, float* wsum, float4* low, float4* high,
-                              float4* sum_neg, float* wneg) {
-    ewa_table_sums s;
-    ewa_table_sums_init(&s);
-    float8 bp = (float8)(0.f), bn = bp;  // CONSTANT's unstored rows: the border value's weight
+                              float* wneg) {
+    ewa_table_sums t;
+    ewa_table_sums_init(&t);
+    float8 wb = (float8)(0.f), bp = wb;  // CONSTANT's unstored rows: the border value's weight
     int row = lo, dir = 1;
     bool inside = lo >= 0 && lo + n <= n_rows;
     if (!inside) ewa_run_start(lo, n_rows, &row, &dir);
@@ -484,23 +520,22 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
             float8 w = ewa_table_weight8(table, table_scale, (a * di + bj) * di + qj);
             w = select((float8)(0.f), w, live & (int8)(i) >= i0 & (int8)(i) <= i1);
             if (row >= 0) {
-                ewa_table_sums_add(&s, p, eight, w);
+                ewa_table_sums_add(&t, p, eight, w);
             } else {
+                wb += w;
                 bp += fmax(w, 0.f);
-                bn += fmin(w, 0.f);
             }
         }
         ewa_run_next(n_rows, &row, &dir);
     }
-    ewa_table_sums_fold(&s, sum, wsum, low, high, sum_neg, wneg);
-    float4 b4 = bp.lo + bp.hi, c4 = bn.lo + bn.hi;
-    float b = (b4.x + b4.y) + (b4.z + b4.w), c = (c4.x + c4.y) + (c4.z + c4.w);
+    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);
+    float4 b4 = wb.lo + wb.hi, p4 = bp.lo + bp.hi;
+    float b = (b4.x + b4.y) + (b4.z + b4.w), bpos = (p4.x + p4.y) + (p4.z + p4.w);
     *sum += b * border;
-    *wsum += b;
-    *sum_neg += c * border;
-    *wneg += c;
+    *wsum += bpos;
+    *wneg += b - bpos;
 #if ANTI_RINGING
-    if (b > 0.f) {
+    if (bpos > 0.f) {
         *low = fmin(*low, border);
         *high = fmax(*high, border);
     }
@@ -733,163 +768,177 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     j0 = max(j0, 0);
     j1 = min(j1, n_lines - 1);
 #endif
-    float wsum = 0.f;
-    float4 sum = (float4)(0.f);
-    float4 low = (float4)(INFINITY), high = (float4)(-INFINITY);
-    float4 sum_neg = (float4)(0.f);  // table filters: the negative lobes' part, kept apart
-    float wneg = 0.f;
-    for (int jb = j0; jb <= j1; jb += 8) {
-        // The texels of line j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2, with
-        // di along the line and dj across; eight lines at a time, as vectors (the set-up's
-        // latency chain, from the square root to the rounding, then overlaps).
-        float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
-        // Eight lines' intervals, then eight empty ones for the columns' shifted read.
-        int i0s[16], i1s[16];
-        ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
-        vstore8((int8)(1), 1, i0s);
-        vstore8((int8)(0), 1, i1s);
-        int n_block = min(8, j1 - jb + 1);
-        int grouped = 0;  // the block's lines that the column groups filtered, one bit each
-        // The block's columns as stored runs of adjacent columns (WRAP: up to the edge, then
-        // on from column 0; other modes: those inside the level), eight at a time (or four,
-        // where only they are stored or the run has no more), each row's texels of them read
-        // as vectors (ewa_gauss_columns, ewa_table_columns), unless a line's Gaussian would
-        // start too small for the differencing. The others go line by line.
+    float wsum, wneg;
+    float4 sum, low, high, sum_neg;  // table filters: the negative lobes' part, kept apart
+    // Table filters: a second pass without the column groups, whose sums do not keep the
+    // negative lobes' part apart, where EWA_MAX_NEGATIVE_SHARE binds after the first.
+    int texels0 = *texels;
+    bool groups = true;
+    for (int pass = 0; pass < 2; ++pass, groups = false) {
+        wsum = wneg = 0.f;
+        sum = sum_neg = (float4)(0.f);
+        low = (float4)(INFINITY);
+        high = (float4)(-INFINITY);
+        *texels = texels0;
+        bool any_grouped = false;
+        for (int jb = j0; jb <= j1; jb += 8) {
+            // The texels of line j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2, with
+            // di along the line and dj across; eight lines at a time, as vectors (the set-up's
+            // latency chain, from the square root to the rounding, then overlaps).
+            float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+            // Eight lines' intervals, then eight empty ones for the columns' shifted read.
+            int i0s[16], i1s[16];
+            ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
+            vstore8((int8)(1), 1, i0s);
+            vstore8((int8)(0), 1, i1s);
+            int n_block = min(8, j1 - jb + 1);
+            int grouped = 0;  // the block's lines that the column groups filtered, one bit each
+            // The block's columns as stored runs of adjacent columns (WRAP: up to the edge, then
+            // on from column 0; other modes: those inside the level), eight at a time (or four,
+            // where only they are stored or the run has no more), each row's texels of them read
+            // as vectors (ewa_gauss_columns, ewa_table_columns), unless a line's Gaussian would
+            // start too small for the differencing. The others go line by line.
 #if BORDER == EWA_BORDER_WRAP
-        for (int l = 0; by_columns && l < n_block;) {
-            int col = ewa_mod(jb + l, n_lines);
+            for (int l = 0; groups && by_columns && l < n_block;) {
+                int col = ewa_mod(jb + l, n_lines);
 #else
-        for (int l = max(-jb, 0); by_columns && l < n_block && jb + l < n_lines;) {
-            int col = jb + l;
+            for (int l = max(-jb, 0); groups && by_columns && l < n_block && jb + l < n_lines;) {
+                int col = jb + l;
 #endif
-            int avail = n_lines - col;
-            int n_live = min(n_block - l, avail);
-            bool eight = n_live > 4 && avail >= 8;
-            n_live = min(n_live, eight ? 8 : 4);
-            if (!eight && avail < 4) {  // too near the edge for a vector read
-                l += n_live;
-                continue;
-            }
-            int8 gi0 = vload8(0, i0s + l), gi1 = vload8(0, i1s + l);
+                int avail = n_lines - col;
+                int n_live = min(n_block - l, avail);
+                bool eight = n_live > 4 && avail >= 8;
+                n_live = min(n_live, eight ? 8 : 4);
+                if (!eight && avail < 4) {  // too near the edge for a vector read
+                    l += n_live;
+                    continue;
+                }
+                int8 gi0 = vload8(0, i0s + l), gi1 = vload8(0, i1s + l);
 #if BORDER == EWA_BORDER_TRANSPARENT
-            gi0 = max(gi0, 0);  // as the line path: only the image's texels
-            gi1 = min(gi1, n_along - 1);
+                gi0 = max(gi0, 0);  // as the line path: only the image's texels
+                gi1 = min(gi1, n_along - 1);
 #endif
-            int8 live = ((int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(n_live)) & (gi1 >= gi0);
-            float8 dj = djv + (float)l;
-            float8 bj = 2.f * b * dj, qj = c * dj * dj;
-            int lo, hi;
-            ewa_rows_of_lines(gi0, gi1, live, &lo, &hi);
-            // Its rows in segments: one where every line's Gaussian stays in float's normal
-            // range at the group's first and last row (ewa_columns_far), else segments of
-            // 8 / sqrt(a) rows, each for the lines whose rows meet it (the others weigh
-            // nothing there): at the default cut-off (r = 2) a line's q is then at most
-            // (r + 8)^2 = 100 at the segment's ends. Where even that fails (larger cut-offs)
-            // the group goes line by line.
-            int seg = any(live) ? hi - lo + 1 : 1;  // no line: nothing to read
+                int8 live = ((int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(n_live)) & (gi1 >= gi0);
+                float8 dj = djv + (float)l;
+                float8 bj = 2.f * b * dj, qj = c * dj * dj;
+                int lo, hi;
+                ewa_rows_of_lines(gi0, gi1, live, &lo, &hi);
+                // Its rows in segments: one where every line's Gaussian stays in float's normal
+                // range at the group's first and last row (ewa_columns_far), else segments of
+                // 8 / sqrt(a) rows, each for the lines whose rows meet it (the others weigh
+                // nothing there): at the default cut-off (r = 2) a line's q is then at most
+                // (r + 8)^2 = 100 at the segment's ends. Where even that fails (larger cut-offs)
+                // the group goes line by line.
+                int seg = any(live) ? hi - lo + 1 : 1;  // no line: nothing to read
 #if FILTER == EWA_FILTER_GAUSSIAN
-            if (any(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
-                seg = clamp((int)(8.f * rsqrt(a)), 4, seg);
-                for (int s0 = lo; s0 <= hi; s0 += seg) {
-                    int n_seg = min(seg, hi - s0 + 1);
-                    int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
-                    if (any(meets & ewa_columns_far(s0, n_seg, q, a, bj, qj))) {
-                        seg = 0;  // line by line
-                        break;
+                if (any(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
+                    seg = clamp((int)(8.f * rsqrt(a)), 4, seg);
+                    for (int s0 = lo; s0 <= hi; s0 += seg) {
+                        int n_seg = min(seg, hi - s0 + 1);
+                        int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
+                        if (any(meets & ewa_columns_far(s0, n_seg, q, a, bj, qj))) {
+                            seg = 0;  // line by line
+                            break;
+                        }
                     }
                 }
-            }
 #endif
-            if (seg > 0) {
-                grouped |= ((1 << n_live) - 1) << l;
-                for (int s0 = lo; s0 <= hi; s0 += seg) {
-                    int n_seg = min(seg, hi - s0 + 1);
-                    int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
-                    if (!any(meets)) continue;
+                if (seg > 0) {
+                    grouped |= ((1 << n_live) - 1) << l;
+                    any_grouped = true;
+                    for (int s0 = lo; s0 <= hi; s0 += seg) {
+                        int n_seg = min(seg, hi - s0 + 1);
+                        int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
+                        if (!any(meets)) continue;
 #if FILTER == EWA_FILTER_TABLE
-                    ewa_table_columns(level + col * CN, along_stride, n_along, s0, n_seg,
-                                      (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
-                                      table, table_scale, border, &sum, &wsum, &low, &high,
-                                      &sum_neg, &wneg);
+                        ewa_table_columns(level + col * CN, along_stride, n_along, s0, n_seg,
+                                          (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
+                                          eight, table, table_scale, border, &sum, &wsum, &low,
+                                          &high, &wneg);
 #else
-                    ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
-                                      (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0, eight,
-                                      ratio, gauss_cut, border, &sum, &wsum);
+                        ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
+                                          (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
+                                          eight, ratio, gauss_cut, border, &sum, &wsum);
+#endif
+                    }
+#if COUNT_TEXELS
+                    int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
+                    int4 n4 = n8.lo + n8.hi;
+                    *texels += (n4.x + n4.y) + (n4.z + n4.w);
 #endif
                 }
-#if COUNT_TEXELS
-                int8 n8 = select((int8)(0), gi1 - gi0 + 1, live);
-                int4 n4 = n8.lo + n8.hi;
-                *texels += (n4.x + n4.y) + (n4.z + n4.w);
-#endif
+                l += n_live;
             }
-            l += n_live;
-        }
-        for (int l = 0; l < n_block; ++l) {
-            if (grouped & (1 << l)) continue;
-            int j = jb + l;
-            float dj = (float)j - p;
-            int i0 = i0s[l], i1 = i1s[l];
-            if (i1 < i0) continue;
-            int line = ewa_border_index(j, n_lines, BORDER);
+            for (int l = 0; l < n_block; ++l) {
+                if (grouped & (1 << l)) continue;
+                int j = jb + l;
+                float dj = (float)j - p;
+                int i0 = i0s[l], i1 = i1s[l];
+                if (i1 < i0) continue;
+                int line = ewa_border_index(j, n_lines, BORDER);
 #if BORDER == EWA_BORDER_TRANSPARENT
-            i0 = max(i0, 0);
-            i1 = min(i1, n_along - 1);
+                i0 = max(i0, 0);
+                i1 = min(i1, n_along - 1);
 #endif
-            float qj = c * dj * dj, bj = 2.f * b * dj;
-            __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
-            // The line's texels as runs of consecutive stored texels: one run when the line lies
-            // inside the image (no modulo then).
-            bool inside = line >= 0 && i0 >= 0 && i1 < n_along;
-            int k = i0, dir = 1;
-            if (!inside) ewa_run_start(i0, n_along, &k, &dir);
-            for (int i = i0; i <= i1;) {
-                int m = inside ? i1 - i0 + 1 : ewa_run_length(i, n_along, k, dir, i1 - i + 1);
-                float di = (float)i - q;
-                if (line >= 0 && k >= 0) {
+                float qj = c * dj * dj, bj = 2.f * b * dj;
+                __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
+                // The line's texels as runs of consecutive stored texels: one run when the line
+                // lies inside the image (no modulo then).
+                bool inside = line >= 0 && i0 >= 0 && i1 < n_along;
+                int k = i0, dir = 1;
+                if (!inside) ewa_run_start(i0, n_along, &k, &dir);
+                for (int i = i0; i <= i1;) {
+                    int m = inside ? i1 - i0 + 1 : ewa_run_length(i, n_along, k, dir, i1 - i + 1);
+                    float di = (float)i - q;
+                    if (line >= 0 && k >= 0) {
 #if FILTER == EWA_FILTER_TABLE
-                    ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a, bj, qj,
-                                  table, table_scale, &sum, &wsum, &low, &high, &sum_neg, &wneg);
+                        ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
+                                      qj, table, table_scale, &sum, &wsum, &low, &high, &sum_neg,
+                                      &wneg);
 #else
-                    // Along a stored row, forwards, with room for the last step's lanes:
-                    // vectors; otherwise one texel at a time.
-                    int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
-                    if (along_stride == CN && dir > 0 && k + span <= n_along) {
-                        ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, ratio, gauss_cut, &sum,
-                                          &wsum);
-                    } else {
-                        ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
-                                      qj, table, table_scale, &sum, &wsum);
-                    }
+                        // Along a stored row, forwards, with room for the last step's lanes:
+                        // vectors; otherwise one texel at a time.
+                        int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
+                        if (along_stride == CN && dir > 0 && k + span <= n_along) {
+                            ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, ratio, gauss_cut,
+                                              &sum, &wsum);
+                        } else {
+                            ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a,
+                                          bj, qj, table, table_scale, &sum, &wsum);
+                        }
 #endif
-                } else if (BORDER == EWA_BORDER_CONSTANT) {
-                    for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
-                        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
-                                                   (a * di + bj) * di + qj);
+                    } else if (BORDER == EWA_BORDER_CONSTANT) {
+                        for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
+                            float w =
+                                ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
+                                                 (a * di + bj) * di + qj);
 #if FILTER == EWA_FILTER_TABLE
-                        ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
+                            ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else
-                        sum += w * border;
-                        wsum += w;
+                            sum += w * border;
+                            wsum += w;
 #endif
+                        }
                     }
+                    i += m;
+                    ewa_run_next(n_along, &k, &dir);
                 }
-                i += m;
-                ewa_run_next(n_along, &k, &dir);
-            }
 #if COUNT_TEXELS
-            *texels += max(i1 - i0 + 1, 0);
+                *texels += max(i1 - i0 + 1, 0);
 #endif
+            }
         }
-    }
 #if FILTER == EWA_FILTER_TABLE
-    // The negative lobes weigh at most EWA_MAX_NEGATIVE_SHARE of the positive weight: where
-    // the footprint is cut (TRANSPARENT's edge) they could otherwise cancel it and the
-    // normalisation blow up. Continuous in the weights; inside an image it never binds.
-    float lambda = wneg < 0.f ? fmin(1.f, -EWA_MAX_NEGATIVE_SHARE * wsum / wneg) : 1.f;
-    sum += lambda * sum_neg;
-    wsum += lambda * wneg;
+        // The negative lobes weigh at most EWA_MAX_NEGATIVE_SHARE of the positive weight: where
+        // the footprint is cut (TRANSPARENT's edge) they could otherwise cancel it and the
+        // normalisation blow up. Continuous in the weights; inside an image it never binds.
+        float lambda = wneg < 0.f ? fmin(1.f, -EWA_MAX_NEGATIVE_SHARE * wsum / wneg) : 1.f;
+        if (lambda < 1.f && any_grouped) continue;  // the column groups summed both parts
+        sum += lambda * sum_neg;
+        wsum += lambda * wneg;
 #endif
+        break;
+    }
     *acc = sum;
     *lo = low;
     *hi = high;

@@ -219,8 +219,8 @@ TEST_F(Filters, ClampedFootprintsVisitFewerTexels) {
                 ewa::detail::ewa_source_variance(EWA_FILTER_TABLE, K, 0, 0, &V00, &V01, &V11,
                                                  &detV);
                 const double lmin = detV / ewa::detail::ewa_max_eigenvalue(V00, V01, V11);
-                const double lmin_c = ewa::detail::ewa_clamp_anisotropy(&V00, &V01, &V11, &detV,
-                                                                        A * A);
+                const double lmin_c =
+                    ewa::detail::ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, A * A);
                 if (lmin_c < 1.01 * lmin * T / EWA_LEVEL_TARGET_MIN) continue;
                 ++widened;
                 ASSERT_LE(counts.at<int>(y, x), bound)

@@ -27,7 +27,6 @@ declare -A KERNEL_ONLY=(
     [ewa_gauss_columns]="ewa_gauss_run for eight adjacent columns at once, as vector lanes"
     [ewa_rows_of_lines]="the rows ewa_gauss_columns spans"
     [ewa_table_weight8]="ewa_table_weight for eight values, as vectors"
-    [ewa_columns_row]="a row of eight or four texels as vectors, for the table filters' sums"
     [ewa_table_sums_init]="the table filters' vector sums, inside the reference's ewa_filter_level"
     [ewa_table_sums_add]="as ewa_table_sums_init"
     [ewa_table_sums_fold]="as ewa_table_sums_init"
