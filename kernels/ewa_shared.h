@@ -62,6 +62,10 @@
  * one aliases less, and the coarser costs a second filter). */
 #define EWA_BLENDS_LEVELS(filter) ((filter) != EWA_FILTER_GAUSSIAN)
 #define EWA_FILTER_TABLE_SIZE 1024
+/* The kernels' copy of the table goes on, from this float (8-byte aligned), with its entries
+ * in pairs (k, k + 1) for k < EWA_FILTER_TABLE_SIZE: one 8-byte load per interpolated weight
+ * where eight are read as vector lanes. */
+#define EWA_FILTER_PAIRS_AT (EWA_FILTER_TABLE_SIZE + 2)
 /* A table filter's negative weights count for at most this share of its positive weight
  * (scaled down together where they would weigh more: only where a footprint is cut). */
 #define EWA_MAX_NEGATIVE_SHARE 0.5f

@@ -350,14 +350,15 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
 }
 
 #if FILTER == EWA_FILTER_TABLE
-// ewa_table_weight for eight values of q, lane by lane.
+// ewa_table_weight for eight values of q, lane by lane: each lane's two entries as one pair
+// (EWA_FILTER_PAIRS_AT).
 inline float8 ewa_table_weight8(__global const float* table, float table_scale, float8 q) {
     float8 t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
     int8 k = convert_int8(t);
-    float8 w0 = (float8)(table[k.s0], table[k.s1], table[k.s2], table[k.s3], table[k.s4],
-                         table[k.s5], table[k.s6], table[k.s7]);
-    float8 w1 = (float8)(table[k.s0 + 1], table[k.s1 + 1], table[k.s2 + 1], table[k.s3 + 1],
-                         table[k.s4 + 1], table[k.s5 + 1], table[k.s6 + 1], table[k.s7 + 1]);
+    __global const float2* pairs = (__global const float2*)(table + EWA_FILTER_PAIRS_AT);
+    float16 e = (float16)(pairs[k.s0], pairs[k.s1], pairs[k.s2], pairs[k.s3], pairs[k.s4],
+                          pairs[k.s5], pairs[k.s6], pairs[k.s7]);
+    float8 w0 = e.even, w1 = e.odd;
     return mix(w0, w1, t - convert_float8(k));
 }
 

@@ -21,8 +21,9 @@ cmake --build build-fuzz -j2 --target "${TARGETS[@]}"
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl_cache}"
 export EWA_KERNEL_CACHE="${EWA_KERNEL_CACHE-$PWD/build/ewa_kernel_cache}"
 mkdir -p "$POCL_CACHE_DIR"
-# intercept_tls_get_addr=0: see scripts/sanitize.sh (LeakSanitizer's tracer crash at exit).
-export ASAN_OPTIONS="detect_leaks=1:intercept_tls_get_addr=0"
+# intercept_tls_get_addr=0, use_sigaltstack=0: see scripts/sanitize.sh (LeakSanitizer's tracer
+# crash at exit; LLVM's alternate signal stack in a compiling thread).
+export ASAN_OPTIONS="detect_leaks=1:intercept_tls_get_addr=0:use_sigaltstack=0"
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 status=0
 for t in "${TARGETS[@]}"; do

@@ -21,7 +21,12 @@ cd build-asan
 # range from it, and LeakSanitizer's tracer then dies at exit ("Tracer caught signal 11"):
 # google/sanitizers#1322. It hit 2 of 195 tests here, every run, once allocation patterns
 # shifted. The option only stops ASan from tracking dynamic TLS blocks.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0"
+# use_sigaltstack=0: PoCL's LLVM installs a malloc'd alternate signal stack in the thread that
+# first compiles a kernel (ewa-warp's planning thread, on a PoCL cache miss), and ASan unmaps
+# whatever alternate stack a thread has when it exits: "CHECK failed: sanitizer_posix.cpp:61
+# unable to unmap" (google/sanitizers#1152, llvm/llvm-project#179000). The option only stops
+# ASan from running its handlers on a stack of its own (stack overflows are reported less well).
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0:use_sigaltstack=0"
 export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --output-on-failure -j2 --timeout 1200 -E '^install_test$'
