@@ -174,21 +174,36 @@ TEST_F(Filters, SharperThanTheGaussianWhenMagnifying) {
     }
 }
 
+// The texels each pixel of filter f (defaults otherwise) visits on a 256x256 checkerboard
+// seen as a ground plane of the given shape (WRAP), with the filter's support S, anisotropy
+// limit A and level target T.
+struct PlaneCounts {
+    cv::Mat counts;
+    double S, A, T;
+};
+
+PlaneCounts planeTexelCounts(ewa::Filter f, const cv::Matx33d& N, cv::Size size) {
+    cv::Mat src = ewa_scenes::checkerboard(256, 16);
+    ewa::Params params;
+    params.filter = f;
+    PlaneCounts c;
+    ewa::detail::gatherTexelCounts(src, c.counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
+                                   params);
+    c.S = ewa::detail::filterSupport(f, params);
+    c.A = params.max_anisotropy;
+    c.T = ewa::detail::filterLevelTarget(f);
+    return c;
+}
+
 TEST_F(Filters, PyramidBoundsTexelsPerPixel) {
     // As the Gaussian's bound (properties_test), with the filter's support and level target:
     // pi S^2 A (4 T) at the finer level, plus line ends, whatever the minification.
     cv::Size size(320, 240);
-    cv::Mat src = ewa_scenes::checkerboard(256, 16), counts;
     cv::Matx33d N = ewa_scenes::groundPlane(size, 40.0, 200.0, 32.0);
     for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
-        ewa::Params params;
-        params.filter = f;
-        ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
-                                       params);
+        auto [counts, S, A, T] = planeTexelCounts(f, N, size);
         double lo, hi;
         cv::minMaxLoc(counts, &lo, &hi);
-        const double S = ewa::detail::filterSupport(f, params), A = params.max_anisotropy;
-        const double T = ewa::detail::filterLevelTarget(f);
         const double bound = CV_PI * S * S * A * 4 * T * 1.25 + 4 * (S + 1);
         EXPECT_LE(hi, bound) << filterName(f);
         EXPECT_GT(hi, 0.1 * bound) << filterName(f) << ": the bound is not a loose guess";
@@ -201,15 +216,9 @@ TEST_F(Filters, ClampedFootprintsVisitFewerTexels) {
     // most pi S^2 A (4 T_min) texels (times 1.25 with the blended coarser level, plus line
     // ends), not the unclamped bound's T / T_min = 16 or 36 times as many.
     cv::Size size(320, 240);
-    cv::Mat src = ewa_scenes::checkerboard(256, 16), counts;
     cv::Matx33d N = ewa_scenes::groundPlane(size, 30.0, 220.0, 48.0);
     for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
-        ewa::Params params;
-        params.filter = f;
-        ewa::detail::gatherTexelCounts(src, counts, N, size, cv::WARP_INVERSE_MAP, cv::BORDER_WRAP,
-                                       params);
-        const double S = ewa::detail::filterSupport(f, params), A = params.max_anisotropy;
-        const double T = ewa::detail::filterLevelTarget(f);
+        auto [counts, S, A, T] = planeTexelCounts(f, N, size);
         const double bound = CV_PI * S * S * A * 4 * EWA_LEVEL_TARGET_MIN * 1.25 + 4 * (S + 1);
         int widened = 0;
         for (int y = 0; y < size.height; ++y) {
