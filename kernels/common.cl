@@ -234,11 +234,12 @@ inline bool ewa_source_variance(int filter, float4 K, float sigma_h2, float sigm
 
 // The anisotropy clamp: where lmax > max_aniso2 lmin, V's smaller eigenvalue is raised to
 // lmax / max_aniso2 (blur more, never alias), keeping the major axis and its direction, and
-// |V| with it. Returns the smaller eigenvalue after the clamp.
-inline float ewa_clamp_anisotropy(float* V00, float* V01, float* V11, float* detV,
-                                  float max_aniso2) {
+// |V| with it. Returns the smaller eigenvalue after the clamp; *lmin0 gets it before.
+inline float ewa_clamp_anisotropy(float* V00, float* V01, float* V11, float* detV, float max_aniso2,
+                                  float* lmin0) {
     float lmax = ewa_max_eigenvalue(*V00, *V01, *V11);
     float lmin = *detV / lmax;
+    *lmin0 = lmin;
     if (lmax > max_aniso2 * lmin) {
         float lmin_new = lmax / max_aniso2;
         ewa_set_eigenvalues(V00, V01, V11, lmax, lmin, lmax, lmin_new);

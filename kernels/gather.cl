@@ -1004,8 +1004,8 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
                                float V00, float V01, float V11, float detV, float4 border,
                                __global const float* table, float4* result, int* texels,
                                bool* finer) {
-    float lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
-    float lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, args->max_aniso2);
+    float lmin;
+    float lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, args->max_aniso2, &lmin);
     // Level where the minor axis variance is ~args->level_target texels^2 (less where the
     // clamp widened it: ewa_pyramid_level).
     int top = args->num_levels - 1;

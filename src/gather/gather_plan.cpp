@@ -53,8 +53,8 @@ double levelAt(const GatherPlan& plan, double x, double y) {
     }
     const GatherFilter& f = plan.filter;
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
-    const double lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
-    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
+    double lmin;
+    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2, &lmin);
     if (!std::isfinite(lmin_c) || !std::isfinite(lmin)) return HUGE_VAL;
     return ewa_pyramid_level(lmin, lmin_c, f.level_target);
 }
@@ -157,8 +157,8 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
     double V00, V01, V11, detV;
     ewa_gaussian_variance(K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
     if (!std::isfinite(V00 + V11 + detV)) return;
-    const double lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
-    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
+    double lmin;
+    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2, &lmin);
     const int top = args.num_levels - 1;
     const double level = std::max(ewa_pyramid_level(lmin, lmin_c, f.level_target), 0.0);
     if (!(level <= top)) return;

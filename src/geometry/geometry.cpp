@@ -151,10 +151,11 @@ bool ewa_source_variance(int filter, const double K[4], double sigma_h2, double 
     return std::isfinite(*V00 + *V11 + *detV);
 }
 
-double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV,
-                            double max_aniso2) {
+double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV, double max_aniso2,
+                            double* lmin0) {
     const double lmax = ewa_max_eigenvalue(*V00, *V01, *V11);
     double lmin = *detV / lmax;
+    *lmin0 = lmin;
     if (lmax > max_aniso2 * lmin) {
         const double lmin_new = lmax / max_aniso2;
         ewa_set_eigenvalues(V00, V01, V11, lmax, lmin, lmax, lmin_new);

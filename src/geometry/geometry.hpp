@@ -89,8 +89,9 @@ bool ewa_source_variance(int filter, const double K[4], double sigma_h2, double 
 
 // The anisotropy clamp: where lmax > max_aniso2 lmin, V's smaller eigenvalue is raised to
 // lmax / max_aniso2, keeping the major axis and its direction, and |V| with it. Returns the
-// smaller eigenvalue after the clamp.
-double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV, double max_aniso2);
+// smaller eigenvalue after the clamp; *lmin0 gets it before.
+double ewa_clamp_anisotropy(double* V00, double* V01, double* V11, double* detV, double max_aniso2,
+                            double* lmin0);
 
 // The fractional pyramid level of a footprint whose smaller eigenvalue is lmin before the
 // anisotropy clamp and lmin_c after it: the level where lmin_c is target / rho level

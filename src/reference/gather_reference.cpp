@@ -236,8 +236,8 @@ bool ewa_sample_pyramid(const std::vector<Level>& levels, const GatherPlan& plan
                         double V00, double V01, double V11, double detV, const Vec4& bval,
                         Vec4* result, int* texels) {
     const GatherFilter& f = plan.filter;
-    const double lmin = detV / ewa_max_eigenvalue(V00, V01, V11);
-    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2);
+    double lmin;
+    const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2, &lmin);
     int top = static_cast<int>(levels.size()) - 1;
     double level = std::max(ewa_pyramid_level(lmin, lmin_c, f.level_target), 0.0);
     int L0 = std::min(static_cast<int>(std::floor(level)), top);

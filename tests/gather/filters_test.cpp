@@ -227,9 +227,9 @@ TEST_F(Filters, ClampedFootprintsVisitFewerTexels) {
                 if (!ewa::detail::ewa_projective_map(N, x, y, u, K)) continue;
                 ewa::detail::ewa_source_variance(EWA_FILTER_TABLE, K, 0, 0, &V00, &V01, &V11,
                                                  &detV);
-                const double lmin = detV / ewa::detail::ewa_max_eigenvalue(V00, V01, V11);
+                double lmin;
                 const double lmin_c =
-                    ewa::detail::ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, A * A);
+                    ewa::detail::ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, A * A, &lmin);
                 if (lmin_c < 1.01 * lmin * T / EWA_LEVEL_TARGET_MIN) continue;
                 ++widened;
                 ASSERT_LE(counts.at<int>(y, x), bound)
