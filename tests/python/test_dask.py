@@ -146,7 +146,7 @@ def coarse_path(monkeypatch):
 @pytest.mark.parametrize("border, filter", [
     (ewa.BORDER_CONSTANT, ewa.Filter.Gaussian), (ewa.BORDER_REPLICATE, ewa.Filter.Gaussian),
     (ewa.BORDER_TRANSPARENT, ewa.Filter.Gaussian), (ewa.BORDER_CONSTANT, ewa.Filter.Robidoux),
-    (ewa.BORDER_CONSTANT, ewa.Filter.Lanczos)])
+    (ewa.BORDER_REPLICATE, ewa.Filter.Robidoux), (ewa.BORDER_REPLICATE, ewa.Filter.Lanczos)])
 def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border, filter):
     seen = coarse_path(monkeypatch)
     img = scene()
@@ -162,16 +162,54 @@ def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border, filter):
     assert_close(got, want, M, dsize, border)
     # The horizon (row 100) crosses the chunks of rows 0-127: every one warped from level 3
     # (800x600 -> 100x75 texels, and CONSTANT's margins), its finer pixels from windows of
-    # finer levels, level 2 in every chunk (on this small image, with their margins, the
-    # windows are most of each level; the benchmark's 40000x40000 raster has them small).
+    # the finer levels they use (on this small image, with their margins, the windows are
+    # most of each level; the benchmark's 40000x40000 raster has them small). Those rows see
+    # the plane beyond the source's far edge (source row 1517 and on): under REPLICATE every
+    # chunk's pixels read levels 1 and 2 (the anisotropy clamp binds there, so each pixel's
+    # level is half of log2 of the clamp's widening coarser than the plain target's); under
+    # CONSTANT and TRANSPARENT only the Gaussian's pixels next to the horizon, whose
+    # footprints reach back to the source, read a finer level than 3 (level 2, in some
+    # of the chunks across the source's width), while Robidoux's level there is 1.3 coarser.
     margin = ewa.pyramidLevelMargin(3, border)
     assert len(seen) == len(range(0, dsize[0], 128))
     for bands, coarse, level in seen:
         assert level == 3 and coarse == (75 + 2 * margin, 100 + 2 * margin, 3)
-        assert 2 in [j for j, _ in bands]
         for j, shape in bands:
             w, h = ewa.pyramidLevelSize((800, 600), j, border)
             assert shape[0] <= h and shape[1] <= w
+    levels = [{j for j, _ in bands} for bands, _, _ in seen]
+    if border == ewa.BORDER_REPLICATE:
+        assert all({1, 2} <= js for js in levels), levels
+    elif filter == ewa.Filter.Gaussian:
+        assert {2} in levels and all(js <= {2} for js in levels), levels
+    else:
+        assert all(js == set() for js in levels), levels
+
+
+@pytest.mark.parametrize("filter", [ewa.Filter.Gaussian, ewa.Filter.Robidoux, ewa.Filter.Lanczos])
+def test_planned_levels_are_the_librarys(filter):
+    # The planner's level choice (_levels) against the one warpPerspectiveFromLevel applies:
+    # from level j the library writes exactly the pixels whose level is j or coarser. The
+    # plane to its horizon holds both kinds of pixel, those where the anisotropy clamp binds
+    # (near the horizon) and those where it does not.
+    img = scene(1, np.float32)
+    M, dsize = CASES["horizon"]
+    N = np.linalg.inv(M)
+    params = ewa.Params(filter=filter)
+    visible, _, _, _, K = ewa.dask._samples(N, 0, dsize[0], 0, dsize[1], dsize[0], dsize[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        level = np.where(visible, ewa.dask._levels(*(np.where(visible, k, 0.0) for k in K),
+                                                   params), np.inf)
+    for j in (1, 2, 3):
+        dst = np.full((dsize[1], dsize[0]), np.nan, np.float32)
+        ewa.warpPerspectiveFromLevel(ewa.pyramidLevel(img, j, params=params), j, (800, 600),
+                                     dst, M, params=params)
+        written = ~np.isnan(dst)
+        # Rounding apart (float in the kernel): pixels within 1e-3 of level j are not judged.
+        judged = visible & np.isfinite(level) & (np.abs(level - j) > 1e-3)
+        assert judged.sum() > 0.3 * judged.size
+        predicted = level >= j
+        assert (written == predicted)[judged].all(), (j, (written != predicted)[judged].sum())
 
 
 def test_horizon_chunks_of_a_wide_plane(monkeypatch):

@@ -145,15 +145,14 @@ def _destination(shape_hw, channels, dtype, border):
 
 
 def _eigen(K00, K01, K10, K11, params):
-    """The samples' ellipses: the largest eigenvalue of V and the smallest after the
-    anisotropy clamp (source texels^2)."""
+    """The Gaussian's ellipses at the samples: V's largest and smallest eigenvalues (source
+    texels^2), before the anisotropy clamp."""
     s2, t2 = params.sigma_h ** 2, params.sigma_r ** 2
     V00 = s2 * (K00 * K00 + K01 * K01) + t2
     V11 = s2 * (K10 * K10 + K11 * K11) + t2
     V01 = s2 * (K00 * K10 + K01 * K11)
     mean, d = 0.5 * (V00 + V11), np.sqrt(0.25 * (V00 - V11) ** 2 + V01 ** 2)
-    lmax, lmin = mean + d, np.maximum(mean - d, 1e-300)
-    return lmax, np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+    return mean + d, np.maximum(mean - d, 1e-300)
 
 
 # The minor-axis variance (level texels^2) each filter's level choice aims at, as the
@@ -162,18 +161,21 @@ _LEVEL_TARGET = {ewa.Filter.Gaussian: 2.0, ewa.Filter.Robidoux: 36.0, ewa.Filter
 
 
 def _levels(K00, K01, K10, K11, params):
-    """The kernels' fractional level choice at the samples: V as the filter builds it (the
-    Gaussian's sigma_h^2 K K^T + sigma_r^2; the sharper filters' K K^T with eigenvalues of at
-    least 1), the anisotropy clamp, the filter's target."""
+    """The kernels' fractional level choice at the samples (ewa_pyramid_level): V as the
+    filter builds it (the Gaussian's sigma_h^2 K K^T + sigma_r^2; the sharper filters' K K^T
+    with eigenvalues of at least 1), the anisotropy clamp, and the filter's target divided by
+    the clamp's widening of the minor axis, floored at min(1, target)."""
     if params.filter == ewa.Filter.Gaussian:
-        _, lmin = _eigen(K00, K01, K10, K11, params)
+        lmax, lmin = _eigen(K00, K01, K10, K11, params)
     else:
         V00, V11 = K00 * K00 + K01 * K01, K10 * K10 + K11 * K11
         V01 = K00 * K10 + K01 * K11
         mean, d = 0.5 * (V00 + V11), np.sqrt(0.25 * (V00 - V11) ** 2 + V01 ** 2)
-        lmax = np.maximum(mean + d, 1.0)
-        lmin = np.maximum(np.maximum(mean - d, 1.0), lmax / params.max_anisotropy ** 2)
-    return 0.5 * np.log2(lmin / _LEVEL_TARGET[params.filter])
+        lmax, lmin = np.maximum(mean + d, 1.0), np.maximum(mean - d, 1.0)
+    lmin_c = np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+    target = _LEVEL_TARGET[params.filter]
+    aim = np.maximum(target * (lmin / lmin_c), min(1.0, target))
+    return 0.5 * np.log2(lmin_c / aim)
 
 
 def _reach_and_step(K00, K01, K10, K11, params):
@@ -187,7 +189,12 @@ def _reach_and_step(K00, K01, K10, K11, params):
     reach = support * float(np.sqrt(np.maximum(lmax, 1.0)).max()) + 2.0
     level = 0
     if params.pyramid:
-        level = max(0, math.ceil(float(np.max(0.5 * np.log2(lmin / 0.5))))) + _LEVEL_MARGIN
+        # The Gaussian's clamped ellipse against a target of 0.5 bounds every filter's level
+        # where the clamp does not bind; where it does, the level choice aims lower still.
+        lmin_c = np.maximum(lmin, lmax / params.max_anisotropy ** 2)
+        coarsest = max(float(np.max(0.5 * np.log2(lmin_c / 0.5))),
+                     float(np.max(_levels(K00, K01, K10, K11, params))))
+        level = max(0, math.ceil(coarsest)) + _LEVEL_MARGIN
     return reach, 1 << level
 
 
