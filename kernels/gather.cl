@@ -650,6 +650,57 @@ inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int 
     return (w4.x + w4.y) + (w4.z + w4.w);
 }
 
+// Where the eight lanes' 4 x 4 windows have the same sixteen weights w (an unrotated affine
+// warp whose lanes sit at the same fraction of a texel: the identity, integer shifts, exact
+// halvings) and lie k = 1 or 2 texels apart on one row: lane l's window starts at texel k l
+// from p. Tap (r, c) of the eight lanes is then a run of texels along row r. For k = 1 each
+// tap weighs eight consecutive texels; for k = 2 the taps (c, c + 1) weigh sixteen, lane l's
+// two at texels 2 l and 2 l + 1, folded at the end. Each row is read as runs of eight
+// elements (vload8) and summed with one weight, or two alternating, per element; sums[l]
+// gets lane l's weighted sum (the weights' sum is w's, the same for every lane).
+#define EWA_WINDOW_LANES(NAME, K)                                                                \
+    inline void NAME(__global const SRC_T* p, int step, float16 w, float4* sums) {               \
+        float8 acc[K * CN];                                                                      \
+        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) acc[j] = (float8)(0.f);               \
+        float wr[16];                                                                            \
+        vstore16(w, 0, wr);                                                                      \
+        _Pragma("unroll") for (int r = 0; r < 4; ++r) {                                          \
+            _Pragma("unroll") for (int m = 0; m < 4 / K; ++m) {                                  \
+                __global const SRC_T* run = p + r * step + m * K * CN;                           \
+                float2 pair = (float2)(wr[4 * r + m * K], wr[4 * r + m * K + K - 1]);            \
+                /* Element e of run j of eight belongs to texel (8 j + e) / CN. */               \
+                _Pragma("unroll") for (int j = 0; j < K * CN; ++j) {                             \
+                    uint8 parity = (uint8)((8 * j) / CN, (8 * j + 1) / CN, (8 * j + 2) / CN,     \
+                                           (8 * j + 3) / CN, (8 * j + 4) / CN, (8 * j + 5) / CN, \
+                                           (8 * j + 6) / CN, (8 * j + 7) / CN) &                 \
+                                   (uint8)(1u);                                                  \
+                    acc[j] += shuffle(pair, parity) * convert_float8(vload8(j, run));            \
+                }                                                                                \
+            }                                                                                    \
+        }                                                                                        \
+        float s[K * 8 * CN];                                                                     \
+        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) vstore8(acc[j], j, s);                \
+        _Pragma("unroll") for (int l = 0; l < EWA_GATHER_LANES; ++l) {                           \
+            float4 sum = (float4)(0.f);                                                          \
+            _Pragma("unroll") for (int t = 0; t < K; ++t) {                                      \
+                sum += ewa_lane_texel(s + (K * l + t) * CN);                                     \
+            }                                                                                    \
+            sums[l] = sum;                                                                       \
+        }                                                                                        \
+    }
+// A texel's CN floats from private memory, as float4 (channels beyond CN zero).
+inline float4 ewa_lane_texel(const float* e) {
+#if CN == 4
+    return vload4(0, e);
+#elif CN == 3
+    return (float4)(vload3(0, e), 0.f);
+#else
+    return (float4)(e[0], 0.f, 0.f, 0.f);
+#endif
+}
+EWA_WINDOW_LANES(ewa_window_lanes1, 1)
+EWA_WINDOW_LANES(ewa_window_lanes2, 2)
+
 // The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
 // row's EWA_WINDOW_READ texels from x0 too), with the ellipse
 // q = (a dx + b2 dy) dx + c dy^2 (b2 = 2 b) around (u, v): the sixteen weights
@@ -1271,6 +1322,46 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     int8 fx0, fy0, tall;
     float8 fu = fpx, fv = fpy;  // before the window's fold, for the line path
     int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0, &tall);
+    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
+#if !COUNT_TEXELS
+    // An affine warp without a cross term whose eight lanes fit their windows on one row, at
+    // one fraction of a texel and one or two texels apart (the identity, integer shifts,
+    // exact halvings): one set of sixteen weights for every lane, the rows read as runs of
+    // texels (ewa_window_lanes1, ewa_window_lanes2).
+    int8 apart = fx0 - (int8)(fx0.s0);
+    int k = apart.s1;
+    if (args->uniform && args->uniform_ellipse[1] == 0.f && n == EWA_GATHER_LANES &&
+        all(ok & fits) && L0.s0 >= args->first_level && (k == 1 || k == 2) &&
+        all(apart == k * (int8)(0, 1, 2, 3, 4, 5, 6, 7)) && all(fy0 == (int8)(fy0.s0)) &&
+        all(fpy == (float8)(fpy.s0)) &&
+        all(convert_float8(fx0) - fpx == (float8)((float)fx0.s0 - fpx.s0))) {
+        const float4 tap = (float4)(0.f, 1.f, 2.f, 3.f);
+        float4 dx = ((float)fx0.s0 - fpx.s0) + tap, dy = ((float)fy0.s0 - fpy.s0) + tap;
+        float4 col = exp(-0.5f * args->uniform_ellipse[0] * dx * dx);
+        float4 row = exp(-0.5f * args->uniform_ellipse[2] * dy * dy);
+        float16 w =
+            fmax(shuffle(col, EWA_REPEAT4) * shuffle(row, EWA_SPREAD4) - args->gauss_cut, 0.f);
+        float8 w8 = w.lo + w.hi;
+        float4 w4 = w8.lo + w8.hi;
+        float wsum = (w4.x + w4.y) + (w4.z + w4.w);
+        if (wsum > 0.f) {
+            int L = L0.s0, step = args->level_step[L];
+            __global const SRC_T* p = levels + args->level_offset[L] + fy0.s0 * step + fx0.s0 * CN;
+            float4 sums[EWA_GATHER_LANES];
+            if (k == 1) {
+                ewa_window_lanes1(p, step, w, sums);
+            } else {
+                ewa_window_lanes2(p, step, w, sums);
+            }
+            float inv = 1.f / wsum;
+            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                          ewa_encode_colour(sums[l] * inv));
+            }
+            return;
+        }
+    }
+#endif
 
     // Each pixel: one row of lanes per quantity, the window's position and coefficients
     // (folded onto the image), the line path's position and V.
@@ -1292,7 +1383,6 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(fa, 0, f[WA]);
     vstore8(fb, 0, f[WB2]);
     vstore8(fc, 0, f[WC]);
-    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
     float4 border = vload4(0, args->border);
     // An affine warp without a cross term (the identity, scalings, rotations of an isotropic
     // ellipse): a window's weights are exp(-a dx^2 / 2) exp(-c dy^2 / 2), a column factor

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <tuple>
+#include <vector>
 
 #include "ewa/ewa.hpp"
 #include "test_util.hpp"
@@ -24,7 +25,12 @@ TEST_P(GatherVsReference, MatchesReference) {
     const cv::Scalar border_value(200, 30, 90, 255);
     for (cv::Size size : {cv::Size(1, 1), cv::Size(17, 3), cv::Size(257, 129)}) {
         cv::Mat src = ewa_test::randomImage(size, type, 1234 + size.area());
-        for (const ewa_test::Warp& warp : ewa_test::standardWarps(size)) {
+        std::vector<ewa_test::Warp> warps = ewa_test::standardWarps(size);
+        // An exact halving: the kernel's lanes sit two texels apart at one fraction of a
+        // texel, as the identity's sit one apart (ewa_window_lanes2 and 1).
+        warps.push_back({"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1),
+                         cv::WARP_INVERSE_MAP, false});
+        for (const ewa_test::Warp& warp : warps) {
             for (bool pyramid : {true, false}) {
                 // The exact filter near a horizon is unbounded in cost; keep it to small sizes.
                 if (!pyramid && warp.has_horizon && size.area() > 64) continue;

@@ -34,6 +34,7 @@ declare -A KERNEL_ONLY=(
     [ewa_columns_far]="whether ewa_gauss_columns can start and end its rows at a line"
     [ewa_filter_window4]="a 4 x 4 window as vectors, a case of the reference's ewa_filter_level"
     [ewa_window4_sum]="ewa_filter_window4's sums for given weights"
+    [ewa_lane_texel]="a texel of ewa_window_lanes1 and 2 (eight lanes' windows at once) from private memory"
     [ewa_filter_tall4]="ewa_filter_window4 for four columns over more rows, a case of the reference's ewa_filter_level"
     [ewa_gather_pixel]="one pixel of the kernel's band; the reference loops over pixels"
     [ewa_gather_lanes]="pixels as vector lanes; the reference takes them one by one"
