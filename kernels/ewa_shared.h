@@ -62,6 +62,8 @@
  * one aliases less, and the coarser costs a second filter). */
 #define EWA_BLENDS_LEVELS(filter) ((filter) != EWA_FILTER_GAUSSIAN)
 #define EWA_FILTER_TABLE_SIZE 1024
+/* The degree of the polynomial the kernels evaluate Lanczos's weight by (lanczosPolynomial). */
+#define EWA_WEIGHT_POLY_DEGREE 11
 /* The kernels' copy of the table goes on, from this float (8-byte aligned), with its entries
  * in pairs (k, k + 1) for k < EWA_FILTER_TABLE_SIZE: one 8-byte load per interpolated weight
  * where eight are read as vector lanes. */

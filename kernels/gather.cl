@@ -14,6 +14,86 @@
 //   LINEAR, PREMULTIPLY, ONE  the levels' colour space (pyramid.cl): undone at the store
 #include "common.cl"
 
+#ifndef TABLE_CUBIC
+#define TABLE_CUBIC 0  // 1: the table filter is the Keys cubic of CUBIC_B, CUBIC_C (Robidoux)
+#endif
+#ifndef TABLE_POLY
+#define TABLE_POLY 0  // 1: the table filter is the polynomial POLY_0 .. POLY_11 (Lanczos)
+#endif
+
+#if TABLE_CUBIC
+// The Keys cubic (Mitchell and Netravali's B = CUBIC_B, C = CUBIC_C) at r = sqrt(q), 0 from
+// r = 2 on: what the table holds for Robidoux, computed (a square root and a cubic) instead
+// of read and interpolated, as the reference's filterWeight does. In the texel loops this
+// spares the table's eight scattered loads per row of eight lanes.
+#define EWA_CUBIC_NEAR(r)                                   \
+    ((((12.f - 9.f * CUBIC_B - 6.f * CUBIC_C) / 6.f * (r) + \
+       (-18.f + 12.f * CUBIC_B + 6.f * CUBIC_C) / 6.f) *    \
+      (r)) *                                                \
+         (r) +                                              \
+     (6.f - 2.f * CUBIC_B) / 6.f)
+#define EWA_CUBIC_FAR(r)                                                                        \
+    ((((-CUBIC_B - 6.f * CUBIC_C) / 6.f * (r) + (6.f * CUBIC_B + 30.f * CUBIC_C) / 6.f) * (r) + \
+      (-12.f * CUBIC_B - 48.f * CUBIC_C) / 6.f) *                                               \
+         (r) +                                                                                  \
+     (8.f * CUBIC_B + 24.f * CUBIC_C) / 6.f)
+
+inline float ewa_cubic_weight(float q) {
+    float r = sqrt(clamp(q, 0.f, 4.f));
+    float w = r < 1.f ? EWA_CUBIC_NEAR(r) : EWA_CUBIC_FAR(r);
+    return q < 4.f ? w : 0.f;
+}
+
+// ewa_cubic_weight for eight values.
+inline float8 ewa_cubic_weight8(float8 q) {
+    float8 r = sqrt(clamp(q, 0.f, 4.f));
+    float8 w = select(EWA_CUBIC_FAR(r), EWA_CUBIC_NEAR(r), r < 1.f);
+    return select((float8)(0.f), w, q < 4.f);
+}
+#endif
+
+#if TABLE_POLY
+#if EWA_WEIGHT_POLY_DEGREE != 11
+#error "EWA_POLY evaluates a polynomial of degree 11"
+#endif
+// Lanczos's weight by its polynomial in x = q POLY_SCALE - 1 (src/gather/filters.cpp,
+// lanczosPolynomial: within 5e-7 of jinc(r) jinc(r z1 / S) in float, the table 1e-5), 0 from
+// the support on (x >= 1): fourteen multiply-adds instead of the table's scattered loads.
+// Estrin's scheme (pairs, then the powers x^2 and x^4), so the chain is five multiply-adds deep
+// instead of Horner's eleven (the column groups' rows wait on it).
+#define EWA_POLY(T, x)                                                                      \
+    T x2 = (x) * (x), x4 = x2 * x2;                                                         \
+    T p0 = POLY_1 * (x) + POLY_0, p1 = POLY_3 * (x) + POLY_2, p2 = POLY_5 * (x) + POLY_4;   \
+    T p3 = POLY_7 * (x) + POLY_6, p4 = POLY_9 * (x) + POLY_8, p5 = POLY_11 * (x) + POLY_10; \
+    T q0 = p1 * x2 + p0, q1 = p3 * x2 + p2, q2 = p5 * x2 + p4;                              \
+    T poly = (q2 * x4 + q1) * x4 + q0
+
+inline float ewa_poly_weight(float q) {
+    float x = fmax(q, 0.f) * POLY_SCALE - 1.f;
+    EWA_POLY(float, x);
+    return x < 1.f ? poly : 0.f;
+}
+
+// ewa_poly_weight for eight values.
+inline float8 ewa_poly_weight8(float8 q) {
+    float8 x = fmax(q, 0.f) * POLY_SCALE - 1.f;
+    EWA_POLY(float8, x);
+    return select((float8)(0.f), poly, x < 1.f);
+}
+#endif
+
+// A table filter's weight at q: ewa_cubic_weight or ewa_poly_weight where the kernel computes
+// it, else the table's.
+inline float ewa_filter_weight(__global const float* table, float table_scale, float q) {
+#if TABLE_CUBIC
+    return ewa_cubic_weight(q);
+#elif TABLE_POLY
+    return ewa_poly_weight(q);
+#else
+    return ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1, q);
+#endif
+}
+
 // The inverse map at output pixel (x, y): source position u and Jacobian K = du/dx.
 // Returns false when the pixel has no source point (beyond the horizon, invalid map).
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY
@@ -184,8 +264,7 @@ inline void ewa_table_run(__global const SRC_T* t, int stride, int n, float di, 
                           float qj, __global const float* table, float table_scale, float4* sum,
                           float* wsum, float4* low, float4* high, float4* sum_neg, float* wneg) {
     for (int c = 0; c < n; ++c, di += 1.f) {
-        float w = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
-                                   (a * di + bj) * di + qj);
+        float w = ewa_filter_weight(table, table_scale, (a * di + bj) * di + qj);
         ewa_add_signed(w, ewa_load(t, c * stride), sum, wsum, low, high, sum_neg, wneg);
     }
 }
@@ -350,9 +429,14 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
 }
 
 #if FILTER == EWA_FILTER_TABLE
-// ewa_table_weight for eight values of q, lane by lane: each lane's two entries as one pair
-// (EWA_FILTER_PAIRS_AT).
-inline float8 ewa_table_weight8(__global const float* table, float table_scale, float8 q) {
+// ewa_filter_weight for eight values of q, lane by lane: the cubic's as vectors, or each
+// lane's two table entries as one pair (EWA_FILTER_PAIRS_AT).
+inline float8 ewa_filter_weight8(__global const float* table, float table_scale, float8 q) {
+#if TABLE_CUBIC
+    return ewa_cubic_weight8(q);
+#elif TABLE_POLY
+    return ewa_poly_weight8(q);
+#else
     float8 t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
     int8 k = convert_int8(t);
     __global const float2* pairs = (__global const float2*)(table + EWA_FILTER_PAIRS_AT);
@@ -360,6 +444,7 @@ inline float8 ewa_table_weight8(__global const float* table, float table_scale, 
                           pairs[k.s5], pairs[k.s6], pairs[k.s7]);
     float8 w0 = e.even, w1 = e.odd;
     return mix(w0, w1, t - convert_float8(k));
+#endif
 }
 
 // A table filter's sums over rows of eight (`eight`) or four consecutive texels, lane by lane:
@@ -411,8 +496,11 @@ inline void ewa_table_sums_init(ewa_table_sums* t) {
     } while (0)
 
 // Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed; lanes past
-// the four weigh nothing then).
-inline void ewa_table_sums_add(ewa_table_sums* t, __global const SRC_T* p, bool eight, float8 w) {
+// the four weigh nothing then). Always inlined: the sums stay in registers from row to row
+// (a call kept them in memory, each row loading and storing all of them).
+inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
+                                                              __global const SRC_T* p, bool eight,
+                                                              float8 w) {
     t->wp += fmax(w, 0.f);
     t->wn += fmin(w, 0.f);
 #if CN == 1
@@ -518,7 +606,7 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         int p_step = dir * step;
         for (; i < end; ++i, p += p_step) {
             float di = di0 + (float)i;
-            float8 w = ewa_table_weight8(table, table_scale, (a * di + bj) * di + qj);
+            float8 w = ewa_filter_weight8(table, table_scale, (a * di + bj) * di + qj);
             w = select((float8)(0.f), w, live & (int8)(i) >= i0 & (int8)(i) <= i1);
             if (row >= 0) {
                 ewa_table_sums_add(&t, p, eight, w);
@@ -962,8 +1050,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     } else if (BORDER == EWA_BORDER_CONSTANT) {
                         for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
                             float w =
-                                ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
-                                                 (a * di + bj) * di + qj);
+                                ewa_filter_weight(table, table_scale, (a * di + bj) * di + qj);
 #if FILTER == EWA_FILTER_TABLE
                             ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
 #else

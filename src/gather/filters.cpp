@@ -86,6 +86,49 @@ double filterWeight(Filter f, double r) {
     }
 }
 
+std::vector<double> lanczosPolynomial() {
+    // Chebyshev interpolation at the degree + 1 Chebyshev nodes of [-1, 1], x = 2 q / S^2 - 1,
+    // then the series in the monomials of x (T0 = 1, T1 = x, T(k+1) = 2 x T(k) - T(k-1)).
+    constexpr int n = EWA_WEIGHT_POLY_DEGREE;
+    const double s2 = kJincZero3 * kJincZero3;
+    std::vector<double> fx(n + 1), cheb(n + 1, 0.0), mono(n + 1, 0.0);
+    for (int k = 0; k <= n; ++k) {
+        double x = std::cos(CV_PI * (k + 0.5) / (n + 1));
+        fx[k] = lanczosExact(std::sqrt((x + 1) * s2 / 2));
+    }
+    for (int j = 0; j <= n; ++j) {
+        for (int k = 0; k <= n; ++k) cheb[j] += fx[k] * std::cos(CV_PI * j * (k + 0.5) / (n + 1));
+        cheb[j] *= (j == 0 ? 1.0 : 2.0) / (n + 1);
+    }
+    std::vector<double> prev(n + 1, 0.0), cur(n + 1, 0.0), next(n + 1);
+    prev[0] = 1;  // T0
+    cur[1] = 1;   // T1
+    for (int i = 0; i <= n; ++i) mono[i] += cheb[0] * prev[i] + cheb[1] * cur[i];
+    for (int j = 2; j <= n; ++j) {
+        for (int i = 0; i <= n; ++i) next[i] = (i > 0 ? 2 * cur[i - 1] : 0.0) - prev[i];
+        for (int i = 0; i <= n; ++i) mono[i] += cheb[j] * next[i];
+        prev.swap(cur);
+        cur.swap(next);
+    }
+    return mono;
+}
+
+std::string filterWeightOptions(Filter f) {
+    if (f == Filter::Robidoux) {
+        return cv::format(" -DTABLE_CUBIC=1 -DTABLE_POLY=0 -DCUBIC_B=%.9gf -DCUBIC_C=%.9gf",
+                          kRobidouxB, kRobidouxC);
+    }
+    if (f != Filter::Lanczos) return " -DTABLE_CUBIC=0 -DTABLE_POLY=0";
+    static const std::string options = [] {
+        std::string o = cv::format(" -DTABLE_CUBIC=0 -DTABLE_POLY=1 -DPOLY_SCALE=%.9gf",
+                                   2 / (kJincZero3 * kJincZero3));
+        std::vector<double> c = lanczosPolynomial();
+        for (size_t i = 0; i < c.size(); ++i) o += cv::format(" -DPOLY_%zu=%.9gf", i, c[i]);
+        return o;
+    }();
+    return options;
+}
+
 namespace {
 
 std::vector<float> buildFilterTable(Filter f) {

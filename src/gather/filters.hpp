@@ -2,6 +2,7 @@
 // read, and the constants the pyramid path needs to use them on coarse levels.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "ewa/params.hpp"
@@ -14,8 +15,20 @@ namespace detail {
 double filterSupport(Filter f, const Params& p);
 
 // The radial weight of a table filter (Robidoux, Lanczos) at radius r >= 0, to 1e-9 (the
-// reference's; the kernels interpolate filterTable, 1e-5).
+// reference's; the kernels compute it by filterWeightOptions' formulas, within 5e-7).
 double filterWeight(Filter f, double r);
+
+// Lanczos's weight as a polynomial of degree EWA_WEIGHT_POLY_DEGREE in x = 2 q / S^2 - 1
+// (q the squared radius, S the support; coefficient i of x^i), Chebyshev interpolation of
+// jinc(r) jinc(r z1 / S) over q in [0, S^2]: within 1e-7 of it, 5e-7 evaluated in float by
+// Horner's rule (the table's linear interpolation: 1e-5).
+std::vector<double> lanczosPolynomial();
+
+// The kernels' build options for the table filters, whose weights they compute rather than
+// read from the table: TABLE_CUBIC with CUBIC_B, CUBIC_C for Robidoux (the Keys cubic with
+// ImageMagick's B and C, as filterWeight), TABLE_POLY with POLY_SCALE (2 / S^2) and POLY_0 ..
+// for Lanczos (lanczosPolynomial); both 0 for the Gaussian.
+std::string filterWeightOptions(Filter f);
 
 // EWA_FILTER_TABLE_SIZE weights over the squared radius q in [0, support^2], entry k at
 // q = k support^2 / (EWA_FILTER_TABLE_SIZE - 1) (the last, at the support, exactly 0), then

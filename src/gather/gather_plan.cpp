@@ -127,7 +127,7 @@ std::string gatherOptions(const GatherPlan& plan) {
            " -DCOUNT_TEXELS=" + std::to_string(plan.count_texels ? 1 : 0) +
            " -DFILTER=" + std::to_string(plan.filter.kind) +
            " -DANTI_RINGING=" + std::to_string(plan.filter.anti_ringing ? 1 : 0) +
-           colourOptions(plan.colour, depth);
+           filterWeightOptions(plan.filter.filter) + colourOptions(plan.colour, depth);
 }
 
 std::string pyramidOptions(const GatherPlan& plan) {

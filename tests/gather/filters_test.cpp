@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <tuple>
+#include <vector>
 
 #include "ewa/ewa.hpp"
 #include "gather/texel_counts.hpp"
@@ -238,6 +241,25 @@ TEST_F(Filters, ClampedFootprintsVisitFewerTexels) {
         }
         EXPECT_GT(widened, 1000) << filterName(f) << ": the horizon's rows are widened";
     }
+}
+
+// The kernels evaluate Lanczos by a polynomial in the squared radius (TABLE_POLY): within
+// 2e-7 of the reference's weight over the whole support, and 0 at its end.
+TEST(FilterWeights, LanczosPolynomialFollowsTheFilter) {
+    const std::vector<double> c = ewa::detail::lanczosPolynomial();
+    ASSERT_EQ(c.size(), static_cast<size_t>(EWA_WEIGHT_POLY_DEGREE + 1));
+    const double support = ewa::detail::filterSupport(ewa::Filter::Lanczos, ewa::Params());
+    const double s2 = support * support;
+    double worst = 0;
+    for (int i = 0; i <= 20000; ++i) {
+        const double q = s2 * i / 20000, x = 2 * q / s2 - 1;
+        double p = 0;
+        for (size_t k = c.size(); k-- > 0;) p = p * x + c[k];
+        worst = std::max(
+            worst, std::abs(p - ewa::detail::filterWeight(ewa::Filter::Lanczos, std::sqrt(q))));
+    }
+    EXPECT_LT(worst, 2e-7);
+    EXPECT_EQ(ewa::detail::filterWeight(ewa::Filter::Lanczos, support), 0.0);
 }
 
 TEST_F(Filters, TheSplatRefusesThem) {
