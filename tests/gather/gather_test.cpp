@@ -28,8 +28,8 @@ TEST_P(GatherVsReference, MatchesReference) {
         std::vector<ewa_test::Warp> warps = ewa_test::standardWarps(size);
         // An exact halving: the kernel's lanes sit two texels apart at one fraction of a
         // texel, as the identity's sit one apart (ewa_window_lanes2 and 1).
-        warps.push_back({"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1),
-                         cv::WARP_INVERSE_MAP, false});
+        warps.push_back(
+            {"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1), cv::WARP_INVERSE_MAP, false});
         for (const ewa_test::Warp& warp : warps) {
             for (bool pyramid : {true, false}) {
                 // The exact filter near a horizon is unbounded in cost; keep it to small sizes.
