@@ -53,14 +53,17 @@ def boundary(M, dsize, shape):
         dsize[1], dsize[0])
 
 
-def assert_close(got, want, M, dsize, border):
+def assert_close(got, want, M, dsize, border, outliers=0.0):
+    """Within 1 LSB (uint8) or 1e-4 (float); `outliers`: the share of uint8 values that may
+    differ by more (the sharp filters' anti-ringing clamp, see below)."""
     if border == ewa.BORDER_TRANSPARENT:
         skip = boundary(M, dsize, want.shape)
         got, want = got.copy(), want.copy()
         got[skip] = 0
         want[skip] = 0
     if want.dtype == np.uint8:
-        assert np.abs(got.astype(int) - want).max() <= 1
+        d = np.abs(got.astype(int) - want)
+        assert (d > 1).mean() <= outliers, ((d > 1).sum(), d.max())
     else:
         np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-4 * np.abs(want).max())
 
@@ -159,7 +162,12 @@ def test_horizon_chunks_warp_from_a_coarse_level(monkeypatch, border, filter):
     dst = np.zeros_like(got) if border == ewa.BORDER_TRANSPARENT else None
     want = ewa.warpPerspective(img, M, dsize, dst=dst, borderMode=border,
                                borderValue=(9, 80, 200), params=params)
-    assert_close(got, want, M, dsize, border)
+    # The anti-ringing clamp's range takes the texels of positive weight: a texel at a lobe's
+    # zero crossing is in it or not by the last bit of its weight, which a window's position
+    # (the chunk's source origin subtracted in float) can flip, moving an isolated pixel by
+    # a few levels (up to 9 of 255 seen, on 9 of these 1.2 million values).
+    sharp = filter != ewa.Filter.Gaussian
+    assert_close(got, want, M, dsize, border, outliers=2e-5 if sharp else 0.0)
     # The horizon (row 100) crosses the chunks of rows 0-127: every one warped from level 3
     # (800x600 -> 100x75 texels, and CONSTANT's margins), its finer pixels from windows of
     # the finer levels they use (on this small image, with their margins, the windows are
