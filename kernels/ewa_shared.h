@@ -64,10 +64,6 @@
 #define EWA_FILTER_TABLE_SIZE 1024
 /* The degree of the polynomial the kernels evaluate Lanczos's weight by (lanczosPolynomial). */
 #define EWA_WEIGHT_POLY_DEGREE 11
-/* The kernels' copy of the table goes on, from this float (8-byte aligned), with its entries
- * in pairs (k, k + 1) for k < EWA_FILTER_TABLE_SIZE: one 8-byte load per interpolated weight
- * where eight are read as vector lanes. */
-#define EWA_FILTER_PAIRS_AT (EWA_FILTER_TABLE_SIZE + 2)
 /* A table filter's negative weights count for at most this share of its positive weight
  * (scaled down together where they would weigh more: only where a footprint is cut). */
 #define EWA_MAX_NEGATIVE_SHARE 0.5f

@@ -429,21 +429,16 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
 }
 
 #if FILTER == EWA_FILTER_TABLE
-// ewa_filter_weight for eight values of q, lane by lane: the cubic's as vectors, or each
-// lane's two table entries as one pair (EWA_FILTER_PAIRS_AT).
-inline float8 ewa_filter_weight8(__global const float* table, float table_scale, float8 q) {
+// ewa_filter_weight for eight values of q, lane by lane. The table filters' weights are
+// always computed (filterWeightOptions sets TABLE_CUBIC or TABLE_POLY for each).
+#if !TABLE_CUBIC && !TABLE_POLY
+#error "a table filter needs TABLE_CUBIC or TABLE_POLY"
+#endif
+inline float8 ewa_filter_weight8(float8 q) {
 #if TABLE_CUBIC
     return ewa_cubic_weight8(q);
-#elif TABLE_POLY
-    return ewa_poly_weight8(q);
 #else
-    float8 t = clamp(q * table_scale, 0.f, (float)(EWA_FILTER_TABLE_SIZE - 1));
-    int8 k = convert_int8(t);
-    __global const float2* pairs = (__global const float2*)(table + EWA_FILTER_PAIRS_AT);
-    float16 e = (float16)(pairs[k.s0], pairs[k.s1], pairs[k.s2], pairs[k.s3], pairs[k.s4],
-                          pairs[k.s5], pairs[k.s6], pairs[k.s7]);
-    float8 w0 = e.even, w1 = e.odd;
-    return mix(w0, w1, t - convert_float8(k));
+    return ewa_poly_weight8(q);
 #endif
 }
 
@@ -585,15 +580,14 @@ inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsu
 #endif
 }
 
-// ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by the table
-// at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval [i0, i1] (rows outside
-// it weigh nothing), the texels' signed sum into *sum (ewa_table_sums). Every q is computed
-// afresh (no differencing), so any row span will do.
+// ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by
+// ewa_filter_weight8 at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval
+// [i0, i1] (rows outside it weigh nothing), the texels' signed sum into *sum (ewa_table_sums).
+// Every q is computed afresh (no differencing), so any row span will do.
 inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
                               float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
-                              bool eight, __global const float* table, float table_scale,
-                              float4 border, float4* sum, float* wsum, float4* low, float4* high,
-                              float* wneg) {
+                              bool eight, float4 border, float4* sum, float* wsum, float4* low,
+                              float4* high, float* wneg) {
     ewa_table_sums t;
     ewa_table_sums_init(&t);
     float8 wb = (float8)(0.f), bp = wb;  // CONSTANT's unstored rows: the border value's weight
@@ -606,7 +600,7 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         int p_step = dir * step;
         for (; i < end; ++i, p += p_step) {
             float di = di0 + (float)i;
-            float8 w = ewa_filter_weight8(table, table_scale, (a * di + bj) * di + qj);
+            float8 w = ewa_filter_weight8((a * di + bj) * di + qj);
             w = select((float8)(0.f), w, live & (int8)(i) >= i0 & (int8)(i) <= i1);
             if (row >= 0) {
                 ewa_table_sums_add(&t, p, eight, w);
@@ -993,8 +987,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #if FILTER == EWA_FILTER_TABLE
                         ewa_table_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
-                                          eight, table, table_scale, border, &sum, &wsum, &low,
-                                          &high, &wneg);
+                                          eight, border, &sum, &wsum, &low, &high, &wneg);
 #else
                         ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,

@@ -54,15 +54,9 @@ GatherDeviceData uploadData(Context::Impl& ctx, const GatherPlan& plan,
                                      ctx.newEvent(uploads));
         d.bytes += map_bytes;
     }
-    // The table, then its entries in pairs (EWA_FILTER_PAIRS_AT).
-    std::vector<float> table = plan.filter.table;
-    table.resize(EWA_FILTER_PAIRS_AT, 0.f);
-    for (int k = 0; k < EWA_FILTER_TABLE_SIZE; ++k) {
-        table.push_back(plan.filter.table[k]);
-        table.push_back(plan.filter.table[k + 1]);
-    }
+    const std::vector<float>& table = plan.filter.table;
     d.table = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                         table.size() * sizeof(float), table.data());
+                         table.size() * sizeof(float), const_cast<float*>(table.data()));
     d.bytes += table.size() * sizeof(float);
     return d;
 }
