@@ -7,6 +7,11 @@
 // saturating conversions from float, float3, float4), DST_MAX for integer destinations (their
 // largest value). The geometry section's helpers have C++ twins in src/geometry/geometry.hpp.
 #include "ewa_shared.h"
+// On a device without AVX-512, clang notes at every float16 argument of a built-in that such
+// a vector is passed differently with and without AVX-512 (-Wpsabi). That matters only between
+// objects compiled for different targets; a program and its built-ins are compiled together
+// for the one device. (PoCL takes no -W options but -w, which would hide every warning.)
+#pragma clang diagnostic ignored "-Wpsabi"
 // The wider type of the folded projective map: double where the device has it.
 #ifdef cl_khr_fp64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable

@@ -7,9 +7,10 @@
 //   PYRAMID             0: exact filter on the source (SRC_T = source type);
 //                       1: levels of a float pyramid (SRC_T = float)
 //   COUNT_TEXELS        1: also write the number of texels visited per pixel
-//   FILTER              EWA_FILTER_GAUSSIAN or EWA_FILTER_TABLE (Robidoux, Lanczos: signed
-//                       weights, ellipse from K with singular values >= 1); both read their
-//                       weights from the `table` argument
+//   FILTER              EWA_FILTER_GAUSSIAN (its weights read from the `table` argument) or
+//                       EWA_FILTER_TABLE (Robidoux, Lanczos: signed weights, computed as
+//                       TABLE_CUBIC or TABLE_POLY says; ellipse from K with singular values
+//                       >= 1)
 //   ANTI_RINGING        table filters, 1: clamp to the range of the positively weighted texels
 //   LINEAR, PREMULTIPLY, ONE  the levels' colour space (pyramid.cl): undone at the store
 #include "common.cl"
@@ -23,9 +24,8 @@
 
 #if TABLE_CUBIC
 // The Keys cubic (Mitchell and Netravali's B = CUBIC_B, C = CUBIC_C) at r = sqrt(q), 0 from
-// r = 2 on: what the table holds for Robidoux, computed (a square root and a cubic) instead
-// of read and interpolated, as the reference's filterWeight does. In the texel loops this
-// spares the table's eight scattered loads per row of eight lanes.
+// r = 2 on, computed (a square root and a cubic) as the reference's filterWeight does. In the
+// texel loops this spares a table's eight scattered loads per row of eight lanes.
 #define EWA_CUBIC_NEAR(r)                                   \
     ((((12.f - 9.f * CUBIC_B - 6.f * CUBIC_C) / 6.f * (r) + \
        (-18.f + 12.f * CUBIC_B + 6.f * CUBIC_C) / 6.f) *    \
@@ -57,8 +57,8 @@ inline float8 ewa_cubic_weight8(float8 q) {
 #error "EWA_POLY evaluates a polynomial of degree 11"
 #endif
 // Lanczos's weight by its polynomial in x = q POLY_SCALE - 1 (src/gather/filters.cpp,
-// lanczosPolynomial: within 5e-7 of jinc(r) jinc(r z1 / S) in float, the table 1e-5), 0 from
-// the support on (x >= 1): fourteen multiply-adds instead of the table's scattered loads.
+// lanczosPolynomial: within 5e-7 of jinc(r) jinc(r z1 / S) in float), 0 from the support on
+// (x >= 1): fourteen multiply-adds instead of a table's scattered loads.
 // Estrin's scheme (pairs, then the powers x^2 and x^4), so the chain is five multiply-adds deep
 // instead of Horner's eleven (the column groups' rows wait on it).
 #define EWA_POLY(T, x)                                                                      \
@@ -82,8 +82,8 @@ inline float8 ewa_poly_weight8(float8 q) {
 }
 #endif
 
-// A table filter's weight at q: ewa_cubic_weight or ewa_poly_weight where the kernel computes
-// it, else the table's.
+// The filter's weight at q: a table filter's ewa_cubic_weight or ewa_poly_weight, the
+// Gaussian's from the table.
 inline float ewa_filter_weight(__global const float* table, float table_scale, float q) {
 #if TABLE_CUBIC
     return ewa_cubic_weight(q);
@@ -373,7 +373,7 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
             for (; i < end; ++i, p += p_step) {
                 float8 w = fmax(g - gauss_cut, 0.f);
 #if BORDER == EWA_BORDER_TRANSPARENT
-                w = select((float8)(0.f), w, (int8)(i) >= i0 & (int8)(i) <= i1);
+                w = select((float8)(0.f), w, ((int8)(i) >= i0) & ((int8)(i) <= i1));
 #endif
                 g *= r;
                 r *= k;
@@ -601,7 +601,7 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         for (; i < end; ++i, p += p_step) {
             float di = di0 + (float)i;
             float8 w = ewa_filter_weight8((a * di + bj) * di + qj);
-            w = select((float8)(0.f), w, live & (int8)(i) >= i0 & (int8)(i) <= i1);
+            w = select((float8)(0.f), w, live & ((int8)(i) >= i0) & ((int8)(i) <= i1));
             if (row >= 0) {
                 ewa_table_sums_add(&t, p, eight, w);
             } else {
@@ -1324,14 +1324,15 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     *b2 *= flip;
     *x0 = ewa_ceil_int8(*px - hx);
     *y0 = ewa_ceil_int8(*py - hy);
-    int8 columns = hx < 2.f & *x0 >= 0 & convert_float8(*x0) + (float)(EWA_WINDOW_READ - 1) < c;
+    int8 columns =
+        (hx < 2.f) & (*x0 >= 0) & (convert_float8(*x0) + (float)(EWA_WINDOW_READ - 1) < c);
     // ewa_filter_tall4's rows (a multiple of four) where the ellipse is narrow but taller than
     // four rows and they lie inside the level; 0 elsewhere.
     int8 n4 = (ewa_floor_int8(*py + hy) - *y0 + 4) & ~3;
     *tall_rows = select((int8)(0), n4,
-                        columns & hy >= 2.f & hy < (float)(EWA_TALL_MAX_ROWS / 2) & *y0 >= 0 &
-                            convert_float8(*y0 + n4) <= r);
-    return columns & hy < 2.f & *y0 >= 0 & convert_float8(*y0) + 3.f < r;
+                        columns & (hy >= 2.f) & (hy < (float)(EWA_TALL_MAX_ROWS / 2)) & (*y0 >= 0) &
+                            (convert_float8(*y0 + n4) <= r));
+    return columns & (hy < 2.f) & (*y0 >= 0) & (convert_float8(*y0) + 3.f < r);
 }
 
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
@@ -1352,10 +1353,10 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float8 p2 = N[6] * x + N[7] * y + N[8];
     int8 ok = p2 > EWA_HORIZON_EPS * (fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]));
     float8 ux = (N[0] * x + N[1] * y + N[2]) / p2, uy = (N[3] * x + N[4] * y + N[5]) / p2;
-    ok &= fabs(ux) < EWA_FOLD_FROM & fabs(uy) < EWA_FOLD_FROM;
+    ok &= (fabs(ux) < EWA_FOLD_FROM) & (fabs(uy) < EWA_FOLD_FROM);
 #if BORDER == EWA_BORDER_TRANSPARENT
-    ok &= ux >= -0.5f & uy >= -0.5f & ux < (float)args->src_cols - 0.5f &
-          uy < (float)args->src_rows - 0.5f;
+    ok &= (ux >= -0.5f) & (uy >= -0.5f) & (ux < (float)args->src_cols - 0.5f) &
+          (uy < (float)args->src_rows - 0.5f);
 #endif
     int top = args->num_levels - 1;
     int8 L0;

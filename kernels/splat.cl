@@ -132,7 +132,7 @@ inline void ewa_splat_store8(const ewa_splat_args* args, uint k0, int n, float8 
 #if MAP_KIND == EWA_MAP_REMAP
 // As ewa_map_valid, for eight entries (x, y).
 inline int8 ewa_map_valid8(float8 x, float8 y) {
-    return fabs(x) < EWA_COORD_LIMIT & fabs(y) < EWA_COORD_LIMIT;
+    return (fabs(x) < EWA_COORD_LIMIT) & (fabs(y) < EWA_COORD_LIMIT);
 }
 
 // As ewa_map_derivative for eight entries c whose neighbours prev and next (x and y
@@ -197,7 +197,7 @@ __kernel void ewa_splat_setup(__global const float2* map, __global float* fps, _
         int8 ok = p2 > EWA_HORIZON_EPS * (fabs(H[6] * x) + fabs(H[7] * y) + fabs(H[8]));
         float8 px = (H[0] * x + H[1] * y + H[2]) / p2;
         float8 py = (H[3] * x + H[4] * y + H[5]) / p2;
-        ok &= fabs(px) < EWA_COORD_LIMIT & fabs(py) < EWA_COORD_LIMIT;
+        ok &= (fabs(px) < EWA_COORD_LIMIT) & (fabs(py) < EWA_COORD_LIMIT);
         float8 J0 = (H[0] - px * H[6]) / p2, J1 = (H[1] - px * H[7]) / p2;
         float8 J2 = (H[3] - py * H[6]) / p2, J3 = (H[4] - py * H[7]) / p2;
 #else

@@ -129,27 +129,6 @@ std::string filterWeightOptions(Filter f) {
     return options;
 }
 
-namespace {
-
-std::vector<float> buildFilterTable(Filter f) {
-    std::vector<float> table(EWA_FILTER_TABLE_SIZE + 1, 0.f);
-    const double s2 = filterSupport(f, Params()) * filterSupport(f, Params());
-    for (int k = 0; k < EWA_FILTER_TABLE_SIZE - 1; ++k) {
-        double q = k * s2 / (EWA_FILTER_TABLE_SIZE - 1);
-        double r = std::sqrt(q);
-        table[k] = static_cast<float>(f == Filter::Lanczos ? lanczosExact(r) : filterWeight(f, r));
-    }
-    return table;
-}
-
-}  // namespace
-
-const std::vector<float>& filterTable(Filter f) {
-    static const std::vector<float> robidoux = buildFilterTable(Filter::Robidoux);
-    static const std::vector<float> lanczos = buildFilterTable(Filter::Lanczos);
-    return f == Filter::Lanczos ? lanczos : robidoux;
-}
-
 double filterPrefilterScale(Filter f) { return f == Filter::Gaussian ? 1.0 : 0.0; }
 
 double filterLevelTarget(Filter f) {

@@ -1,5 +1,5 @@
-// The gather's filters (Params::filter): their radial weights, the weight table the kernels
-// read, and the constants the pyramid path needs to use them on coarse levels.
+// The gather's filters (Params::filter): their radial weights, the build options with which
+// the kernels compute them, and the constants the pyramid path needs on coarse levels.
 #pragma once
 
 #include <string>
@@ -29,12 +29,6 @@ std::vector<double> lanczosPolynomial();
 // ImageMagick's B and C, as filterWeight), TABLE_POLY with POLY_SCALE (2 / S^2) and POLY_0 ..
 // for Lanczos (lanczosPolynomial); both 0 for the Gaussian.
 std::string filterWeightOptions(Filter f);
-
-// EWA_FILTER_TABLE_SIZE weights over the squared radius q in [0, support^2], entry k at
-// q = k support^2 / (EWA_FILTER_TABLE_SIZE - 1) (the last, at the support, exactly 0), then
-// one 0 entry past the end (ewa_table_weight's layout; the Gaussian's is gaussianTable).
-// Built once per filter (2048 Bessel evaluations for Lanczos), then shared.
-const std::vector<float>& filterTable(Filter f);
 
 // How much of the pyramid's own blur (variance (1 - 4^-L) / 3 level texels^2) the level's
 // ellipse gives up: all of it for the Gaussian (variances add), none for a table filter

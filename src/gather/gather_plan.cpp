@@ -36,8 +36,10 @@ GatherFilter gatherFilter(const Params& p) {
     f.prefilter_scale = filterPrefilterScale(p.filter);
     f.level_target = filterLevelTarget(p.filter);
     f.level_floor = filterLevelFloor(p.filter, p);
+    // The table filters' kernels compute their weights (filterWeightOptions): their table
+    // argument holds one entry, never read.
     f.table = p.filter == Filter::Gaussian ? gaussianTable(p.cutoff, EWA_FILTER_TABLE_SIZE)
-                                           : filterTable(p.filter);
+                                           : std::vector<float>(1, 0.f);
     return f;
 }
 

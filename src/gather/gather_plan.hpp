@@ -38,7 +38,7 @@ struct GatherFilter {
     double prefilter_scale = 1;  // share of a level's own blur taken out of V
     double level_target = 0;     // minor-axis variance (level texels^2) the level choice aims at
     double level_floor = 0;      // smallest eigenvalue V keeps on a level
-    std::vector<float> table;    // EWA_FILTER_TABLE_SIZE weights over q (filters.hpp)
+    std::vector<float> table;  // the Gaussian's weights over q (gaussianTable); 1 unused entry else
 };
 
 struct GatherPlan : CallShape {

@@ -116,4 +116,32 @@ TEST(CliFormats, AlphaImagesArePremultipliedByDefault) {
     fs::remove_all(dir);
 }
 
+TEST(CliFormats, KernelsBuiltFromSourceSayNothing) {
+    // A user's first run builds the kernels from source (both caches empty). The compiler's
+    // diagnostics would reach the terminal as "N warnings generated.": with --quiet the run
+    // says nothing. The gather for each filter and 1, 3 and 4 channels, its pyramid, the splat.
+    fs::path dir = fs::temp_directory_path() / ("ewa_cold_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string env = "POCL_CACHE_DIR=" + (dir / "pocl").string() +
+                            " EWA_KERNEL_CACHE=" + (dir / "ewa").string() + " ";
+    struct Case {
+        int type;
+        const char* options;
+    };
+    for (const Case& c : {Case{CV_8UC1, "--filter robidoux"}, Case{CV_8UC3, "--filter lanczos"},
+                          Case{CV_8UC4, "--filter gaussian"}, Case{CV_8UC4, "--filter robidoux"},
+                          Case{CV_8UC3, "--mode forward"}}) {
+        std::string in = (dir / "in.png").string(), out = (dir / "out.png").string();
+        ASSERT_TRUE(cv::imwrite(in, ewa_test::randomImage(cv::Size(40, 30), c.type, 5)));
+        std::string cmd = env + EWA_WARP_BINARY + " " + in + " " + out + " " + c.options +
+                          " --matrix 0.8,0.1,2,-0.1,0.9,3,0.001,0.002,1 --quiet > " +
+                          (dir / "out.txt").string() + " 2>&1";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << c.options;
+        std::ifstream said(dir / "out.txt");
+        std::string text((std::istreambuf_iterator<char>(said)), std::istreambuf_iterator<char>());
+        EXPECT_EQ(text, "") << cv::typeToString(c.type) << " " << c.options;
+    }
+    fs::remove_all(dir);
+}
+
 }  // namespace

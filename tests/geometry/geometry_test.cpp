@@ -186,16 +186,6 @@ TEST(Geometry, WeightTablesInterpolateTheExactWeights) {
         EXPECT_NEAR(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, q), exact,
                     1e-6);
     }
-    for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
-        const std::vector<float>& table = filterTable(f);
-        const double s2 = std::pow(filterSupport(f, ewa::Params()), 2);
-        for (double q = 0; q < s2; q += 0.0171) {
-            EXPECT_NEAR(ewa_table_weight(table.data(), (EWA_FILTER_TABLE_SIZE - 1) / s2,
-                                         EWA_FILTER_TABLE_SIZE - 1, q),
-                        filterWeight(f, std::sqrt(q)), 2e-5)
-                << "q " << q;
-        }
-    }
     // 0 from the support on; the last entry is the support's 0.
     EXPECT_EQ(gauss[EWA_FILTER_TABLE_SIZE - 1], 0.f);
     EXPECT_EQ(ewa_table_weight(gauss.data(), scale, EWA_FILTER_TABLE_SIZE - 1, r2), 0.0);
