@@ -91,7 +91,8 @@ target_link_libraries(ewa_scenes PUBLIC opencv_core opencv_imgproc)
 target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
 
 # The CLI's option parsing, image files and modules, also linked by the fuzz targets.
-add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp src/cli/modules.cpp)
+add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp src/cli/modules.cpp
+                                   src/cli/codecs_helper.cpp)
 target_link_libraries(ewa_cli_options PUBLIC ewa ${CMAKE_DL_LIBS})
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)

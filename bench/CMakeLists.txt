@@ -8,3 +8,8 @@ target_link_libraries(ewa_gather_bench PRIVATE ewa ewa_scenes benchmark::benchma
 
 add_executable(ewa_splat_bench splat_bench.cpp)
 target_link_libraries(ewa_splat_bench PRIVATE ewa ewa_scenes benchmark::benchmark)
+
+# The codecs module's load, read and write alone (bench/run_many.sh): no OpenCL, no imgcodecs
+# linked.
+add_executable(ewa_codecs_floor codecs_floor.cpp)
+target_link_libraries(ewa_codecs_floor PRIVATE ewa_cli_options ${CMAKE_DL_LIBS})

@@ -2,7 +2,9 @@
 # Many images through ewa-warp against ImageMagick, whole processes, PNG in and PNG out:
 #   1. the tool's fixed cost: `ewa-warp --version`;
 #   2. one small image (400x320, four point pairs), ewa-warp and `convert -distort
-#      Perspective` alternating;
+#      Perspective` alternating, and beside them the floor that OpenCV's codecs set: a process
+#      that only loads the tool's codecs module, reads the image and writes it
+#      (bench/codecs_floor.cpp, no OpenCL);
 #   3. 100 such images: one `ewa-warp ... --out-dir` process against one `mogrify -path ...
 #      -distort Perspective` process, per image;
 #   4. 100 copies of the demo's ground-plane view (bench/run_magick.sh's 1280x500 crop) in one
@@ -38,16 +40,20 @@ lscpu | awk -F: '/Model name/ {gsub(/^ +/, "", $2); print "CPU: " $2}'
 
 echo "1. ewa-warp --version: $(median "$TOOL" --version) s (median of $RUNS)"
 
-# Alternating: each round one ewa-warp and one convert.
-e_times=(); m_times=()
+# Alternating: each round one ewa-warp, one convert and one codecs-only process.
+floor_small() { "$BUILD/bench/ewa_codecs_floor" "$WORK/small.png" "$WORK/f.png"; }
+e_times=(); m_times=(); f_times=()
 for _ in $(seq "$RUNS"); do
-    t0=$(now); ewa_small; t1=$(now); im_small; t2=$(now)
+    t0=$(now); ewa_small; t1=$(now); im_small; t2=$(now); floor_small >/dev/null; t3=$(now)
     e_times+=("$(echo "$t1 - $t0" | bc -l)"); m_times+=("$(echo "$t2 - $t1" | bc -l)")
+    f_times+=("$(echo "$t3 - $t2" | bc -l)")
 done
 med() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-e=$(med "${e_times[@]}"); m=$(med "${m_times[@]}")
+e=$(med "${e_times[@]}"); m=$(med "${m_times[@]}"); f=$(med "${f_times[@]}")
 echo "2. one 400x320 image, whole process: ewa-warp $e s, convert $m s:" \
     "ewa-warp/convert = $(echo "$e / $m" | bc -l | cut -c1-5)"
+echo "   the codecs alone (load the module, read, write; $(floor_small)): $f s," \
+    "$(echo "$f / $m" | bc -l | cut -c1-5)x convert"
 
 mkdir -p "$WORK/in" "$WORK/out_e" "$WORK/out_m"
 for i in $(seq -w 1 100); do cp "$WORK/small.png" "$WORK/in/s$i.png"; done

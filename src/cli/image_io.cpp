@@ -19,6 +19,7 @@
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>  // its constants only: the codecs are in the module
 
+#include "codecs_helper.hpp"
 #include "modules.hpp"
 #include "options.hpp"
 
@@ -43,6 +44,9 @@ struct Codecs {
 };
 
 const Codecs& codecs() {
+    // In the helper process when the run started one (codecs_helper.hpp).
+    static const Codecs helper{helperRead, helperWrite, helperHaveWriter};
+    if (codecsInHelper()) return helper;
     static Codecs c;
     static std::once_flag once;
     static std::string error;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "batch.hpp"
+#include "codecs_helper.hpp"
 #include "demo.hpp"
 #include "ewa/ewa.hpp"
 #include "image_io.hpp"
@@ -126,9 +127,12 @@ int runWarp(ewa_cli::Options o) {
         (o.size.empty() || ewa_cli::pixelCount(o.size) < kProgressPixels) &&
         ewa_cli::declaredImage(o.input, &declared_size, &declared_type) &&
         ewa_cli::pixelCount(declared_size) < kProgressPixels) {
+        // The codecs load in a helper process beside OpenCL's libraries (no thread yet: the
+        // fork copies this one alone); without it, they wait until OpenCL's are in.
+        ewa_cli::startCodecsHelper();
         try {
             early.emplace(o, declared_size, declared_type);
-            early->waitForRuntime();
+            if (!ewa_cli::codecsInHelper()) early->waitForRuntime();
         } catch (const std::system_error&) {
             early.reset();  // no thread to be had: the one-shot call does it all
         }

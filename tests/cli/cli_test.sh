@@ -335,4 +335,19 @@ expect_error "alpha on rgb" "4-channel" "$O" "$IN" "$O" --matrix "$ID" --alpha p
 expect_error "forward filter" "Gaussian" "$O" "$IN" "$O" --matrix "$ID" --mode forward --filter robidoux
 expect_error "forward linear" "for the gather" "$O" "$IN" "$O" --matrix "$ID" --mode forward --linear
 
+# A small image's codecs run in a helper process the tool forks (src/cli/codecs_helper.*); a
+# batch loads them in the tool's own process. The same file either way, and no helper
+# outlives the tool (run through a link of its own name, to find its processes; the
+# pattern does not match the grep's own command line).
+ln -s "$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")" "$WORK/ewa-warp-own"
+mkdir -p "$WORK/one" "$WORK/batch"
+check "helper: a small image's run" "$WORK/ewa-warp-own" "$IN" "$WORK/one/demo_ewa.png" \
+    --matrix "$PERSP" --size 320x200 --quiet
+check "in-process codecs: a batch" "$BIN" "$IN" --out-dir "$WORK/batch" --matrix "$PERSP" \
+    --size 320x200 --quiet
+check "helper and in-process codecs: the same file" \
+    cmp -s "$WORK/one/demo_ewa.png" "$WORK/batch/demo_ewa.png"
+check "no helper outlives the tool" \
+    [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
+
 finish

@@ -1,0 +1,37 @@
+// OpenCV's image codecs in a helper process, so that a small image's run loads them beside
+// OpenCL instead of after it (docs/design.md, section 6). The dynamic loader loads one library
+// at a time per process: in one process the codecs' ~140 libraries (~120 ms here) wait for
+// PoCL's and LLVM's. A process forked at the start loads them at the same time, decodes the
+// input and encodes the outputs; the tool sends it paths and pixels over a socket.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace ewa_cli {
+
+// Lets startCodecsHelper fork: only ewa-warp's main() calls it, so a program that runs the
+// tool's functions in-process (a fuzz target, a test) never forks.
+void allowCodecsHelper();
+
+// Forks the helper, which starts loading libewa_imgcodecs.so at once; from then on the image
+// functions (image_io.hpp) run their codecs there. Does nothing (the codecs then load in this
+// process at their first use) unless allowed, when the codecs are already loaded here, when
+// this process has a second thread (fork copies only the caller's), or when the fork fails.
+void startCodecsHelper();
+
+// Ends the helper, if one runs, and reaps it (no process outlives the tool): ewa-warp's
+// main() calls it before exiting, when every output is in place.
+void finishCodecsHelper();
+
+// The helper's side of the codecs' three calls (codecs_module.cpp's signatures): used by
+// image_io.cpp when startCodecsHelper forked one. Each throws UsageError when the helper has
+// gone (it crashed on a file), naming the path.
+int helperRead(const char* path, cv::Mat* out);
+int helperWrite(const char* path, const cv::Mat* img, const int* params, int count);
+int helperHaveWriter(const char* path);
+
+// Whether the codecs run in a helper process.
+bool codecsInHelper();
+
+}  // namespace ewa_cli
