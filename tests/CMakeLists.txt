@@ -63,7 +63,10 @@ target_compile_definitions(video_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa
 target_link_libraries(video_test PRIVATE opencv_videoio)
 add_dependencies(video_test ewa-warp)
 
-add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:ewa-warp>)
+# A PNG decoder that crashes, for cli_test's helper-process case.
+add_library(ewa_test_png_crash MODULE cli/png_crash.cpp)
+add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:ewa-warp>
+                               $<TARGET_FILE:ewa_test_png_crash>)
 set_tests_properties(cli_test PROPERTIES ENVIRONMENT "${EWA_TEST_ENV}")
 add_test(NAME batch_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/batch_test.sh $<TARGET_FILE:ewa-warp>)

@@ -174,8 +174,9 @@ int call(int32_t op, const char* path, const int* params, int count, const cv::M
              readAll(g_fd, out->data, static_cast<size_t>(r.bytes));
     }
     if (!ok) {
-        throw UsageError(std::string("'") + path +
-                         "': the image codecs' helper process ended (it crashed on a file)");
+        throw UsageError(std::string(op == kRead ? "cannot read image '" : "cannot write '") +
+                         path + "': the image codecs' helper process ended (its decoder or " +
+                         "encoder crashed)");
     }
     return r.ok;
 }

@@ -26,7 +26,7 @@ void finishCodecsHelper();
 
 // The helper's side of the codecs' three calls (codecs_module.cpp's signatures): used by
 // image_io.cpp when startCodecsHelper forked one. Each throws UsageError when the helper has
-// gone (it crashed on a file), naming the path.
+// gone, naming the path: a decoder that crashes on a file ends the helper, not the tool.
 int helperRead(const char* path, cv::Mat* out);
 int helperWrite(const char* path, const cv::Mat* img, const int* params, int count);
 int helperHaveWriter(const char* path);

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # End-to-end tests of the ewa-warp binary: success paths write valid images, every error
 # exits 2 with a one-line message and writes nothing.
-# usage: cli_test.sh PATH/TO/ewa-warp
+# usage: cli_test.sh PATH/TO/ewa-warp [PATH/TO/libewa_test_png_crash.so]
 set -u
 BIN="$1"
+CRASH="${2:-}"
 source "$(dirname "$0")/../support/checks.sh"
 
 is_png() { [ "$(head -c 8 "$1" 2>/dev/null | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
@@ -349,5 +350,12 @@ check "helper and in-process codecs: the same file" \
     cmp -s "$WORK/one/demo_ewa.png" "$WORK/batch/demo_ewa.png"
 check "no helper outlives the tool" \
     [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
+# A decoder that crashes (png_crash.cpp, preloaded) ends the helper, not the tool: exit 2, a
+# message naming the file, nothing written. (Not under AddressSanitizer, whose runtime must
+# come first among the libraries.)
+if [ -n "$CRASH" ] && ! ldd "$BIN" | grep -q libasan; then
+    LD_PRELOAD="$CRASH" expect_error "a decoder that crashes" "helper process ended" \
+        "$WORK/crash.png" "$IN" "$WORK/crash.png" --matrix "$ID" --size 64x48
+fi
 
 finish
