@@ -506,6 +506,18 @@ void checkOutputName(const std::string& path) {
         throw UsageError("cannot write '" + path + "': it names a folder, not a file");
     }
     const std::string dir = target.parent_path().empty() ? "." : target.parent_path().string();
+    // The folder, before any work: a run that would fail at its end costs nothing.
+    struct stat folder;
+    if (::stat(dir.c_str(), &folder) != 0) {
+        throw UsageError("cannot write '" + path + "': its folder '" + dir + "' " +
+                         (errno == ENOENT ? std::string("does not exist") : std::strerror(errno)));
+    }
+    if (!S_ISDIR(folder.st_mode)) {
+        throw UsageError("cannot write '" + path + "': '" + dir + "' is not a folder");
+    }
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+        throw UsageError("cannot write '" + path + "': its folder '" + dir + "' is not writable");
+    }
     const long name_max = ::pathconf(dir.c_str(), _PC_NAME_MAX);
     const long limit = name_max > 0 ? name_max : NAME_MAX;
     if (static_cast<long>(name.size()) > limit) {

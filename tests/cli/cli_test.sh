@@ -84,6 +84,11 @@ expect_error "corrupt input" "cannot read" "$O" "$WORK/corrupt.png" "$O" --matri
 expect_error "unknown extension" "no image encoder" "$WORK/out.xyz" "$IN" "$WORK/out.xyz" \
     --matrix "$ID"
 expect_error "unwritable" "cannot write" "" "$IN" "/nonexistent-dir/out.png" --matrix "$ID"
+# The output's folder is checked before any work (no homography fitted, nothing printed).
+expect_error "output folder missing" "folder '/nonexistent-dir' does not exist" "" "$IN" \
+    "/nonexistent-dir/out.png" --points "0,0 0,0 90,0 90,0 90,60 90,60 0,60 0,60"
+[ -s "$WORK/out.txt" ] && bad "output folder missing: work before the error: $(cat "$WORK/out.txt")"
+expect_error "output folder a file" "is not a folder" "" "$IN" "$IN/out.png" --matrix "$ID"
 expect_error "one file" "expected INPUT and OUTPUT" "" "$IN" --matrix "$ID"
 
 # Runtime: no OpenCL platform at all, and an EWA_DEVICE that matches nothing.
