@@ -12,4 +12,4 @@ target_link_libraries(ewa_splat_bench PRIVATE ewa ewa_scenes benchmark::benchmar
 # The codecs module's load, read and write alone (bench/run_many.sh): no OpenCL, no imgcodecs
 # linked.
 add_executable(ewa_codecs_floor codecs_floor.cpp)
-target_link_libraries(ewa_codecs_floor PRIVATE ewa_cli_options ${CMAKE_DL_LIBS})
+target_link_libraries(ewa_codecs_floor PRIVATE ewa_cli_options)

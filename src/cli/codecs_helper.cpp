@@ -80,21 +80,8 @@ int threadCount() {
 // The helper: opens the module (its libraries' load is the point), then serves requests until
 // the tool's end closes (the tool exited), and ends without running any destructor.
 [[noreturn]] void serve(int fd) {
-    std::string error;
-    void* module = openModule("libewa_imgcodecs.so", &error);
-    int (*read)(const char*, cv::Mat*) = nullptr;
-    int (*write)(const char*, const cv::Mat*, const int*, int) = nullptr;
-    int (*have_writer)(const char*) = nullptr;
-    if (module) {
-        read = reinterpret_cast<decltype(read)>(::dlsym(module, "ewa_codecs_read"));
-        write = reinterpret_cast<decltype(write)>(::dlsym(module, "ewa_codecs_write"));
-        have_writer =
-            reinterpret_cast<decltype(have_writer)>(::dlsym(module, "ewa_codecs_have_writer"));
-        if (!read || !write || !have_writer) error = "its entry points are missing";
-    }
-    const std::string problem = read && write && have_writer
-                                    ? ""
-                                    : moduleProblem("image support", "libewa_imgcodecs.so", error);
+    Codecs codecs;
+    const std::string problem = openCodecs(&codecs);
     for (;;) {
         Request q;
         if (!readAll(fd, &q, sizeof(q)) || q.path_len < 0 || q.count < 0 || q.bytes < 0) break;
@@ -122,7 +109,7 @@ int threadCount() {
         }
         if (q.op == kRead) {
             cv::Mat m;
-            r.ok = read(path.c_str(), &m);
+            r.ok = codecs.read(path.c_str(), &m);
             if (r.ok && !m.isContinuous()) m = m.clone();
             if (r.ok) {
                 r.rows = m.rows;
@@ -136,8 +123,8 @@ int threadCount() {
             }
             continue;
         }
-        r.ok = q.op == kWrite ? write(path.c_str(), &img, params.data(), q.count)
-                              : have_writer(path.c_str());
+        r.ok = q.op == kWrite ? codecs.write(path.c_str(), &img, params.data(), q.count)
+                              : codecs.have_writer(path.c_str());
         if (!writeAll(fd, &r, sizeof(r))) break;
     }
     std::_Exit(0);
@@ -182,6 +169,19 @@ int call(int32_t op, const char* path, const int* params, int count, const cv::M
 }
 
 }  // namespace
+
+std::string openCodecs(Codecs* c) {
+    std::string error;
+    if (void* handle = openModule("libewa_imgcodecs.so", &error)) {
+        c->read = reinterpret_cast<decltype(c->read)>(::dlsym(handle, "ewa_codecs_read"));
+        c->write = reinterpret_cast<decltype(c->write)>(::dlsym(handle, "ewa_codecs_write"));
+        c->have_writer =
+            reinterpret_cast<decltype(c->have_writer)>(::dlsym(handle, "ewa_codecs_have_writer"));
+        if (c->read && c->write && c->have_writer) return "";
+        error = "its entry points are missing";
+    }
+    return moduleProblem("image support", "libewa_imgcodecs.so", error);
+}
 
 void allowCodecsHelper() { g_allowed = true; }
 

@@ -10,14 +10,26 @@
 
 namespace ewa_cli {
 
+// OpenCV's imgcodecs behind libewa_imgcodecs.so's three entry points (codecs_module.cpp).
+struct Codecs {
+    int (*read)(const char*, cv::Mat*) = nullptr;
+    int (*write)(const char*, const cv::Mat*, const int*, int) = nullptr;
+    int (*have_writer)(const char*) = nullptr;
+};
+
+// Opens the module in this process (openModule) and fills *c: returns "" when it did, else
+// what the tool says of it (moduleProblem).
+std::string openCodecs(Codecs* c);
+
 // Lets startCodecsHelper fork: only ewa-warp's main() calls it, so a program that runs the
 // tool's functions in-process (a fuzz target, a test) never forks.
 void allowCodecsHelper();
 
 // Forks the helper, which starts loading libewa_imgcodecs.so at once; from then on the image
-// functions (image_io.hpp) run their codecs there. Does nothing (the codecs then load in this
-// process at their first use) unless allowed, when the codecs are already loaded here, when
-// this process has a second thread (fork copies only the caller's), or when the fork fails.
+// functions (image_io.hpp) run their codecs there. Call it before the run's first image is
+// read or written. Does nothing (the codecs then load in this process at their first use)
+// unless allowed, when this process has a second thread (fork copies only the caller's), or
+// when the fork fails.
 void startCodecsHelper();
 
 // Ends the helper, if one runs, and reaps it (no process outlives the tool): ewa-warp's

@@ -1,6 +1,5 @@
 #include "image_io.hpp"
 
-#include <dlfcn.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -20,7 +19,6 @@
 #include <opencv2/imgcodecs.hpp>  // its constants only: the codecs are in the module
 
 #include "codecs_helper.hpp"
-#include "modules.hpp"
 #include "options.hpp"
 
 namespace ewa_cli {
@@ -35,33 +33,16 @@ std::string lowerExtension(const std::string& path) {
 
 namespace {
 
-// OpenCV's imgcodecs, through libewa_imgcodecs.so (codecs_module.cpp), opened at the first
-// image read or written.
-struct Codecs {
-    int (*read)(const char*, cv::Mat*) = nullptr;
-    int (*write)(const char*, const cv::Mat*, const int*, int) = nullptr;
-    int (*have_writer)(const char*) = nullptr;
-};
-
+// OpenCV's imgcodecs: in the helper process when the run started one (codecs_helper.hpp),
+// else libewa_imgcodecs.so opened in this one at the first image read or written.
 const Codecs& codecs() {
-    // In the helper process when the run started one (codecs_helper.hpp).
     static const Codecs helper{helperRead, helperWrite, helperHaveWriter};
     if (codecsInHelper()) return helper;
     static Codecs c;
     static std::once_flag once;
-    static std::string error;
-    std::call_once(once, [] {
-        void* handle = openModule("libewa_imgcodecs.so", &error);
-        if (!handle) return;
-        c.read = reinterpret_cast<decltype(c.read)>(::dlsym(handle, "ewa_codecs_read"));
-        c.write = reinterpret_cast<decltype(c.write)>(::dlsym(handle, "ewa_codecs_write"));
-        c.have_writer =
-            reinterpret_cast<decltype(c.have_writer)>(::dlsym(handle, "ewa_codecs_have_writer"));
-        if (!c.read || !c.write || !c.have_writer) error = "its entry points are missing";
-    });
-    if (!c.read || !c.write || !c.have_writer) {
-        throw UsageError(moduleProblem("image support", "libewa_imgcodecs.so", error));
-    }
+    static std::string problem;
+    std::call_once(once, [] { problem = openCodecs(&c); });
+    if (!problem.empty()) throw UsageError(problem);
     return c;
 }
 
@@ -509,8 +490,9 @@ void checkOutputName(const std::string& path) {
     // The folder, before any work: a run that would fail at its end costs nothing.
     struct stat folder;
     if (::stat(dir.c_str(), &folder) != 0) {
+        const int err = errno;
         throw UsageError("cannot write '" + path + "': its folder '" + dir + "' " +
-                         (errno == ENOENT ? std::string("does not exist") : std::strerror(errno)));
+                         (err == ENOENT ? std::string("does not exist") : std::strerror(err)));
     }
     if (!S_ISDIR(folder.st_mode)) {
         throw UsageError("cannot write '" + path + "': '" + dir + "' is not a folder");
