@@ -4,17 +4,22 @@
 #include <dirent.h>
 #include <dlfcn.h>
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
+#include <new>
 #include <vector>
 
 #include "modules.hpp"
@@ -26,22 +31,36 @@ namespace {
 
 enum Op : int32_t { kRead = 1, kWrite = 2, kHaveWriter = 3 };
 
+// Reply::ok besides the codec call's own result.
+constexpr int32_t kModuleProblem = -1;  // the module did not open: `bytes` of message follow
+constexpr int32_t kCrashed = -2;        // the worker died on the request: `rows` holds the signal
+
 // A request: then the path, `count` ints of parameters and (a write) `bytes` of pixels.
 struct Request {
+    int64_t seq;  // 1, 2, ...: the reply carries it back
     int32_t op, path_len, count, rows, cols, type;
     int64_t bytes;
 };
-// A reply: ok (1, 0, or -1: the module did not open, `bytes` of message follow), then (a read
-// that worked) `bytes` of pixels.
+// A reply: ok (the call's result, kModuleProblem or kCrashed), then (a read that worked)
+// `bytes` of pixels.
 struct Reply {
+    int64_t seq;
     int32_t ok, rows, cols, type;
     int64_t bytes;
 };
 
+// The tool's side of one helper (a supervisor and its worker).
+struct Channel {
+    int fd = -1;  // the tool's end of the socket once the helper runs; -2 once it has ended
+    pid_t pid = -1;
+    int64_t seq = 0;
+    std::mutex mutex;  // one request at a time
+};
+// One helper, or (a batch) two: the second encodes while the first decodes, as a batch's
+// writer and reader threads ask.
+Channel g_channels[2];
 bool g_allowed = false;
-int g_fd = -1;  // the tool's end of the socket, once the helper runs
-pid_t g_pid = -1;
-std::mutex g_mutex;
+bool g_running = false;
 
 bool readAll(int fd, void* data, size_t n) {
     auto* p = static_cast<char*>(data);
@@ -77,9 +96,13 @@ int threadCount() {
     return n;
 }
 
-// The helper: opens the module (its libraries' load is the point), then serves requests until
+// The request a worker is on, in memory the supervisor shares: its seq from when the request
+// is read whole until its reply is sent, -seq while the reply is being sent, 0 in between.
+using InFlight = std::atomic<int64_t>;
+
+// A worker: opens the module (its libraries' load is the point) and serves requests until
 // the tool's end closes (the tool exited), and ends without running any destructor.
-[[noreturn]] void serve(int fd) {
+[[noreturn]] void serve(int fd, InFlight* in_flight) {
     Codecs codecs;
     const std::string problem = openCodecs(&codecs);
     for (;;) {
@@ -99,16 +122,14 @@ int threadCount() {
                 break;
             }
         }
+        in_flight->store(q.seq);
         Reply r{};
+        r.seq = q.seq;
+        cv::Mat m;
         if (!problem.empty()) {
-            r.ok = -1;
+            r.ok = kModuleProblem;
             r.bytes = static_cast<int64_t>(problem.size());
-            if (!writeAll(fd, &r, sizeof(r)) || !writeAll(fd, problem.data(), problem.size()))
-                break;
-            continue;
-        }
-        if (q.op == kRead) {
-            cv::Mat m;
+        } else if (q.op == kRead) {
             r.ok = codecs.read(path.c_str(), &m);
             if (r.ok && !m.isContinuous()) m = m.clone();
             if (r.ok) {
@@ -117,28 +138,77 @@ int threadCount() {
                 r.type = m.type();
                 r.bytes = static_cast<int64_t>(m.total() * m.elemSize());
             }
-            if (!writeAll(fd, &r, sizeof(r)) ||
-                (r.ok && !writeAll(fd, m.data, static_cast<size_t>(r.bytes)))) {
-                break;
-            }
-            continue;
+        } else {
+            r.ok = q.op == kWrite ? codecs.write(path.c_str(), &img, params.data(), q.count)
+                                  : codecs.have_writer(path.c_str());
         }
-        r.ok = q.op == kWrite ? codecs.write(path.c_str(), &img, params.data(), q.count)
-                              : codecs.have_writer(path.c_str());
-        if (!writeAll(fd, &r, sizeof(r))) break;
+        in_flight->store(-q.seq);
+        const bool sent =
+            writeAll(fd, &r, sizeof(r)) &&
+            (r.ok != kModuleProblem || writeAll(fd, problem.data(), problem.size())) &&
+            (!(q.op == kRead && r.ok > 0) || writeAll(fd, m.data, static_cast<size_t>(r.bytes)));
+        in_flight->store(0);
+        if (!sent) break;
     }
     std::_Exit(0);
 }
 
-// One request and its reply; the pixels of a read into *out. Throws UsageError when the
-// helper has gone, or with the module's problem when it did not open there.
-int call(int32_t op, const char* path, const int* params, int count, const cv::Mat* img,
-         cv::Mat* out) {
-    std::lock_guard<std::mutex> lock(g_mutex);
+// The helper: a supervisor that forks a worker, which opens the module and serves the
+// requests (serve). A worker that dies on a request (a decoder or encoder crashed on a file)
+// is answered for (kCrashed) and replaced by a fresh one, which opens the module again: the
+// crash costs that request, not the run. The supervisor never
+// opens the module (a worker forked from it after would fault its pages in again, ~20 ms of
+// a small image's run). Ends when a worker ends on its own.
+[[noreturn]] void supervise(int fd) {
+    void* shared = ::mmap(nullptr, sizeof(InFlight), PROT_READ | PROT_WRITE,
+                          MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    auto* in_flight = shared == MAP_FAILED ? nullptr : new (shared) InFlight(0);
+    const pid_t self = ::getpid();
+    for (;;) {
+        const pid_t worker = in_flight ? ::fork() : -1;
+        if (worker <= 0) {  // the worker, or (no fork, no shared word) this process, alone
+            if (worker == 0) {
+                ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+                if (::getppid() != self) std::_Exit(0);
+                const rlimit no_core{0, 0};  // a crash on a hostile file leaves no core behind
+                ::setrlimit(RLIMIT_CORE, &no_core);
+            }
+            InFlight own{0};
+            serve(fd, in_flight ? in_flight : &own);
+        }
+        int status = 0;
+        while (::waitpid(worker, &status, 0) < 0) {
+            if (errno != EINTR) std::_Exit(0);
+        }
+        if (!WIFSIGNALED(status)) std::_Exit(0);  // the tool's end closed
+        const int64_t seq = in_flight->exchange(0);
+        // Died while sending its reply: the stream holds part of it, and only the tool's
+        // seeing the helper end keeps the two sides in step.
+        if (seq < 0) std::_Exit(0);
+        if (seq > 0) {
+            Reply r{};
+            r.seq = seq;
+            r.ok = kCrashed;
+            r.rows = WTERMSIG(status);
+            if (!writeAll(fd, &r, sizeof(r))) std::_Exit(0);
+        }
+    }
+}
+
+// One request to channel c and its reply; the pixels of a read into *out. Throws
+// CodecsCrashed when the decoder or encoder crashed on it or the helper has gone, UsageError
+// with the module's problem when it did not open there. The caller holds c.mutex.
+int request(Channel& c, int32_t op, const char* path, const int* params, int count,
+            const cv::Mat* img, cv::Mat* out) {
+    const char* codec = op == kWrite ? "encoder" : "decoder";
+    if (c.fd < 0) {
+        throw CodecsCrashed("the image codecs' helper process ended on an earlier file");
+    }
     const std::string p(path);
     cv::Mat pixels;
     if (img) pixels = img->isContinuous() ? *img : img->clone();
-    Request q{op,
+    Request q{++c.seq,
+              op,
               static_cast<int32_t>(p.size()),
               count,
               pixels.rows,
@@ -146,26 +216,79 @@ int call(int32_t op, const char* path, const int* params, int count, const cv::M
               img ? pixels.type() : 0,
               static_cast<int64_t>(pixels.total() * pixels.elemSize())};
     Reply r{};
-    bool ok = writeAll(g_fd, &q, sizeof(q)) && writeAll(g_fd, p.data(), p.size()) &&
-              writeAll(g_fd, params, static_cast<size_t>(count) * sizeof(int)) &&
-              (!img || writeAll(g_fd, pixels.data, static_cast<size_t>(q.bytes))) &&
-              readAll(g_fd, &r, sizeof(r));
-    if (ok && r.ok < 0) {
+    bool ok = writeAll(c.fd, &q, sizeof(q)) && writeAll(c.fd, p.data(), p.size()) &&
+              writeAll(c.fd, params, static_cast<size_t>(count) * sizeof(int)) &&
+              (!img || writeAll(c.fd, pixels.data, static_cast<size_t>(q.bytes))) &&
+              readAll(c.fd, &r, sizeof(r)) && r.seq == q.seq;
+    if (ok && r.ok == kCrashed) {
+        const char* name = ::strsignal(r.rows);
+        throw CodecsCrashed(std::string("the image ") + codec + " crashed on it (signal " +
+                            std::to_string(r.rows) + (name ? std::string(", ") + name : "") + ")");
+    }
+    if (ok && r.ok == kModuleProblem) {
         std::string problem(static_cast<size_t>(std::max<int64_t>(r.bytes, 0)), '\0');
-        if (readAll(g_fd, problem.data(), problem.size())) throw UsageError(problem);
+        if (readAll(c.fd, problem.data(), problem.size())) throw UsageError(problem);
         ok = false;
     }
-    if (ok && op == kRead && r.ok) {
+    if (ok && op == kRead && r.ok > 0) {
         out->create(r.rows, r.cols, r.type);
         ok = static_cast<int64_t>(out->total() * out->elemSize()) == r.bytes &&
-             readAll(g_fd, out->data, static_cast<size_t>(r.bytes));
+             readAll(c.fd, out->data, static_cast<size_t>(r.bytes));
     }
     if (!ok) {
-        throw UsageError(std::string(op == kRead ? "cannot read image '" : "cannot write '") +
-                         path + "': the image codecs' helper process ended (its decoder or " +
-                         "encoder crashed)");
+        ::close(c.fd);
+        c.fd = -2;  // later requests say so at once
+        throw CodecsCrashed(std::string("the image codecs' helper process ended (its ") + codec +
+                            " crashed)");
     }
     return r.ok;
+}
+
+// A request to its helper: a write to the second when it runs, everything else to the first.
+int call(int32_t op, const char* path, const int* params, int count, const cv::Mat* img,
+         cv::Mat* out) {
+    Channel& c = op == kWrite && g_channels[1].fd != -1 ? g_channels[1] : g_channels[0];
+    std::lock_guard<std::mutex> lock(c.mutex);
+    return request(c, op, path, params, count, img, out);
+}
+
+// Forks one helper (startCodecsHelper) into c; false when it could not.
+bool startChannel(Channel& c) {
+    int sv[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) return false;
+    // Pixels cross in large writes: a few context switches per image, not one per 200 KB.
+    for (int fd : sv) {
+        const int bytes = 4 << 20;
+        ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &bytes, sizeof(bytes));
+        ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &bytes, sizeof(bytes));
+    }
+    const pid_t parent = ::getpid();
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+        ::close(sv[0]);
+        ::close(sv[1]);
+        return false;
+    }
+    if (pid == 0) {
+        // The helper ends with the tool: when its socket closes, or (killed) by this signal.
+        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (::getppid() != parent) std::_Exit(0);
+        ::setpgid(0, 0);  // a group of its own and its workers', which the tool ends together
+        // Only its socket stays open: the tool's standard streams and files (the other
+        // helper's socket among them) are not held (a pipe from the tool ends when the tool
+        // does), and the decoders' own warnings go nowhere (the tool reports what failed).
+        const int sock = ::fcntl(sv[1], F_DUPFD, 3);  // above the standard streams
+        const int null = ::open("/dev/null", O_RDWR);
+        for (int fd = 0; fd <= 2; ++fd) ::dup2(null, fd);
+        ::dup2(sock, 3);
+        ::close_range(4, ~0U, 0);
+        supervise(3);
+    }
+    ::setpgid(pid, pid);  // also here: the group exists before the tool may end it
+    ::close(sv[1]);
+    c.fd = sv[0];
+    c.pid = pid;
+    return true;
 }
 
 }  // namespace
@@ -185,48 +308,37 @@ std::string openCodecs(Codecs* c) {
 
 void allowCodecsHelper() { g_allowed = true; }
 
-bool codecsInHelper() { return g_fd >= 0; }
+bool codecsInHelper() { return g_running; }
 
-void startCodecsHelper() {
-    if (!g_allowed || g_fd >= 0 || threadCount() != 1) return;
-    int sv[2];
-    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) return;
-    const pid_t parent = ::getpid();
-    const pid_t pid = ::fork();
-    if (pid < 0) {
-        ::close(sv[0]);
-        ::close(sv[1]);
-        return;
-    }
-    if (pid == 0) {
-        // The helper ends with the tool: when its socket closes, or (killed) by this signal.
-        ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (::getppid() != parent) std::_Exit(0);
-        // Only its socket stays open: the tool's standard streams and files are not held
-        // (a pipe from the tool ends when the tool does), and the decoders' own warnings go
-        // nowhere (the tool reports what failed).
-        const int sock = ::fcntl(sv[1], F_DUPFD, 3);  // above the standard streams
-        const int null = ::open("/dev/null", O_RDWR);
-        for (int fd = 0; fd <= 2; ++fd) ::dup2(null, fd);
-        ::dup2(sock, 3);
-        ::close_range(4, ~0U, 0);
-        serve(3);
-    }
-    ::close(sv[1]);
-    g_fd = sv[0];
-    g_pid = pid;
+void startCodecsHelper(int helpers) {
+    if (!g_allowed || g_running || threadCount() != 1) return;
+    // A supervisor's worker is reparented to this process when the supervisor dies, so that
+    // finishCodecsHelper reaps it too.
+    ::prctl(PR_SET_CHILD_SUBREAPER, 1);
+    g_running = startChannel(g_channels[0]);
+    if (g_running && helpers > 1) startChannel(g_channels[1]);
 }
 
 void finishCodecsHelper() {
-    if (g_fd < 0) return;
-    std::lock_guard<std::mutex> lock(g_mutex);
-    // Every request has had its reply (each waits for it), so the helper holds no work: it
-    // is killed rather than left to finish loading the codecs after an early error.
-    ::kill(g_pid, SIGKILL);
-    while (::waitpid(g_pid, nullptr, 0) < 0 && errno == EINTR) {
+    for (Channel& c : g_channels) {
+        if (c.pid < 0) continue;
+        std::lock_guard<std::mutex> lock(c.mutex);
+        // Every request has had its reply (each waits for it), so the helper holds no work:
+        // it is killed rather than left to finish loading the codecs after an early error.
+        ::kill(-c.pid, SIGKILL);  // the supervisor and its worker
+        ::kill(c.pid, SIGKILL);
+        while (::waitpid(c.pid, nullptr, 0) < 0 && errno == EINTR) {
+        }
+        // Its worker, reparented to this process by then.
+        for (;;) {
+            if (::waitpid(-c.pid, nullptr, 0) > 0) continue;
+            if (errno != EINTR) break;
+        }
+        if (c.fd >= 0) ::close(c.fd);
+        c.fd = -1;
+        c.pid = -1;
     }
-    ::close(g_fd);
-    g_fd = -1;
+    g_running = false;
 }
 
 int helperRead(const char* path, cv::Mat* out) {

@@ -1,11 +1,15 @@
-// OpenCV's image codecs in a helper process, so that a small image's run loads them beside
-// OpenCL instead of after it (docs/design.md, section 6). The dynamic loader loads one library
-// at a time per process: in one process the codecs' ~140 libraries (~120 ms here) wait for
-// PoCL's and LLVM's. A process forked at the start loads them at the same time, decodes the
-// input and encodes the outputs; the tool sends it paths and pixels over a socket.
+// OpenCV's image codecs in a helper process, for two reasons (docs/design.md, section 6):
+// - A small image's run loads them beside OpenCL instead of after it. The dynamic loader loads
+//   one library at a time per process: in one process the codecs' ~140 libraries (~120 ms
+//   here) wait for PoCL's and LLVM's. A process forked at the start loads them at the same
+//   time, decodes the inputs and encodes the outputs; the tool sends it paths and pixels over
+//   a socket.
+// - A decoder or encoder that crashes on a hostile file ends a worker process of the helper,
+//   not the tool: that file fails with a message, and a batch goes on with the next.
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <stdexcept>
 #include <string>
 
 namespace ewa_cli {
@@ -15,6 +19,12 @@ struct Codecs {
     int (*read)(const char*, cv::Mat*) = nullptr;
     int (*write)(const char*, const cv::Mat*, const int*, int) = nullptr;
     int (*have_writer)(const char*) = nullptr;
+};
+
+// A codec call the helper could not answer: the decoder or encoder crashed on that file, or
+// the helper has ended. what() says which, without the path (the caller names the file).
+struct CodecsCrashed : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 // Opens the module in this process (openModule) and fills *c: returns "" when it did, else
@@ -29,16 +39,20 @@ void allowCodecsHelper();
 // functions (image_io.hpp) run their codecs there. Call it before the run's first image is
 // read or written. Does nothing (the codecs then load in this process at their first use)
 // unless allowed, when this process has a second thread (fork copies only the caller's), or
-// when the fork fails.
-void startCodecsHelper();
+// when the fork fails. The helper is a supervisor that forks a worker, which loads the
+// codecs, and a fresh one each time a worker dies on a request. helpers = 2 (a batch) forks a
+// second helper, which does the encoding, so that the batch's reader and writer threads
+// decode and encode at once.
+void startCodecsHelper(int helpers = 1);
 
 // Ends the helper, if one runs, and reaps it (no process outlives the tool): ewa-warp's
 // main() calls it before exiting, when every output is in place.
 void finishCodecsHelper();
 
 // The helper's side of the codecs' three calls (codecs_module.cpp's signatures): used by
-// image_io.cpp when startCodecsHelper forked one. Each throws UsageError when the helper has
-// gone, naming the path: a decoder that crashes on a file ends the helper, not the tool.
+// image_io.cpp when startCodecsHelper forked one. Each throws CodecsCrashed when the decoder
+// or encoder crashed on that file (the next call goes to a fresh worker) or the helper has
+// gone, UsageError when the module did not open there.
 int helperRead(const char* path, cv::Mat* out);
 int helperWrite(const char* path, const cv::Mat* img, const int* params, int count);
 int helperHaveWriter(const char* path);

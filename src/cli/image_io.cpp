@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>  // its constants only: the codecs are in the module
 
@@ -358,7 +359,27 @@ FILE* toolStderr() {
     return stream;
 }
 
-bool haveImageWriter(const std::string& path) { return codecs().have_writer(path.c_str()) != 0; }
+bool haveImageWriter(const std::string& path) {
+    // OpenCV chooses the encoder by the extension alone: asked once per extension (a batch's
+    // writer would otherwise wait for the helper's decoding of the next file to ask).
+    static std::mutex mutex;
+    static std::map<std::string, bool> known;
+    const std::string ext = lowerExtension(path);
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        auto it = known.find(ext);
+        if (it != known.end()) return it->second;
+    }
+    bool have = false;
+    try {
+        have = codecs().have_writer(path.c_str()) != 0;
+    } catch (const CodecsCrashed& e) {
+        throw UsageError("cannot write '" + path + "': " + e.what());
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    known[ext] = have;
+    return have;
+}
 
 cv::Mat readImage(const std::string& path) {
     struct stat st;
@@ -395,7 +416,11 @@ cv::Mat readImage(const std::string& path) {
     cv::Mat src;
     {
         QuietStderr quiet;  // the decoders' own warnings: our message replaces them
-        c.read(path.c_str(), &src);
+        try {
+            c.read(path.c_str(), &src);
+        } catch (const CodecsCrashed& e) {
+            throw UsageError("cannot read image '" + path + "': " + e.what());
+        }
     }
     if (src.empty()) {
         throw UsageError("cannot read image '" + path + "': not an image OpenCV can decode");
@@ -583,7 +608,13 @@ void AtomicWriter::add(const std::string& path, const cv::Mat& img) {
     bool ok = false;
     {
         QuietStderr quiet;
-        ok = c.write(temporary.c_str(), &img, params.data(), static_cast<int>(params.size())) != 0;
+        try {
+            ok = c.write(temporary.c_str(), &img, params.data(), static_cast<int>(params.size())) !=
+                 0;
+        } catch (const CodecsCrashed& e) {
+            discard();
+            throw UsageError("cannot write '" + path + "': " + e.what());
+        }
     }
     if (!ok) {
         discard();

@@ -127,9 +127,8 @@ int runWarp(ewa_cli::Options o) {
         (o.size.empty() || ewa_cli::pixelCount(o.size) < kProgressPixels) &&
         ewa_cli::declaredImage(o.input, &declared_size, &declared_type) &&
         ewa_cli::pixelCount(declared_size) < kProgressPixels) {
-        // The codecs load in a helper process beside OpenCL's libraries (no thread yet: the
-        // fork copies this one alone); without it, they wait until OpenCL's are in.
-        ewa_cli::startCodecsHelper();
+        // With the codecs in their helper process, OpenCL's libraries load beside them;
+        // without it, the codecs wait until OpenCL's are in.
         try {
             early.emplace(o, declared_size, declared_type);
             if (!ewa_cli::codecsInHelper()) early->waitForRuntime();
@@ -231,11 +230,15 @@ int runTool(const std::vector<std::string>& args) {
         }
         if (!o.device.empty()) setenv("EWA_DEVICE", o.device.c_str(), 1);  // before any OpenCL
         ewa_cli::setInputPixelBudget(o.max_input_pixels);                  // before any read
+        const bool video = o.out_dir.empty() && !o.demo &&
+                           (ewa_cli::isVideoPath(o.input) || ewa_cli::isVideoPath(o.output));
+        // Images go through the codecs' helper process (codecs_helper.hpp): forked now, before
+        // the run's first thread, it loads them beside OpenCL, and a decoder that crashes on a
+        // file costs that file.
+        if (!video) ewa_cli::startCodecsHelper(o.out_dir.empty() ? 1 : 2);
         if (o.demo) return ewa_cli::runDemo(o);
         if (!o.out_dir.empty()) return ewa_cli::runBatch(o);
-        if (ewa_cli::isVideoPath(o.input) || ewa_cli::isVideoPath(o.output)) {
-            return ewa_cli::runVideo(o);
-        }
+        if (video) return ewa_cli::runVideo(o);
         return runWarp(o);
     } catch (const ewa_cli::UsageError& e) {
         std::fprintf(ewa_cli::toolStderr(), "ewa-warp: %s\n", e.what());

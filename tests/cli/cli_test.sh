@@ -341,26 +341,44 @@ expect_error "alpha on rgb" "4-channel" "$O" "$IN" "$O" --matrix "$ID" --alpha p
 expect_error "forward filter" "Gaussian" "$O" "$IN" "$O" --matrix "$ID" --mode forward --filter robidoux
 expect_error "forward linear" "for the gather" "$O" "$IN" "$O" --matrix "$ID" --mode forward --linear
 
-# A small image's codecs run in a helper process the tool forks (src/cli/codecs_helper.*); a
-# batch loads them in the tool's own process. The same file either way, and no helper
-# outlives the tool (run through a link of its own name, to find its processes; the
-# pattern does not match the grep's own command line).
+# The codecs run in a helper process the tool forks (src/cli/codecs_helper.*), for one image
+# as for a batch: the same file either way, and no helper or worker of it outlives the tool
+# (run through a link of its own name, to find its processes; the pattern does not match the
+# grep's own command line).
 ln -s "$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")" "$WORK/ewa-warp-own"
 mkdir -p "$WORK/one" "$WORK/batch"
 check "helper: a small image's run" "$WORK/ewa-warp-own" "$IN" "$WORK/one/demo_ewa.png" \
     --matrix "$PERSP" --size 320x200 --quiet
-check "in-process codecs: a batch" "$BIN" "$IN" --out-dir "$WORK/batch" --matrix "$PERSP" \
+check "helper: a batch" "$WORK/ewa-warp-own" "$IN" --out-dir "$WORK/batch" --matrix "$PERSP" \
     --size 320x200 --quiet
-check "helper and in-process codecs: the same file" \
+check "helper: one image and a batch, the same file" \
     cmp -s "$WORK/one/demo_ewa.png" "$WORK/batch/demo_ewa.png"
 check "no helper outlives the tool" \
     [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
-# A decoder that crashes (png_crash.cpp, preloaded) ends the helper, not the tool: exit 2, a
-# message naming the file, nothing written. (Not under AddressSanitizer, whose runtime must
-# come first among the libraries.)
+# A decoder that crashes (png_crash.cpp, preloaded: every PNG's decoding aborts) ends a worker
+# of the helper, not the tool. One image: exit 2, a message naming the file and the signal,
+# nothing written. A batch (BMP, PNG, BMP): the PNG fails on its own line, the next file is
+# served by a fresh worker. (Not under AddressSanitizer, whose runtime must come first among
+# the libraries.)
 if [ -n "$CRASH" ] && ! ldd "$BIN" | grep -q libasan; then
-    LD_PRELOAD="$CRASH" expect_error "a decoder that crashes" "helper process ended" \
+    LD_PRELOAD="$CRASH" expect_error "a decoder that crashes" "decoder crashed on it (signal 6" \
         "$WORK/crash.png" "$IN" "$WORK/crash.png" --matrix "$ID" --size 64x48
+    mkdir -p "$WORK/crash_in" "$WORK/crash_out"
+    "$BIN" "$IN" "$WORK/crash_in/a.bmp" --matrix "$ID" --size 64x48 --quiet
+    cp "$WORK/crash_in/a.bmp" "$WORK/crash_in/c.bmp"
+    cp "$IN" "$WORK/crash_in/b.png"
+    rc=0
+    LD_PRELOAD="$CRASH" "$WORK/ewa-warp-own" "$WORK/crash_in/a.bmp" "$WORK/crash_in/b.png" \
+        "$WORK/crash_in/c.bmp" --out-dir "$WORK/crash_out" --matrix "$ID" --quiet \
+        2>"$WORK/crash_err.txt" || rc=$?
+    check "batch, a decoder that crashes: exit 2" [ "$rc" -eq 2 ]
+    check "batch, a decoder that crashes: the file before and after written" \
+        [ -s "$WORK/crash_out/a.bmp" -a -s "$WORK/crash_out/c.bmp" ]
+    check "batch, a decoder that crashes: nothing for it" [ ! -e "$WORK/crash_out/b.png" ]
+    check "batch, a decoder that crashes: reported" \
+        grep -q "b.png: cannot read image .*decoder crashed on it" "$WORK/crash_err.txt"
+    check "batch, a decoder that crashes: no worker outlives the tool" \
+        [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
 fi
 
 finish
