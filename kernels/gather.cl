@@ -1335,13 +1335,19 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     return columns & (hy < 2.f) & (*y0 >= 0) & (convert_float8(*y0) + 3.f < r);
 }
 
+// How far below zero, relative to its terms, p2 is where every lane is taken as beyond the
+// horizon at once (ewa_gather_lanes): ~100x float's rounding error in it, so ewa_gather_pixel's
+// double-precision map agrees.
+#define EWA_SKY_MARGIN 1e-3f
+
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
-// the per-pixel set-up (map, variance, anisotropy clamp, level choice, the level's ellipse)
-// as vectors, one pixel per lane, then each pixel whose ellipse fits a 4 x 4 window of its
-// level filtered there (ewa_filter_window4), or four columns of it (ewa_filter_tall4); the
-// others by the line path on their level, and any pixel near a case the set-up leaves out
-// (far positions, the horizon, past the top level) by ewa_gather_pixel. The Gaussian filters
-// one level (EWA_BLENDS_LEVELS): nothing here blends.
+// eight lanes far beyond the horizon take the border value at once; otherwise the per-pixel set-up
+// (map, variance, anisotropy clamp, level choice, the level's ellipse) as vectors, one pixel per
+// lane, then each pixel whose ellipse fits a 4 x 4 window of its level filtered there
+// (ewa_filter_window4), or four columns of it (ewa_filter_tall4); the others by the line path on
+// their level, and any pixel near a case the set-up leaves out (far positions, the horizon, past
+// the top level) by ewa_gather_pixel. The Gaussian filters one level (EWA_BLENDS_LEVELS): nothing
+// here blends.
 inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                              __global const float2* map, __global int* texel_counts,
                              const ewa_gather_args* args, __global const float* table, int x0,
@@ -1351,7 +1357,23 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float y = (float)(args->dst_y0 + band_y);
     // The map and its Jacobian (ewa_projective_map).
     float8 p2 = N[6] * x + N[7] * y + N[8];
-    int8 ok = p2 > EWA_HORIZON_EPS * (fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]));
+    float8 p2_scale = fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]);
+    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
+#if !COUNT_TEXELS
+    // Every lane far beyond the horizon (the sky of a ground plane): no source point, in
+    // float or in ewa_gather_pixel's double (p2 is negative by far more than float's error
+    // in it), so the border value (TRANSPARENT: dst as it is), without the set-up.
+    if (all(p2 < -EWA_SKY_MARGIN * p2_scale)) {
+#if BORDER != EWA_BORDER_TRANSPARENT
+        float4 sky = ewa_encode_colour(vload4(0, args->border));
+        for (int l = 0; l < n; ++l) {
+            ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN, sky);
+        }
+#endif
+        return;
+    }
+#endif
+    int8 ok = p2 > EWA_HORIZON_EPS * p2_scale;
     float8 ux = (N[0] * x + N[1] * y + N[2]) / p2, uy = (N[3] * x + N[4] * y + N[5]) / p2;
     ok &= (fabs(ux) < EWA_FOLD_FROM) & (fabs(uy) < EWA_FOLD_FROM);
 #if BORDER == EWA_BORDER_TRANSPARENT
@@ -1403,7 +1425,6 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     int8 fx0, fy0, tall;
     float8 fu = fpx, fv = fpy;  // before the window's fold, for the line path
     int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0, &tall);
-    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
 #if !COUNT_TEXELS
     // An affine warp without a cross term whose eight lanes fit their windows on one row, at
     // one fraction of a texel and one or two texels apart (the identity, integer shifts,

@@ -40,40 +40,43 @@ __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_o
     for (int c = 0; c < CN; ++c) d[c] = f[c];
 }
 
-// Level L+1 from level L: the 5x5 binomial [1 4 6 4 1]/16 (separable) centred on level-L
-// texel (2x, 2y), honouring the border mode: CONSTANT taps read the border value,
-// TRANSPARENT taps are dropped and the rest renormalised. A level's texel i is stored at
-// index i + origin (its margin); the work-item ids are stored indices of level L+1.
-__kernel void ewa_pyr_down(__global const float* src, __global float* dst,
-                           const ewa_pyr_args args) {
-    int dx = get_global_id(0);
-    int dy = get_global_id(1);
-    if (dx >= args.dst_cols || dy >= args.dst_rows) return;
-    // The centre tap's stored index in level L.
-    int cx = 2 * (dx - args.dst_origin) + args.src_origin;
-    int cy = 2 * (dy - args.dst_origin) + args.src_origin;
+// The 5-tap binomial [1 4 6 4 1] / 16.
+__constant float ewa_pyr_taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16};
 
-    const float taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f / 16};
-    float4 border = vload4(0, args.border);
+// The level-L texels each row of ewa_pyr_down's EWA_PYR_OUT texels reads, and the float16
+// vectors that hold those.
+#define EWA_PYR_SPAN (2 * EWA_PYR_OUT + 3)
+#define EWA_PYR_VECS ((EWA_PYR_SPAN * CN + 15) / 16)
+
+// One level-(L+1) texel, stored index (dx, dy), from level L: the 5x5 binomial (separable)
+// centred on level-L stored texel (cx, cy), honouring the border mode where a tap lies
+// outside: CONSTANT taps read the border value, TRANSPARENT taps are dropped and the rest
+// renormalised. Inside, the columns' vertical sums first, then the row of them, as
+// ewa_pyr_down's vectors sum them, in the same order.
+inline void ewa_pyr_down_texel(__global const float* src, __global float* dst,
+                               const ewa_pyr_args* args, int dx, int dy, int cx, int cy) {
+    float4 border = vload4(0, args->border);
     float4 acc = (float4)(0.f);
     float wsum = 0.f;
-    if (cx - 2 >= 0 && cy - 2 >= 0 && cx + 2 < args.src_cols && cy + 2 < args.src_rows) {
-        // Interior: all 25 taps inside, no border logic.
-        __global const float* p = src + args.src_offset + (cy - 2) * args.src_step + (cx - 2) * CN;
-        for (int b = 0; b < 5; ++b, p += args.src_step) {
-            float4 row = (float4)(0.f);
-            for (int a = 0; a < 5; ++a) row += taps[a] * ewa_load_float(p + a * CN);
-            acc += taps[b] * row;
+    if (cx - 2 >= 0 && cy - 2 >= 0 && cx + 2 < args->src_cols && cy + 2 < args->src_rows) {
+        __global const float* p =
+            src + args->src_offset + (cy - 2) * args->src_step + (cx - 2) * CN;
+        for (int a = 0; a < 5; ++a) {
+            float4 column = (float4)(0.f);
+            for (int b = 0; b < 5; ++b) {
+                column += ewa_pyr_taps[b] * ewa_load_float(p + b * args->src_step + a * CN);
+            }
+            acc += ewa_pyr_taps[a] * column;
         }
         wsum = 1.f;
     } else {
         for (int b = 0; b < 5; ++b) {
-            int j = ewa_border_index(cy + b - 2, args.src_rows, BORDER);
+            int j = ewa_border_index(cy + b - 2, args->src_rows, BORDER);
             for (int a = 0; a < 5; ++a) {
-                float w = taps[a] * taps[b];
-                int i = ewa_border_index(cx + a - 2, args.src_cols, BORDER);
+                float w = ewa_pyr_taps[a] * ewa_pyr_taps[b];
+                int i = ewa_border_index(cx + a - 2, args->src_cols, BORDER);
                 if (i >= 0 && j >= 0) {
-                    __global const float* p = src + args.src_offset + j * args.src_step + i * CN;
+                    __global const float* p = src + args->src_offset + j * args->src_step + i * CN;
                     acc += w * ewa_load_float(p);
                     wsum += w;
                 } else if (BORDER == EWA_BORDER_CONSTANT) {
@@ -86,9 +89,61 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
     // wsum > 0: TRANSPARENT has no margins, so its centre tap lies inside level L; CONSTANT
     // weighs every tap.
     acc /= wsum;
-    __global float* d = dst + args.dst_offset + dy * args.dst_step + dx * CN;
+    __global float* d = dst + args->dst_offset + dy * args->dst_step + dx * CN;
     d[0] = acc.x;
     if (CN > 1) d[1] = acc.y;
     if (CN > 2) d[2] = acc.z;
     if (CN > 3) d[3] = acc.w;
+}
+
+// Level L+1 from level L (ewa_pyr_down_texel), EWA_PYR_OUT consecutive texels of a row per
+// work-item. A level's texel i is stored at index i + origin (its margin); the work-item ids
+// are stored indices of level L+1 (the first of its texels) and rows. Where the taps of all
+// of them lie inside level L, their 5 rows of EWA_PYR_SPAN texels are read as float16
+// vectors and summed down the columns once, the row filter then reading those sums: 5 x 3
+// vector loads for four texels, where each alone read 25 texels.
+__kernel void ewa_pyr_down(__global const float* src, __global float* dst,
+                           const ewa_pyr_args args) {
+    int dx0 = get_global_id(0) * EWA_PYR_OUT;
+    int dy = get_global_id(1);
+    if (dx0 >= args.dst_cols || dy >= args.dst_rows) return;
+    // The first texel's centre tap, a stored index of level L.
+    int cx0 = 2 * (dx0 - args.dst_origin) + args.src_origin;
+    int cy = 2 * (dy - args.dst_origin) + args.src_origin;
+    if (dx0 + EWA_PYR_OUT <= args.dst_cols && cx0 - 2 >= 0 && cy - 2 >= 0 &&
+        cy + 2 < args.src_rows && (cx0 - 2) * CN + 16 * EWA_PYR_VECS <= args.src_cols * CN) {
+        __global const float* p = src + args.src_offset + (cy - 2) * args.src_step + (cx0 - 2) * CN;
+        float16 v[EWA_PYR_VECS];
+        for (int i = 0; i < EWA_PYR_VECS; ++i) v[i] = (float16)(0.f);
+        for (int b = 0; b < 5; ++b) {
+            for (int i = 0; i < EWA_PYR_VECS; ++i) {
+                v[i] += ewa_pyr_taps[b] * vload16(i, p + b * args.src_step);
+            }
+        }
+        float sums[16 * EWA_PYR_VECS];
+        for (int i = 0; i < EWA_PYR_VECS; ++i) vstore16(v[i], i, sums);
+        __global float* d = dst + args.dst_offset + dy * args.dst_step + dx0 * CN;
+        for (int k = 0; k < EWA_PYR_OUT; ++k) {
+            float4 acc = (float4)(0.f);
+            for (int a = 0; a < 5; ++a) {
+                const float* column = sums + (2 * k + a) * CN;
+#if CN == 1
+                acc.x += ewa_pyr_taps[a] * column[0];
+#elif CN == 3
+                acc.xyz += ewa_pyr_taps[a] * vload3(0, column);
+#else
+                acc += ewa_pyr_taps[a] * vload4(0, column);
+#endif
+            }
+            d[k * CN] = acc.x;
+            if (CN > 1) d[k * CN + 1] = acc.y;
+            if (CN > 2) d[k * CN + 2] = acc.z;
+            if (CN > 3) d[k * CN + 3] = acc.w;
+        }
+        return;
+    }
+    int n = min(EWA_PYR_OUT, args.dst_cols - dx0);
+    for (int k = 0; k < n; ++k) {
+        ewa_pyr_down_texel(src, dst, &args, dx0 + k, dy, cx0 + 2 * k, cy);
+    }
 }

@@ -56,8 +56,9 @@ void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPl
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, cl::NDRange(d.width, d.height),
-                                       cl::NullRange, nullptr, ctx.newEvent(events));
+        ctx.queue.enqueueNDRangeKernel(
+            down, cl::NullRange, cl::NDRange((d.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, d.height),
+            cl::NullRange, nullptr, ctx.newEvent(events));
     }
 }
 

@@ -42,6 +42,7 @@ declare -A KERNEL_ONLY=(
     [ewa_lane_texel]="a texel of ewa_window_lanes1 and 2 (eight lanes' windows at once) from private memory"
     [ewa_filter_tall4]="ewa_filter_window4 for four columns over more rows, a case of the reference's ewa_filter_level"
     [ewa_gather_pixel]="one pixel of the kernel's band; the reference loops over pixels"
+    [ewa_pyr_down_texel]="one texel of the reference's ewa_pyr_down, which loops over a level"
     [ewa_gather_lanes]="pixels as vector lanes; the reference takes them one by one"
     [ewa_level_ellipse8]="ewa_sample_level's set-up for eight pixels as vectors"
     [ewa_uniform_ellipse8]="an affine warp's ellipse, planned once by setUniformEllipse (src/gather/gather_plan.cpp)"
