@@ -52,7 +52,7 @@ __constant float ewa_pyr_taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f 
 // centred on level-L stored texel (cx, cy), honouring the border mode where a tap lies
 // outside: CONSTANT taps read the border value, TRANSPARENT taps are dropped and the rest
 // renormalised. Inside, the columns' vertical sums first, then the row of them, as
-// ewa_pyr_down's vectors sum them, in the same order.
+// ewa_pyr_down's vectors sum them: the same bits either way (LevelsTest).
 inline void ewa_pyr_down_texel(__global const float* src, __global float* dst,
                                const ewa_pyr_args* args, int dx, int dy, int cx, int cy) {
     float4 border = vload4(0, args->border);

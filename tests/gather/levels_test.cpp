@@ -48,23 +48,28 @@ TEST_F(LevelsTest, SeveralLevelsAtOnceAreEachLevel) {
 }
 
 // A window whose origin lies on level 3's grid, reaching the image's right and bottom edges:
-// its level 3 is the image's, but for the texels next to the cut (left and top) edges.
+// its level 3 is the image's, but for the texels next to the cut (left and top) edges. At
+// x0 = 40 (5 texels of level 3, 10 of level 2) ewa_pyr_down's groups of four texels fall
+// elsewhere in the window than in the image, so a texel one path sums as vectors the other
+// sums alone: the same bits either way.
 TEST_F(LevelsTest, WindowLevelEqualsTheImageLevelAwayFromItsCuts) {
-    const int level = 3, x0 = 64, y0 = 32;
-    for (int type : {CV_8UC4, CV_32FC1}) {
-        for (int border : {cv::BORDER_CONSTANT, cv::BORDER_REPLICATE, cv::BORDER_TRANSPARENT}) {
-            cv::Mat img = ewa_test::randomImage(cv::Size(300, 203), type, 11);
-            const cv::Scalar value(10, 200, 30, 255);
-            cv::Mat whole = ewa::pyramidLevel(img, level, border, value);
-            cv::Mat part =
-                ewa::pyramidLevel(img(cv::Rect(x0, y0, 300 - x0, 203 - y0)), level, border, value);
-            // Window stored (i, j) is whole stored (i + x0 / 8, j + y0 / 8); skip the halo.
-            const int h = ewa::pyramidLevelHalo + ewa::pyramidLevelMargin(level, border);
-            cv::Rect in_part(h, h, part.cols - h, part.rows - h);
-            cv::Rect in_whole = in_part + cv::Point(x0 >> level, y0 >> level);
-            ASSERT_EQ(in_whole.br(), cv::Point(whole.cols, whole.rows));
-            EXPECT_TRUE(ewa_test::bitIdentical(part(in_part), whole(in_whole)))
-                << "type " << type << " border " << border;
+    const int level = 3, y0 = 32;
+    for (int x0 : {64, 40}) {
+        for (int type : {CV_8UC4, CV_8UC3, CV_32FC1}) {
+            for (int border : {cv::BORDER_CONSTANT, cv::BORDER_REPLICATE, cv::BORDER_TRANSPARENT}) {
+                cv::Mat img = ewa_test::randomImage(cv::Size(300, 203), type, 11);
+                const cv::Scalar value(10, 200, 30, 255);
+                cv::Mat whole = ewa::pyramidLevel(img, level, border, value);
+                cv::Mat part = ewa::pyramidLevel(img(cv::Rect(x0, y0, 300 - x0, 203 - y0)), level,
+                                                 border, value);
+                // Window stored (i, j) is whole stored (i + x0 / 8, j + y0 / 8); skip the halo.
+                const int h = ewa::pyramidLevelHalo + ewa::pyramidLevelMargin(level, border);
+                cv::Rect in_part(h, h, part.cols - h, part.rows - h);
+                cv::Rect in_whole = in_part + cv::Point(x0 >> level, y0 >> level);
+                ASSERT_EQ(in_whole.br(), cv::Point(whole.cols, whole.rows));
+                EXPECT_TRUE(ewa_test::bitIdentical(part(in_part), whole(in_whole)))
+                    << "x0 " << x0 << " type " << type << " border " << border;
+            }
         }
     }
 }
