@@ -125,7 +125,7 @@ typedef struct {
     int src_origin, dst_origin;
 } ewa_pyr_args;
 
-/* Level-(L+1) texels of a row per work-item of ewa_pyr_down. */
+/* Texels of a row per work-item of ewa_pyr_convert and ewa_pyr_down. */
 #define EWA_PYR_OUT 4
 
 /* Forward splatting (kernels/splat.cl): one work-item of ewa_splat_accumulate sums

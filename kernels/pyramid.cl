@@ -14,30 +14,48 @@ inline float4 ewa_load_float(__global const float* p) {
 #endif
 }
 
-// Level 0: the source converted to float, element for element. With LINEAR (8/16-bit) the
-// colour channels are decoded from sRGB by `decode` (one entry per code value, linear light
-// in the same range); with PREMULTIPLY (4 channels) colour is then weighted by alpha / ONE
-// (ONE: the depth's full scale, 255, 65535 or 1).
+// Level 0: the source converted to float, element for element, EWA_PYR_OUT texels of a row
+// per work-item (the work-item ids: the first texel's column / EWA_PYR_OUT, the row). With
+// LINEAR (8/16-bit) the colour channels are decoded from sRGB by `decode` (one entry per code
+// value, linear light in the same range); with PREMULTIPLY (4 channels) colour is then
+// weighted by alpha / ONE (ONE: the depth's full scale, 255, 65535 or 1). Without either, four
+// whole texels are converted as one vector.
 __kernel void ewa_pyr_convert(__global const SRC_T* src, int src_step, int src_offset, int rows,
                               int cols, __global float* dst, __global const float* decode) {
-    int x = get_global_id(0);
+    int x0 = get_global_id(0) * EWA_PYR_OUT;
     int y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    __global const SRC_T* s = src + src_offset + y * src_step + x * CN;
-    __global float* d = dst + (y * cols + x) * CN;
-    float f[CN];
-    for (int c = 0; c < CN; ++c) {
-#if LINEAR
-        f[c] = (CN < 4 || c < 3) ? decode[s[c]] : convert_float(s[c]);
+    if (x0 >= cols || y >= rows) return;
+    __global const SRC_T* s = src + src_offset + y * src_step + x0 * CN;
+    __global float* d = dst + (y * cols + x0) * CN;
+    int n = min(EWA_PYR_OUT, cols - x0);
+#if !LINEAR && !PREMULTIPLY
+    if (n == EWA_PYR_OUT) {
+#if CN == 4
+        vstore16(convert_float16(vload16(0, s)), 0, d);
+#elif CN == 3
+        vstore8(convert_float8(vload8(0, s)), 0, d);
+        vstore4(convert_float4(vload4(0, s + 8)), 0, d + 8);
 #else
-        f[c] = convert_float(s[c]);
+        vstore4(convert_float4(vload4(0, s)), 0, d);
 #endif
+        return;
     }
-#if PREMULTIPLY
-    float a = f[3] * (1.f / ONE);
-    for (int c = 0; c < 3; ++c) f[c] *= a;
 #endif
-    for (int c = 0; c < CN; ++c) d[c] = f[c];
+    for (int k = 0; k < n; ++k, s += CN, d += CN) {
+        float f[CN];
+        for (int c = 0; c < CN; ++c) {
+#if LINEAR
+            f[c] = (CN < 4 || c < 3) ? decode[s[c]] : convert_float(s[c]);
+#else
+            f[c] = convert_float(s[c]);
+#endif
+        }
+#if PREMULTIPLY
+        float a = f[3] * (1.f / ONE);
+        for (int c = 0; c < 3; ++c) f[c] *= a;
+#endif
+        for (int c = 0; c < CN; ++c) d[c] = f[c];
+    }
 }
 
 // The 5-tap binomial [1 4 6 4 1] / 16.

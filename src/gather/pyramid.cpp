@@ -84,8 +84,9 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
     cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                           decode.size() * sizeof(float), decode.data());
     convert.setArg(6, decode_buf);
-    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, cl::NDRange(s0.width, s0.height),
-                                   cl::NullRange, nullptr, ctx.newEvent(events));
+    ctx.queue.enqueueNDRangeKernel(
+        convert, cl::NullRange, cl::NDRange((s0.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, s0.height),
+        cl::NullRange, nullptr, ctx.newEvent(events));
     reduceLevels(ctx, program, plan, levels, layout, 0, 0, events);
     return levels;
 }
