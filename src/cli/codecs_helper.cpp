@@ -60,7 +60,6 @@ struct Channel {
 // writer and reader threads ask.
 Channel g_channels[2];
 bool g_allowed = false;
-bool g_running = false;
 
 bool readAll(int fd, void* data, size_t n) {
     auto* p = static_cast<char*>(data);
@@ -156,9 +155,9 @@ using InFlight = std::atomic<int64_t>;
 // The helper: a supervisor that forks a worker, which opens the module and serves the
 // requests (serve). A worker that dies on a request (a decoder or encoder crashed on a file)
 // is answered for (kCrashed) and replaced by a fresh one, which opens the module again: the
-// crash costs that request, not the run. The supervisor never
-// opens the module (a worker forked from it after would fault its pages in again, ~20 ms of
-// a small image's run). Ends when a worker ends on its own.
+// crash costs that request, not the run. The supervisor never opens the module (a worker
+// forked from it after would fault its pages in again, ~20 ms of a small image's run). Ends
+// when a worker ends on its own.
 [[noreturn]] void supervise(int fd) {
     void* shared = ::mmap(nullptr, sizeof(InFlight), PROT_READ | PROT_WRITE,
                           MAP_SHARED | MAP_ANONYMOUS, -1, 0);
@@ -308,15 +307,16 @@ std::string openCodecs(Codecs* c) {
 
 void allowCodecsHelper() { g_allowed = true; }
 
-bool codecsInHelper() { return g_running; }
+// The first helper's socket is -1 until it runs and again once it is finished (-2 when it
+// ended early: its calls then say so).
+bool codecsInHelper() { return g_channels[0].fd != -1; }
 
 void startCodecsHelper(int helpers) {
-    if (!g_allowed || g_running || threadCount() != 1) return;
+    if (!g_allowed || codecsInHelper() || threadCount() != 1) return;
     // A supervisor's worker is reparented to this process when the supervisor dies, so that
     // finishCodecsHelper reaps it too.
     ::prctl(PR_SET_CHILD_SUBREAPER, 1);
-    g_running = startChannel(g_channels[0]);
-    if (g_running && helpers > 1) startChannel(g_channels[1]);
+    if (startChannel(g_channels[0]) && helpers > 1) startChannel(g_channels[1]);
 }
 
 void finishCodecsHelper() {
@@ -338,7 +338,6 @@ void finishCodecsHelper() {
         c.fd = -1;
         c.pid = -1;
     }
-    g_running = false;
 }
 
 int helperRead(const char* path, cv::Mat* out) {

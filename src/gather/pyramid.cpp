@@ -32,6 +32,12 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int bor
 
 namespace {
 
+// The launch of ewa_pyr_convert and ewa_pyr_down over a level of that size: EWA_PYR_OUT
+// texels of a row per work-item.
+cl::NDRange levelRange(cv::Size level) {
+    return cl::NDRange((level.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, level.height);
+}
+
 // Levels from + 1 to the layout's last, each from the one below, in `levels` (which holds the
 // layout's level L at offsets[L] - base floats).
 void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPlan& plan,
@@ -56,9 +62,8 @@ void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPl
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        ctx.queue.enqueueNDRangeKernel(
-            down, cl::NullRange, cl::NDRange((d.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, d.height),
-            cl::NullRange, nullptr, ctx.newEvent(events));
+        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, levelRange(d), cl::NullRange, nullptr,
+                                       ctx.newEvent(events));
     }
 }
 
@@ -84,9 +89,8 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
     cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                           decode.size() * sizeof(float), decode.data());
     convert.setArg(6, decode_buf);
-    ctx.queue.enqueueNDRangeKernel(
-        convert, cl::NullRange, cl::NDRange((s0.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, s0.height),
-        cl::NullRange, nullptr, ctx.newEvent(events));
+    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, levelRange(s0), cl::NullRange, nullptr,
+                                   ctx.newEvent(events));
     reduceLevels(ctx, program, plan, levels, layout, 0, 0, events);
     return levels;
 }
