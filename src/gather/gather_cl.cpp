@@ -2,6 +2,7 @@
 #include "gather/gather_cl.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <vector>
 
 #include "gather/source_impl.hpp"
@@ -74,6 +75,25 @@ GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const Dev
     return g;
 }
 
+// The work-items across a work-group of the gather on a CPU device (PoCL), whose rows hold
+// one row of work-items each: the first of kGroupWidths that keeps the launch within
+// kMaxGroups work-groups. PoCL's threads take the work-groups in order, in runs of up to 32
+// per thread and fewer near the end; its own choice (a whole row per work-group) puts 32
+// destination rows in a run, so the run that holds a horizon, where each pixel visits
+// hundreds of texels, kept one thread busy long after the other had finished. Narrow groups
+// put a few rows in a run, and the horizon is shared; the cap keeps PoCL's cost per
+// work-group (~25 ns) small beside the work in it. PoCL builds the kernel once per
+// work-group shape: a fixed few serve every size.
+constexpr int kGroupWidths[] = {4, 16, 64};
+constexpr size_t kMaxGroups = 32768;
+
+size_t gatherLocalSize(size_t items_across, size_t rows) {
+    for (int w : kGroupWidths) {
+        if ((items_across + w - 1) / w * rows <= kMaxGroups) return w;
+    }
+    return kGroupWidths[std::size(kGroupWidths) - 1];
+}
+
 // Enqueues rows [args.dst_y0, + args.band_rows) into dst_buf (and count_buf), which hold that
 // band at args.dst_offset / dst_step; its event goes to events.
 void enqueueBand(Context::Impl& ctx, GatherKernel& g, const ewa_gather_args& args,
@@ -82,10 +102,16 @@ void enqueueBand(Context::Impl& ctx, GatherKernel& g, const ewa_gather_args& arg
     g.kernel.setArg(kArgDst, dst_buf);
     g.kernel.setArg(kArgCounts, count_buf);
     g.kernel.setArg(kArgArgs, sizeof(args), &args);
-    ctx.queue.enqueueNDRangeKernel(
-        g.kernel, cl::NullRange,
-        cl::NDRange((args.dst_cols + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES, args.band_rows),
-        cl::NullRange, nullptr, ctx.newEvent(events));
+    size_t across = (args.dst_cols + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES;
+    const size_t rows = args.band_rows;
+    cl::NDRange local = cl::NullRange;  // other devices: the runtime's choice
+    if (ctx.cpu_device) {
+        const size_t w = gatherLocalSize(across, rows);
+        across = (across + w - 1) / w * w;  // the work-items past dst_cols return at once
+        local = cl::NDRange(w, 1);
+    }
+    ctx.queue.enqueueNDRangeKernel(g.kernel, cl::NullRange, cl::NDRange(across, rows), local,
+                                   nullptr, ctx.newEvent(events));
 }
 
 void recordTimings(const Context::Impl& ctx, const std::vector<cl::Event>& uploads,

@@ -348,9 +348,9 @@ Context& Context::instance() {
         impl->queue = cl::CommandQueue(impl->context, impl->device, CL_QUEUE_PROFILING_ENABLE);
         // EWA_HOST_BUFFERS=0 keeps device copies there too (the path of other devices).
         const char* host_buffers = std::getenv("EWA_HOST_BUFFERS");
+        impl->cpu_device = impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU;
         impl->host_memory = impl->device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE &&
-                            impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU &&
-                            !(host_buffers && std::string(host_buffers) == "0");
+                            impl->cpu_device && !(host_buffers && std::string(host_buffers) == "0");
         return new Context(std::move(impl));  // lives until exit, like OpenCV's default context
     });
     return *ctx;
@@ -374,6 +374,7 @@ Context::Impl& openCVContext() {
         impl->device =
             cl::Device(static_cast<cl_device_id>(cv::ocl::Device::getDefault().ptr()), true);
         impl->platform = cl::Platform(impl->device.getInfo<CL_DEVICE_PLATFORM>(), true);
+        impl->cpu_device = impl->device.getInfo<CL_DEVICE_TYPE>() == CL_DEVICE_TYPE_CPU;
         impl->queue = cl::CommandQueue(
             static_cast<cl_command_queue>(cv::ocl::Queue::getDefault().ptr()), true);
         impl->profiling =

@@ -25,6 +25,9 @@ struct Context::Impl {
     // Whether the device works in host memory (a CPU device: PoCL): a buffer can then wrap a
     // host image (CL_MEM_USE_HOST_PTR) instead of holding a copy of it.
     bool host_memory = false;
+    // Whether the device is a CPU (PoCL): the gather then picks its own work-group shape
+    // (gatherLocalSize).
+    bool cpu_device = false;
 
     // Where an enqueue should put its event: a new slot in events when the queue profiles
     // (for ewa::lastCallTimings), nullptr otherwise.
