@@ -496,8 +496,6 @@ inline void ewa_table_sums_init(ewa_table_sums* t) {
 inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
                                                               __global const SRC_T* p, bool eight,
                                                               float8 w) {
-    t->wp += fmax(w, 0.f);
-    t->wn += fmin(w, 0.f);
 #if CN == 1
     float8 f = eight ? convert_float8(vload8(0, p))
                      : (float8)(convert_float4(vload4(0, p)), (float4)(0.f));
@@ -583,14 +581,19 @@ inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsu
 // ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by
 // ewa_filter_weight8 at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval
 // [i0, i1] (rows outside it weigh nothing), the texels' signed sum into *sum (ewa_table_sums).
-// Every q is computed afresh (no differencing), so any row span will do.
+// Every q is computed afresh (no differencing), so any row span will do. The rows go in chunks
+// of EWA_TABLE_CHUNK: their weights first, each row's a chain of its own (the square root or
+// the polynomial, then the masks) that overlaps with the others', then the sums, which then
+// wait on no weight.
+#define EWA_TABLE_CHUNK 16
 inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
                               float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
                               bool eight, float4 border, float4* sum, float* wsum, float4* low,
                               float4* high, float* wneg) {
     ewa_table_sums t;
     ewa_table_sums_init(&t);
-    float8 wb = (float8)(0.f), bp = wb;  // CONSTANT's unstored rows: the border value's weight
+    // CONSTANT's unstored rows: the border value's weight, and its largest.
+    float8 wb = (float8)(0.f), bp = wb;
     int row = lo, dir = 1;
     bool inside = lo >= 0 && lo + n <= n_rows;
     if (!inside) ewa_run_start(lo, n_rows, &row, &dir);
@@ -598,31 +601,57 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         int end = i + (inside ? n : ewa_run_length(lo + i, n_rows, row, dir, n - i));
         __global const SRC_T* p = col + max(row, 0) * step;
         int p_step = dir * step;
-        for (; i < end; ++i, p += p_step) {
-            float di = di0 + (float)i;
-            float8 w = ewa_filter_weight8((a * di + bj) * di + qj);
-            w = select((float8)(0.f), w, live & ((int8)(i) >= i0) & ((int8)(i) <= i1));
-            if (row >= 0) {
-                ewa_table_sums_add(&t, p, eight, w);
-            } else {
-                wb += w;
-                bp += fmax(w, 0.f);
+        while (i < end) {
+            int m = min(end - i, EWA_TABLE_CHUNK);
+            float8 w[EWA_TABLE_CHUNK];
+            for (int r = 0; r < m; ++r) {
+                float di = di0 + (float)(i + r);
+                float8 wr = ewa_filter_weight8((a * di + bj) * di + qj);
+                w[r] =
+                    select((float8)(0.f), wr, live & ((int8)(i + r) >= i0) & ((int8)(i + r) <= i1));
+                t.wp += fmax(w[r], 0.f);
+                t.wn += fmin(w[r], 0.f);
             }
+            if (row >= 0) {
+                for (int r = 0; r < m; ++r, p += p_step) ewa_table_sums_add(&t, p, eight, w[r]);
+            } else {
+                for (int r = 0; r < m; ++r) {
+                    wb += w[r];
+                    bp = fmax(bp, w[r]);
+                }
+            }
+            i += m;
         }
         ewa_run_next(n_rows, &row, &dir);
     }
-    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);
-    float4 b4 = wb.lo + wb.hi, p4 = bp.lo + bp.hi;
-    float b = (b4.x + b4.y) + (b4.z + b4.w), bpos = (p4.x + p4.y) + (p4.z + p4.w);
-    *sum += b * border;
-    *wsum += bpos;
-    *wneg += b - bpos;
+    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);  // the border rows' weights too
+    float4 b4 = wb.lo + wb.hi;
+    *sum += ((b4.x + b4.y) + (b4.z + b4.w)) * border;
 #if ANTI_RINGING
-    if (bpos > 0.f) {
+    if (any(bp > 0.f)) {
         *low = fmin(*low, border);
         *high = fmax(*high, border);
     }
 #endif
+}
+
+// ewa_table_run along a stored row, forwards, eight texels at a time (the last four where
+// only they are left), as ewa_table_columns sums its rows: lane l weighs texel c + l. Reads
+// n rounded up to a multiple of four texels from t.
+inline void ewa_table_row(__global const SRC_T* t, int n, float di, float a, float bj, float qj,
+                          float4* sum, float* wsum, float4* low, float4* high, float* wneg) {
+    ewa_table_sums s;
+    ewa_table_sums_init(&s);
+    const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    for (int c = 0; c < n; c += 8) {
+        float8 d = (di + (float)c) + convert_float8(lane);
+        float8 w = ewa_filter_weight8((a * d + bj) * d + qj);
+        w = select((float8)(0.f), w, lane < (int8)(n - c));
+        s.wp += fmax(w, 0.f);
+        s.wn += fmin(w, 0.f);
+        ewa_table_sums_add(&s, t + c * CN, n - c > 4, w);
+    }
+    ewa_table_sums_fold(&s, sum, wsum, low, high, wneg);
 }
 #endif
 
@@ -1025,9 +1054,19 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     float di = (float)i - q;
                     if (line >= 0 && k >= 0) {
 #if FILTER == EWA_FILTER_TABLE
-                        ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a, bj,
-                                      qj, table, table_scale, &sum, &wsum, &low, &high, &sum_neg,
-                                      &wneg);
+                        // Along a stored row, forwards, with room for the vector reads (and
+                        // the negative lobes not needed apart: groups): vectors; otherwise one
+                        // texel at a time.
+                        if (groups && along_stride == CN && dir > 0 &&
+                            k + (m + 3) / 4 * 4 <= n_along) {
+                            ewa_table_row(linep + k * CN, m, di, a, bj, qj, &sum, &wsum, &low,
+                                          &high, &wneg);
+                            any_grouped = true;
+                        } else {
+                            ewa_table_run(linep + k * along_stride, dir * along_stride, m, di, a,
+                                          bj, qj, table, table_scale, &sum, &wsum, &low, &high,
+                                          &sum_neg, &wneg);
+                        }
 #else
                         // Along a stored row, forwards, with room for the last step's lanes:
                         // vectors; otherwise one texel at a time.
