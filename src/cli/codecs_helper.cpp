@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <mutex>
 #include <new>
 #include <vector>
@@ -34,6 +35,7 @@ enum Op : int32_t { kRead = 1, kWrite = 2, kHaveWriter = 3 };
 // Reply::ok besides the codec call's own result.
 constexpr int32_t kModuleProblem = -1;  // the module did not open: `bytes` of message follow
 constexpr int32_t kCrashed = -2;        // the worker died on the request: `rows` holds the signal
+constexpr int32_t kTimedOut = -3;  // the request outlasted the time limit: `rows` holds it, in ms
 
 // A request: then the path, `count` ints of parameters and (a write) `bytes` of pixels.
 struct Request {
@@ -41,7 +43,7 @@ struct Request {
     int32_t op, path_len, count, rows, cols, type;
     int64_t bytes;
 };
-// A reply: ok (the call's result, kModuleProblem or kCrashed), then (a read that worked)
+// A reply: ok (the call's result, kModuleProblem, kCrashed or kTimedOut), then (a read that worked)
 // `bytes` of pixels.
 struct Reply {
     int64_t seq;
@@ -60,6 +62,9 @@ struct Channel {
 // writer and reader threads ask.
 Channel g_channels[2];
 bool g_allowed = false;
+
+// How often a supervisor with a time limit looks at its worker's request.
+constexpr long kWatchNs = 20'000'000;
 
 bool readAll(int fd, void* data, size_t n) {
     auto* p = static_cast<char*>(data);
@@ -152,13 +157,43 @@ using InFlight = std::atomic<int64_t>;
     std::_Exit(0);
 }
 
+// Waits for the worker to end and returns its status. With a time limit (limit_ms > 0) it
+// looks at the worker's request every kWatchNs: one in flight for longer than the limit gets
+// the worker killed, and *timed_out its seq.
+int awaitWorker(pid_t worker, const InFlight* in_flight, int limit_ms, int64_t* timed_out) {
+    int64_t watched = 0;
+    timespec since{};
+    for (;;) {
+        int status = 0;
+        const pid_t w = ::waitpid(worker, &status, limit_ms > 0 ? WNOHANG : 0);
+        if (w == worker) return status;
+        if (w < 0 && errno != EINTR) std::_Exit(0);
+        if (w != 0) continue;
+        timespec now{};
+        ::clock_gettime(CLOCK_MONOTONIC, &now);
+        const int64_t seq = in_flight->load();
+        if (seq != watched) {
+            watched = seq;
+            since = now;
+        } else if (seq > 0 && *timed_out == 0 &&
+                   (now.tv_sec - since.tv_sec) * 1000 + (now.tv_nsec - since.tv_nsec) / 1000000 >=
+                       limit_ms) {
+            *timed_out = seq;
+            ::kill(worker, SIGKILL);
+        }
+        const timespec pause{0, kWatchNs};
+        ::nanosleep(&pause, nullptr);
+    }
+}
+
 // The helper: a supervisor that forks a worker, which opens the module and serves the
-// requests (serve). A worker that dies on a request (a decoder or encoder crashed on a file)
-// is answered for (kCrashed) and replaced by a fresh one, which opens the module again: the
-// crash costs that request, not the run. The supervisor never opens the module (a worker
-// forked from it after would fault its pages in again, ~20 ms of a small image's run). Ends
-// when a worker ends on its own.
-[[noreturn]] void supervise(int fd) {
+// requests (serve). A worker that dies on a request (a decoder or encoder crashed on a file),
+// or that the supervisor kills because the request outlasted limit_ms (> 0; a decoder that
+// hangs), is answered for (kCrashed, kTimedOut) and replaced by a fresh one, which opens the
+// module again: the failure costs that request, not the run. The supervisor never opens the
+// module (a worker forked from it after would fault its pages in again, ~20 ms of a small
+// image's run). Ends when a worker ends on its own.
+[[noreturn]] void supervise(int fd, int limit_ms) {
     void* shared = ::mmap(nullptr, sizeof(InFlight), PROT_READ | PROT_WRITE,
                           MAP_SHARED | MAP_ANONYMOUS, -1, 0);
     auto* in_flight = shared == MAP_FAILED ? nullptr : new (shared) InFlight(0);
@@ -175,10 +210,8 @@ using InFlight = std::atomic<int64_t>;
             InFlight own{0};
             serve(fd, in_flight ? in_flight : &own);
         }
-        int status = 0;
-        while (::waitpid(worker, &status, 0) < 0) {
-            if (errno != EINTR) std::_Exit(0);
-        }
+        int64_t timed_out = 0;
+        const int status = awaitWorker(worker, in_flight, limit_ms, &timed_out);
         if (!WIFSIGNALED(status)) std::_Exit(0);  // the tool's end closed
         const int64_t seq = in_flight->exchange(0);
         // Died while sending its reply: the stream holds part of it, and only the tool's
@@ -187,8 +220,8 @@ using InFlight = std::atomic<int64_t>;
         if (seq > 0) {
             Reply r{};
             r.seq = seq;
-            r.ok = kCrashed;
-            r.rows = WTERMSIG(status);
+            r.ok = seq == timed_out ? kTimedOut : kCrashed;
+            r.rows = seq == timed_out ? limit_ms : WTERMSIG(status);
             if (!writeAll(fd, &r, sizeof(r))) std::_Exit(0);
         }
     }
@@ -224,6 +257,10 @@ int request(Channel& c, int32_t op, const char* path, const int* params, int cou
         throw CodecsCrashed(std::string("the image ") + codec + " crashed on it (signal " +
                             std::to_string(r.rows) + (name ? std::string(", ") + name : "") + ")");
     }
+    if (ok && r.ok == kTimedOut) {
+        throw CodecsCrashed(std::string("the image ") + codec + " did not finish on it within " +
+                            cv::format("%g", r.rows / 1000.0) + " s (--codec-timeout)");
+    }
     if (ok && r.ok == kModuleProblem) {
         std::string problem(static_cast<size_t>(std::max<int64_t>(r.bytes, 0)), '\0');
         if (readAll(c.fd, problem.data(), problem.size())) throw UsageError(problem);
@@ -252,7 +289,7 @@ int call(int32_t op, const char* path, const int* params, int count, const cv::M
 }
 
 // Forks one helper (startCodecsHelper) into c; false when it could not.
-bool startChannel(Channel& c) {
+bool startChannel(Channel& c, int limit_ms) {
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) return false;
     // Pixels cross in large writes: a few context switches per image, not one per 200 KB.
@@ -281,7 +318,7 @@ bool startChannel(Channel& c) {
         for (int fd = 0; fd <= 2; ++fd) ::dup2(null, fd);
         ::dup2(sock, 3);
         ::close_range(4, ~0U, 0);
-        supervise(3);
+        supervise(3, limit_ms);
     }
     ::setpgid(pid, pid);  // also here: the group exists before the tool may end it
     ::close(sv[1]);
@@ -311,12 +348,17 @@ void allowCodecsHelper() { g_allowed = true; }
 // ended early: its calls then say so).
 bool codecsInHelper() { return g_channels[0].fd != -1; }
 
-void startCodecsHelper(int helpers) {
+void startCodecsHelper(int helpers, double timeout_s) {
     if (!g_allowed || codecsInHelper() || threadCount() != 1) return;
     // A supervisor's worker is reparented to this process when the supervisor dies, so that
     // finishCodecsHelper reaps it too.
     ::prctl(PR_SET_CHILD_SUBREAPER, 1);
-    if (startChannel(g_channels[0]) && helpers > 1) startChannel(g_channels[1]);
+    // Milliseconds, at least 1 where there is a limit; beyond 2^31 ms (24 days): none.
+    const int limit_ms =
+        timeout_s > 0 && timeout_s * 1000 < 2147483647.0 ? std::max(1, int(timeout_s * 1000)) : 0;
+    if (startChannel(g_channels[0], limit_ms) && helpers > 1) {
+        startChannel(g_channels[1], limit_ms);
+    }
 }
 
 void finishCodecsHelper() {

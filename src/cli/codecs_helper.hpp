@@ -40,10 +40,12 @@ void allowCodecsHelper();
 // read or written. Does nothing (the codecs then load in this process at their first use)
 // unless allowed, when this process has a second thread (fork copies only the caller's), or
 // when the fork fails. The helper is a supervisor that forks a worker, which loads the
-// codecs, and a fresh one each time a worker dies on a request. helpers = 2 (a batch) forks a
-// second helper, which does the encoding, so that the batch's reader and writer threads
-// decode and encode at once.
-void startCodecsHelper(int helpers = 1);
+// codecs, and a fresh one each time a worker dies on a request or is killed because the
+// request took longer than timeout_s seconds (> 0; 0: no limit; a decoder that hangs on a
+// file): the call then throws CodecsCrashed saying so. helpers = 2 (a batch) forks a second
+// helper, which does the encoding, so that the batch's reader and writer threads decode and
+// encode at once.
+void startCodecsHelper(int helpers = 1, double timeout_s = 0);
 
 // Ends the helper, if one runs, and reaps it (no process outlives the tool): ewa-warp's
 // main() calls it before exiting, when every output is in place.
@@ -51,8 +53,8 @@ void finishCodecsHelper();
 
 // The helper's side of the codecs' three calls (codecs_module.cpp's signatures): used by
 // image_io.cpp when startCodecsHelper forked one. Each throws CodecsCrashed when the decoder
-// or encoder crashed on that file (the next call goes to a fresh worker) or the helper has
-// gone, UsageError when the module did not open there.
+// or encoder crashed on that file or outlasted the time limit (the next call goes to a fresh
+// worker) or the helper has gone, UsageError when the module did not open there.
 int helperRead(const char* path, cv::Mat* out);
 int helperWrite(const char* path, const cv::Mat* img, const int* params, int count);
 int helperHaveWriter(const char* path);

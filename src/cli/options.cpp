@@ -27,6 +27,7 @@ const char* const kUsage =
     "                [--estimator lsq|ransac|lmeds|rho|magsac] [--ransac-threshold PX]\n"
     "                [--coords opencv|imagemagick] [--device NAME] [--reference]\n"
     "                [--time] [--compare FILE] [--quiet] [--max-input-pixels N]\n"
+    "                [--codec-timeout S]\n"
     "       ewa-warp --demo [DIR]\n"
     "       ewa-warp --help | --version\n"
     "\n"
@@ -71,6 +72,9 @@ const char* const kUsage =
     "                        cost grows as its square (2^30 vector steps at most)\n"
     "  --max-input-pixels N  largest input decoded, in pixels, checked from the file's header\n"
     "                        before decoding (default 134217728 = 2^27)\n"
+    "  --codec-timeout S     longest an image's decoding or encoding may take, in seconds: a\n"
+    "                        file that takes longer fails, and a batch goes on (default 300;\n"
+    "                        0: no limit)\n"
     "  --device NAME         OpenCL device: a name substring or an index (as EWA_DEVICE)\n"
     "  --reference           run the C++ double-precision reference instead of OpenCL\n"
     "  --compare FILE        also write ewa | cv::warpPerspective (bilinear) side by side\n"
@@ -314,6 +318,9 @@ Options parseOptions(const std::vector<std::string>& args) {
                 throw UsageError("--max-input-pixels: must be a whole number >= 1");
             }
             o.max_input_pixels = static_cast<long long>(n);
+        } else if (a == "--codec-timeout") {
+            o.codec_timeout = parseNumber(value(), "--codec-timeout");
+            if (!(o.codec_timeout >= 0)) throw UsageError("--codec-timeout: must be >= 0");
         } else if (a == "--device") {
             o.device = value();
         } else if (a == "--compare") {

@@ -42,8 +42,9 @@ struct Options {
     ewa::Params params;
     bool alpha_given = false;
     long long max_input_pixels = 1LL << 27;  // --max-input-pixels (image_io.hpp)
-    std::string splat_option;  // --min-coverage or --max-footprint, given (forward mode only)  //
-                               // --alpha; otherwise premultiplied for 4-channel input (backward)
+    double codec_timeout = 300;  // --codec-timeout: seconds per image decode or encode, 0: none
+    std::string splat_option;    // --min-coverage or --max-footprint, given (forward mode only)  //
+                                 // --alpha; otherwise premultiplied for 4-channel input (backward)
 };
 
 // Largest --points-file accepted, in bytes.

@@ -233,9 +233,9 @@ int runTool(const std::vector<std::string>& args) {
         const bool video = o.out_dir.empty() && !o.demo &&
                            (ewa_cli::isVideoPath(o.input) || ewa_cli::isVideoPath(o.output));
         // Images go through the codecs' helper process (codecs_helper.hpp): forked now, before
-        // the run's first thread, it loads them beside OpenCL, and a decoder that crashes on a
-        // file costs that file.
-        if (!video) ewa_cli::startCodecsHelper(o.out_dir.empty() ? 1 : 2);
+        // the run's first thread, it loads them beside OpenCL, and a decoder that crashes or
+        // hangs on a file costs that file.
+        if (!video) ewa_cli::startCodecsHelper(o.out_dir.empty() ? 1 : 2, o.codec_timeout);
         if (o.demo) return ewa_cli::runDemo(o);
         if (!o.out_dir.empty()) return ewa_cli::runBatch(o);
         if (video) return ewa_cli::runVideo(o);

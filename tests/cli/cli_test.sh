@@ -78,6 +78,8 @@ expect_error "huge size" "above the limit" "$O" "$IN" "$O" --matrix "$ID" --size
 expect_error "bad border" "unknown mode" "$O" "$IN" "$O" --matrix "$ID" --border mirror
 expect_error "bad sigma" "sigma_h" "$O" "$IN" "$O" --matrix "$ID" --sigma-h -1
 expect_error "bad cutoff" "cutoff" "$O" "$IN" "$O" --matrix "$ID" --cutoff 0
+expect_error "bad codec time limit" "codec-timeout" "$O" "$IN" "$O" --matrix "$ID" \
+    --codec-timeout -1
 expect_error "missing input" "cannot read" "$O" "$WORK/nope.png" "$O" --matrix "$ID"
 printf 'not an image at all' >"$WORK/corrupt.png"
 expect_error "corrupt input" "cannot read" "$O" "$WORK/corrupt.png" "$O" --matrix "$ID"
@@ -378,6 +380,26 @@ if [ -n "$CRASH" ] && ! ldd "$BIN" | grep -q libasan; then
     check "batch, a decoder that crashes: reported" \
         grep -q "b.png: cannot read image .*decoder crashed on it" "$WORK/crash_err.txt"
     check "batch, a decoder that crashes: no worker outlives the tool" \
+        [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
+    # A decoder that hangs (the same library with EWA_TEST_PNG_HANG): past --codec-timeout its
+    # worker is killed; one image fails with a message naming the limit, and a batch goes on.
+    t0=$(date +%s)
+    EWA_TEST_PNG_HANG=1 LD_PRELOAD="$CRASH" expect_error "a decoder that hangs" \
+        "decoder did not finish on it within 0.5 s" "$WORK/hang.png" "$IN" "$WORK/hang.png" \
+        --matrix "$ID" --size 64x48 --codec-timeout 0.5
+    check "a decoder that hangs: the run ends soon after the limit" [ $(($(date +%s) - t0)) -lt 20 ]
+    rm -rf "$WORK/crash_out" && mkdir -p "$WORK/crash_out"
+    rc=0
+    EWA_TEST_PNG_HANG=1 LD_PRELOAD="$CRASH" "$WORK/ewa-warp-own" "$WORK/crash_in/a.bmp" \
+        "$WORK/crash_in/b.png" "$WORK/crash_in/c.bmp" --out-dir "$WORK/crash_out" \
+        --matrix "$ID" --quiet --codec-timeout 0.5 2>"$WORK/hang_err.txt" || rc=$?
+    check "batch, a decoder that hangs: exit 2" [ "$rc" -eq 2 ]
+    check "batch, a decoder that hangs: the file before and after written" \
+        [ -s "$WORK/crash_out/a.bmp" -a -s "$WORK/crash_out/c.bmp" ]
+    check "batch, a decoder that hangs: reported" \
+        grep -q "b.png: cannot read image .*decoder did not finish on it within 0.5 s" \
+        "$WORK/hang_err.txt"
+    check "batch, a decoder that hangs: no worker outlives the tool" \
         [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
 fi
 
