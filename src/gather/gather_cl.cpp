@@ -77,13 +77,13 @@ GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const Dev
 
 // The work-items across a work-group of the gather on a CPU device (PoCL), whose rows hold
 // one row of work-items each: the first of kGroupWidths that keeps the launch within
-// kMaxGroups work-groups. PoCL's threads take the work-groups in order, in runs of up to 32
-// per thread and fewer near the end; its own choice (a whole row per work-group) puts 32
-// destination rows in a run, so the run that holds a horizon, where each pixel visits
-// hundreds of texels, kept one thread busy long after the other had finished. Narrow groups
-// put a few rows in a run, and the horizon is shared; the cap keeps PoCL's cost per
-// work-group (~25 ns) small beside the work in it. PoCL builds the kernel once per
-// work-group shape: a fixed few serve every size.
+// kMaxGroups work-groups. PoCL 3.1's threads take the work-groups in order, in runs (with
+// two threads: 64 at a time, 512 while more than 1024 remain, half of what is left at the
+// end); its own choice, a whole row per work-group, put 64 destination rows in a run, so the
+// run that held a horizon, where each pixel visits hundreds of texels, kept one thread busy
+// long after the other had finished. Narrow groups put fewer rows in a run, and the horizon
+// is shared; the cap keeps PoCL's cost per work-group (~25 ns) small beside the work in it.
+// PoCL builds the kernel once per work-group shape: a fixed few serve every size.
 constexpr int kGroupWidths[] = {4, 16, 64};
 constexpr size_t kMaxGroups = 32768;
 
