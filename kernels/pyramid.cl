@@ -14,6 +14,14 @@ inline float4 ewa_load_float(__global const float* p) {
 #endif
 }
 
+// Stores the CN channels of v as a float level texel at p.
+inline void ewa_store_float(float4 v, __global float* p) {
+    p[0] = v.x;
+    if (CN > 1) p[1] = v.y;
+    if (CN > 2) p[2] = v.z;
+    if (CN > 3) p[3] = v.w;
+}
+
 // Level 0: the source converted to float, element for element, EWA_PYR_OUT texels of a row
 // per work-item (the work-item ids: the first texel's column / EWA_PYR_OUT, the row). With
 // LINEAR (8/16-bit) the colour channels are decoded from sRGB by `decode` (one entry per code
@@ -107,11 +115,7 @@ inline void ewa_pyr_down_texel(__global const float* src, __global float* dst,
     // wsum > 0: TRANSPARENT has no margins, so its centre tap lies inside level L; CONSTANT
     // weighs every tap.
     acc /= wsum;
-    __global float* d = dst + args->dst_offset + dy * args->dst_step + dx * CN;
-    d[0] = acc.x;
-    if (CN > 1) d[1] = acc.y;
-    if (CN > 2) d[2] = acc.z;
-    if (CN > 3) d[3] = acc.w;
+    ewa_store_float(acc, dst + args->dst_offset + dy * args->dst_step + dx * CN);
 }
 
 // Level L+1 from level L (ewa_pyr_down_texel), EWA_PYR_OUT consecutive texels of a row per
@@ -153,10 +157,7 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
                 acc += ewa_pyr_taps[a] * vload4(0, column);
 #endif
             }
-            d[k * CN] = acc.x;
-            if (CN > 1) d[k * CN + 1] = acc.y;
-            if (CN > 2) d[k * CN + 2] = acc.z;
-            if (CN > 3) d[k * CN + 3] = acc.w;
+            ewa_store_float(acc, d + k * CN);
         }
         return;
     }

@@ -18,6 +18,7 @@ declare -A KERNEL_ONLY=(
     [ewa_floor_int8]="ewa_floor_int for eight values"
     [ewa_load]="CN channels of a stored texel; the reference reads cv::Mat"
     [ewa_load_float]="CN channels of a float level texel; as ewa_load"
+    [ewa_store_float]="ewa_load_float's store; the reference writes cv::Mat"
     [ewa_line_intervals8]="eight lines of ewa_line_interval at once, as vectors"
     [ewa_run_start]="a line split into runs of stored texels; the reference maps each texel"
     [ewa_reflect_period]="REFLECT's period and mirror index; the reference's ewa_border_index has them inline"
