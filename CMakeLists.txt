@@ -90,9 +90,9 @@ add_library(ewa_scenes STATIC src/scenes/scenes.cpp)
 target_link_libraries(ewa_scenes PUBLIC opencv_core opencv_imgproc)
 target_include_directories(ewa_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes)
 
-# The CLI's option parsing, image files and modules, also linked by the fuzz targets.
+# The CLI's option parsing, image and video files and modules, also linked by the fuzz targets.
 add_library(ewa_cli_options STATIC src/cli/options.cpp src/cli/image_io.cpp src/cli/modules.cpp
-                                   src/cli/codecs_helper.cpp)
+                                   src/cli/codecs_helper.cpp src/cli/video_io.cpp)
 target_link_libraries(ewa_cli_options PUBLIC ewa ${CMAKE_DL_LIBS})
 target_include_directories(ewa_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
 target_compile_options(ewa_cli_options PRIVATE -Wall -Wextra -Wpedantic)
@@ -103,14 +103,12 @@ file(RELATIVE_PATH EWA_MODULES_FROM_BIN "/prefix/${CMAKE_INSTALL_BINDIR}"
      "/prefix/${CMAKE_INSTALL_LIBDIR}/ewa")
 target_compile_definitions(ewa_cli_options PRIVATE EWA_MODULES_FROM_BIN="${EWA_MODULES_FROM_BIN}"
                                                    EWA_MODULES_BUILD_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(ewa_cli_options ewa_imgcodecs)
+add_dependencies(ewa_cli_options ewa_imgcodecs ewa_videoio)
 
 # The tool's whole run (runTool), for its executable and the command-line fuzz target.
 add_library(ewa_cli_tool STATIC src/cli/tool.cpp src/cli/demo.cpp src/cli/batch.cpp
-                         src/cli/progress.cpp src/cli/warp_setup.cpp src/cli/video.cpp
-                         src/cli/video_io.cpp)
+                         src/cli/progress.cpp src/cli/warp_setup.cpp src/cli/video.cpp)
 target_link_libraries(ewa_cli_tool PUBLIC ewa ewa_cli_options ewa_scenes)
-add_dependencies(ewa_cli_tool ewa_videoio)
 
 # OpenCV's imgcodecs, in a module the tool loads at its first image (src/cli/codecs_module.cpp).
 add_library(ewa_imgcodecs MODULE src/cli/codecs_module.cpp)

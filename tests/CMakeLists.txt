@@ -58,10 +58,14 @@ ewa_test(cli/cli_formats_test)
 target_compile_definitions(cli_formats_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
 add_dependencies(cli_formats_test ewa-warp)
 
+# A video decoder and encoder that crash or hang, for video_test's helper-process cases.
+add_library(ewa_test_video_crash MODULE cli/video_crash.cpp)
+target_link_libraries(ewa_test_video_crash PRIVATE ${CMAKE_DL_LIBS})
 ewa_test(cli/video_test)
-target_compile_definitions(video_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>")
+target_compile_definitions(video_test PRIVATE EWA_WARP_BINARY="$<TARGET_FILE:ewa-warp>"
+                                              EWA_VIDEO_CRASH="$<TARGET_FILE:ewa_test_video_crash>")
 target_link_libraries(video_test PRIVATE opencv_videoio)
-add_dependencies(video_test ewa-warp)
+add_dependencies(video_test ewa-warp ewa_test_video_crash)
 
 # A PNG decoder that crashes, for cli_test's helper-process case.
 add_library(ewa_test_png_crash MODULE cli/png_crash.cpp)

@@ -25,26 +25,43 @@
 
 #include "modules.hpp"
 #include "options.hpp"
+#include "video_io.hpp"
 
 namespace ewa_cli {
 
 namespace {
 
-enum Op : int32_t { kRead = 1, kWrite = 2, kHaveWriter = 3 };
+// An image helper's three calls, and a video helper's five: open a video and read its next
+// frame (the decoder's helper), open an output video, write a frame and close it (the
+// encoder's). A video helper's worker keeps its one open video from request to request.
+enum Op : int32_t {
+    kRead = 1,
+    kWrite = 2,
+    kHaveWriter = 3,
+    kVideoOpenRead = 4,
+    kVideoRead = 5,
+    kVideoOpenWrite = 6,
+    kVideoWrite = 7,
+    kVideoClose = 8,
+};
+
+// Whether op goes to the encoding helper when a second one runs.
+bool encodes(int32_t op) { return op == kWrite || op >= kVideoOpenWrite; }
 
 // Reply::ok besides the codec call's own result.
 constexpr int32_t kModuleProblem = -1;  // the module did not open: `bytes` of message follow
 constexpr int32_t kCrashed = -2;        // the worker died on the request: `rows` holds the signal
 constexpr int32_t kTimedOut = -3;  // the request outlasted the time limit: `rows` holds it, in ms
 
-// A request: then the path, `count` ints of parameters and (a write) `bytes` of pixels.
+// A request: then the path, `count` ints of parameters and `bytes` of pixels (an image or a
+// frame to write; a video's frame rate, as one double, to open it for writing).
 struct Request {
     int64_t seq;  // 1, 2, ...: the reply carries it back
     int32_t op, path_len, count, rows, cols, type;
     int64_t bytes;
 };
-// A reply: ok (the call's result, kModuleProblem, kCrashed or kTimedOut), then (a read that worked)
-// `bytes` of pixels.
+// A reply: ok (the call's result, kModuleProblem, kCrashed or kTimedOut), then (a read that
+// worked) `bytes` of pixels: the image or the frame, or an opened video's facts (videoFacts).
 struct Reply {
     int64_t seq;
     int32_t ok, rows, cols, type;
@@ -62,6 +79,7 @@ struct Channel {
 // writer and reader threads ask.
 Channel g_channels[2];
 bool g_allowed = false;
+HelperCodecs g_codecs = HelperCodecs::Images;  // what the running helpers' workers load
 
 // How often a supervisor with a time limit looks at its worker's request.
 constexpr long kWatchNs = 20'000'000;
@@ -108,7 +126,11 @@ using InFlight = std::atomic<int64_t>;
 // the tool's end closes (the tool exited), and ends without running any destructor.
 [[noreturn]] void serve(int fd, InFlight* in_flight) {
     Codecs codecs;
-    const std::string problem = openCodecs(&codecs);
+    VideoModule video;
+    const std::string problem =
+        g_codecs == HelperCodecs::Video ? openVideoModule(&video) : openCodecs(&codecs);
+    std::unique_ptr<VideoReader> reader;  // a video helper's open input or output
+    std::unique_ptr<VideoWriter> writer;
     for (;;) {
         Request q;
         if (!readAll(fd, &q, sizeof(q)) || q.path_len < 0 || q.count < 0 || q.bytes < 0) break;
@@ -119,7 +141,7 @@ using InFlight = std::atomic<int64_t>;
             !readAll(fd, params.data(), params.size() * sizeof(int))) {
             break;
         }
-        if (q.op == kWrite) {
+        if (q.bytes > 0) {
             img.create(q.rows, q.cols, q.type);
             if (static_cast<int64_t>(img.total() * img.elemSize()) != q.bytes ||
                 !readAll(fd, img.data, static_cast<size_t>(q.bytes))) {
@@ -133,24 +155,56 @@ using InFlight = std::atomic<int64_t>;
         if (!problem.empty()) {
             r.ok = kModuleProblem;
             r.bytes = static_cast<int64_t>(problem.size());
-        } else if (q.op == kRead) {
-            r.ok = codecs.read(path.c_str(), &m);
-            if (r.ok && !m.isContinuous()) m = m.clone();
-            if (r.ok) {
+        } else {
+            switch (q.op) {
+                case kRead:
+                    r.ok = codecs.read(path.c_str(), &m);
+                    break;
+                case kWrite:
+                    r.ok = codecs.write(path.c_str(), &img, params.data(), q.count);
+                    break;
+                case kHaveWriter:
+                    r.ok = codecs.have_writer(path.c_str());
+                    break;
+                case kVideoOpenRead:
+                    reader.reset(video.open_reader(path.c_str()));
+                    r.ok = reader != nullptr;
+                    if (reader) m = videoFacts(*reader);
+                    break;
+                case kVideoRead:
+                    r.ok = reader && reader->read(m);
+                    break;
+                case kVideoOpenWrite:
+                    writer.reset(params.size() == 4 && img.total() == 1 && img.type() == CV_64F
+                                     ? video.open_writer(path.c_str(), params[0], img.at<double>(0),
+                                                         params[1], params[2], params[3] != 0)
+                                     : nullptr);
+                    r.ok = writer != nullptr;
+                    break;
+                case kVideoWrite:
+                    r.ok = writer != nullptr;
+                    if (writer) writer->write(img);
+                    break;
+                case kVideoClose:
+                    r.ok = writer && writer->close();
+                    writer.reset();
+                    break;
+                default:
+                    break;
+            }
+            if (r.ok > 0 && !m.empty()) {
+                if (!m.isContinuous()) m = m.clone();
                 r.rows = m.rows;
                 r.cols = m.cols;
                 r.type = m.type();
                 r.bytes = static_cast<int64_t>(m.total() * m.elemSize());
             }
-        } else {
-            r.ok = q.op == kWrite ? codecs.write(path.c_str(), &img, params.data(), q.count)
-                                  : codecs.have_writer(path.c_str());
         }
         in_flight->store(-q.seq);
         const bool sent =
             writeAll(fd, &r, sizeof(r)) &&
             (r.ok != kModuleProblem || writeAll(fd, problem.data(), problem.size())) &&
-            (!(q.op == kRead && r.ok > 0) || writeAll(fd, m.data, static_cast<size_t>(r.bytes)));
+            (r.ok <= 0 || r.bytes == 0 || writeAll(fd, m.data, static_cast<size_t>(r.bytes)));
         in_flight->store(0);
         if (!sent) break;
     }
@@ -232,9 +286,14 @@ int awaitWorker(pid_t worker, const InFlight* in_flight, int limit_ms, int64_t* 
 // with the module's problem when it did not open there. The caller holds c.mutex.
 int request(Channel& c, int32_t op, const char* path, const int* params, int count,
             const cv::Mat* img, cv::Mat* out) {
-    const char* codec = op == kWrite ? "encoder" : "decoder";
+    const bool video = g_codecs == HelperCodecs::Video;
+    const std::string media = video ? "video" : "image";
+    const std::string role = encodes(op) ? "encoder" : "decoder";
+    const std::string codec = "the " + media + " " + role;
+    const char* on_it = video ? "" : " on it";  // a video's caller names the frame
     if (c.fd < 0) {
-        throw CodecsCrashed("the image codecs' helper process ended on an earlier file");
+        throw CodecsCrashed("the " + media + " codecs' helper process ended on an earlier " +
+                            (video ? "frame" : "file"));
     }
     const std::string p(path);
     cv::Mat pixels;
@@ -254,11 +313,11 @@ int request(Channel& c, int32_t op, const char* path, const int* params, int cou
               readAll(c.fd, &r, sizeof(r)) && r.seq == q.seq;
     if (ok && r.ok == kCrashed) {
         const char* name = ::strsignal(r.rows);
-        throw CodecsCrashed(std::string("the image ") + codec + " crashed on it (signal " +
-                            std::to_string(r.rows) + (name ? std::string(", ") + name : "") + ")");
+        throw CodecsCrashed(codec + " crashed" + on_it + " (signal " + std::to_string(r.rows) +
+                            (name ? std::string(", ") + name : "") + ")");
     }
     if (ok && r.ok == kTimedOut) {
-        throw CodecsCrashed(std::string("the image ") + codec + " did not finish on it within " +
+        throw CodecsCrashed(codec + " did not finish" + on_it + " within " +
                             cv::format("%g", r.rows / 1000.0) + " s (--codec-timeout)");
     }
     if (ok && r.ok == kModuleProblem) {
@@ -266,7 +325,7 @@ int request(Channel& c, int32_t op, const char* path, const int* params, int cou
         if (readAll(c.fd, problem.data(), problem.size())) throw UsageError(problem);
         ok = false;
     }
-    if (ok && op == kRead && r.ok > 0) {
+    if (ok && out && r.ok > 0 && r.bytes > 0) {
         out->create(r.rows, r.cols, r.type);
         ok = static_cast<int64_t>(out->total() * out->elemSize()) == r.bytes &&
              readAll(c.fd, out->data, static_cast<size_t>(r.bytes));
@@ -274,7 +333,7 @@ int request(Channel& c, int32_t op, const char* path, const int* params, int cou
     if (!ok) {
         ::close(c.fd);
         c.fd = -2;  // later requests say so at once
-        throw CodecsCrashed(std::string("the image codecs' helper process ended (its ") + codec +
+        throw CodecsCrashed("the " + media + " codecs' helper process ended (its " + role +
                             " crashed)");
     }
     return r.ok;
@@ -283,7 +342,7 @@ int request(Channel& c, int32_t op, const char* path, const int* params, int cou
 // A request to its helper: a write to the second when it runs, everything else to the first.
 int call(int32_t op, const char* path, const int* params, int count, const cv::Mat* img,
          cv::Mat* out) {
-    Channel& c = op == kWrite && g_channels[1].fd != -1 ? g_channels[1] : g_channels[0];
+    Channel& c = encodes(op) && g_channels[1].fd != -1 ? g_channels[1] : g_channels[0];
     std::lock_guard<std::mutex> lock(c.mutex);
     return request(c, op, path, params, count, img, out);
 }
@@ -346,10 +405,13 @@ void allowCodecsHelper() { g_allowed = true; }
 
 // The first helper's socket is -1 until it runs and again once it is finished (-2 when it
 // ended early: its calls then say so).
-bool codecsInHelper() { return g_channels[0].fd != -1; }
+bool codecsInHelper() { return g_channels[0].fd != -1 && g_codecs == HelperCodecs::Images; }
 
-void startCodecsHelper(int helpers, double timeout_s) {
+bool videoInHelper() { return g_channels[0].fd != -1 && g_codecs == HelperCodecs::Video; }
+
+void startCodecsHelper(int helpers, double timeout_s, HelperCodecs which) {
     if (!g_allowed || codecsInHelper() || threadCount() != 1) return;
+    g_codecs = which;
     // A supervisor's worker is reparented to this process when the supervisor dies, so that
     // finishCodecsHelper reaps it too.
     ::prctl(PR_SET_CHILD_SUBREAPER, 1);
@@ -393,5 +455,26 @@ int helperWrite(const char* path, const cv::Mat* img, const int* params, int cou
 int helperHaveWriter(const char* path) {
     return call(kHaveWriter, path, nullptr, 0, nullptr, nullptr);
 }
+
+cv::Mat helperVideoOpenReader(const char* path) {
+    cv::Mat facts;
+    return call(kVideoOpenRead, path, nullptr, 0, nullptr, &facts) > 0 ? facts : cv::Mat();
+}
+
+bool helperVideoRead(cv::Mat* frame) {
+    return call(kVideoRead, "", nullptr, 0, nullptr, frame) > 0 && !frame->empty();
+}
+
+bool helperVideoOpenWriter(const char* path, int fourcc, double fps, cv::Size size, bool color) {
+    const int params[4] = {fourcc, size.width, size.height, color ? 1 : 0};
+    const cv::Mat rate(1, 1, CV_64F, cv::Scalar(fps));
+    return call(kVideoOpenWrite, path, params, 4, &rate, nullptr) > 0;
+}
+
+bool helperVideoWrite(const cv::Mat& frame) {
+    return call(kVideoWrite, "", nullptr, 0, &frame, nullptr) > 0;
+}
+
+bool helperVideoClose() { return call(kVideoClose, "", nullptr, 0, nullptr, nullptr) > 0; }
 
 }  // namespace ewa_cli

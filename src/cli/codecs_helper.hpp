@@ -1,11 +1,13 @@
-// OpenCV's image codecs in a helper process, for two reasons (docs/design.md, section 6):
+// OpenCV's image codecs, or its video codecs, in a helper process, for two reasons
+// (docs/design.md, section 6):
 // - A small image's run loads them beside OpenCL instead of after it. The dynamic loader loads
 //   one library at a time per process: in one process the codecs' ~140 libraries (~120 ms
 //   here) wait for PoCL's and LLVM's. A process forked at the start loads them at the same
 //   time, decodes the inputs and encodes the outputs; the tool sends it paths and pixels over
 //   a socket.
 // - A decoder or encoder that crashes on a hostile file ends a worker process of the helper,
-//   not the tool: that file fails with a message, and a batch goes on with the next.
+//   not the tool: that file fails with a message, and a batch goes on with the next. A video
+//   fails at the frame, with its partial output removed.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -45,7 +47,11 @@ void allowCodecsHelper();
 // file): the call then throws CodecsCrashed saying so. helpers = 2 (a batch) forks a second
 // helper, which does the encoding, so that the batch's reader and writer threads decode and
 // encode at once.
-void startCodecsHelper(int helpers = 1, double timeout_s = 0);
+// which = Video: the workers load libewa_videoio.so instead, and serve the helperVideo*
+// calls (a video run: the first helper decodes the input, the second encodes the output).
+enum class HelperCodecs { Images, Video };
+void startCodecsHelper(int helpers = 1, double timeout_s = 0,
+                       HelperCodecs which = HelperCodecs::Images);
 
 // Ends the helper, if one runs, and reaps it (no process outlives the tool): ewa-warp's
 // main() calls it before exiting, when every output is in place.
@@ -59,7 +65,18 @@ int helperRead(const char* path, cv::Mat* out);
 int helperWrite(const char* path, const cv::Mat* img, const int* params, int count);
 int helperHaveWriter(const char* path);
 
-// Whether the codecs run in a helper process.
+// The video helpers' side of video_io.hpp: open the input (its facts, videoFacts, or empty
+// when it does not open) and read its next frame (false at its end); open the output, write
+// a frame and close it (false when the encoder failed). Each throws CodecsCrashed as the
+// image calls do; a worker that dies takes its open video with it, so the run ends there.
+cv::Mat helperVideoOpenReader(const char* path);
+bool helperVideoRead(cv::Mat* frame);
+bool helperVideoOpenWriter(const char* path, int fourcc, double fps, cv::Size size, bool color);
+bool helperVideoWrite(const cv::Mat& frame);
+bool helperVideoClose();
+
+// Whether the image codecs run in a helper process; whether the video codecs do.
 bool codecsInHelper();
+bool videoInHelper();
 
 }  // namespace ewa_cli

@@ -232,10 +232,15 @@ int runTool(const std::vector<std::string>& args) {
         ewa_cli::setInputPixelBudget(o.max_input_pixels);                  // before any read
         const bool video = o.out_dir.empty() && !o.demo &&
                            (ewa_cli::isVideoPath(o.input) || ewa_cli::isVideoPath(o.output));
-        // Images go through the codecs' helper process (codecs_helper.hpp): forked now, before
-        // the run's first thread, it loads them beside OpenCL, and a decoder that crashes or
-        // hangs on a file costs that file.
-        if (!video) ewa_cli::startCodecsHelper(o.out_dir.empty() ? 1 : 2, o.codec_timeout);
+        // Images and videos go through the codecs' helper processes (codecs_helper.hpp):
+        // forked now, before the run's first thread, they load the codecs beside OpenCL, and a
+        // decoder that crashes or hangs on a file costs that file (a video: the run, with a
+        // message, not the tool). A video's input and output each have their own.
+        if (video) {
+            ewa_cli::startCodecsHelper(2, o.codec_timeout, ewa_cli::HelperCodecs::Video);
+        } else {
+            ewa_cli::startCodecsHelper(o.out_dir.empty() ? 1 : 2, o.codec_timeout);
+        }
         if (o.demo) return ewa_cli::runDemo(o);
         if (!o.out_dir.empty()) return ewa_cli::runBatch(o);
         if (video) return ewa_cli::runVideo(o);

@@ -1,10 +1,12 @@
 // ewa-warp IN.mp4 OUT.mp4: a round trip keeps the frame count, the frame rate and the size
-// asked for, each frame is the warp of the decoded input frame, and bad videos are refused
-// with one line and nothing written. Runs the real binary (EWA_WARP_BINARY).
+// asked for, each frame is the warp of the decoded input frame, and bad videos, and codecs
+// that crash or hang on one, are refused with one line and nothing written. Runs the real
+// binary (EWA_WARP_BINARY).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -25,9 +27,11 @@ struct ToolRun {
     std::string err;
 };
 
-ToolRun runTool(const fs::path& dir, const std::string& args) {
+// Runs the tool with args; with `binary` false, args is the whole command (variables first).
+ToolRun runTool(const fs::path& dir, const std::string& args, bool binary = true) {
     const fs::path err = dir / "stderr.txt";
-    std::string cmd = std::string(EWA_WARP_BINARY) + " " + args + " > /dev/null 2> " + err.string();
+    std::string cmd = (binary ? std::string(EWA_WARP_BINARY) + " " : std::string()) + args +
+                      " > /dev/null 2> " + err.string();
     int rc = std::system(cmd.c_str());
     std::ifstream in(err);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -135,6 +139,58 @@ TEST_F(VideoRun, BadVideosAreRefusedWithOneLineAndNothingWritten) {
     }
     for (const auto& entry : fs::directory_iterator(dir_)) {
         EXPECT_NE(entry.path().filename().string().rfind(".ewa-", 0), 0u) << entry.path();
+    }
+}
+
+// A video decoder or encoder that crashes or hangs (video_crash.cpp, preloaded; from its
+// fifth call on) ends a worker of the codecs' helper, not the tool: the run fails with one
+// line naming the video, the frame and what happened, exit 2, nothing written, no temporary
+// left and no helper process outliving the tool. (Not under AddressSanitizer, whose runtime
+// must come first among the libraries.)
+TEST_F(VideoRun, ACodecThatCrashesOrHangsFailsTheRunWithOneLineAndNothingWritten) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "a preloaded library cannot come before AddressSanitizer's runtime";
+#endif
+    const std::string in = path("in.mp4");
+    makeVideo(in, "mp4v", 12, cv::Size(64, 48), 25);
+    struct Case {
+        const char *variable, *how, *needle;
+    } cases[] = {
+        {"EWA_TEST_VIDEO_DECODER", "crash", "' at frame 3: the video decoder crashed (signal 6"},
+        {"EWA_TEST_VIDEO_ENCODER", "crash", "' at frame 5: the video encoder crashed (signal 6"},
+        {"EWA_TEST_VIDEO_DECODER", "hang",
+         "' at frame 3: the video decoder did not finish within 0.5 s (--codec-timeout)"},
+        {"EWA_TEST_VIDEO_ENCODER", "hang",
+         "' at frame 5: the video encoder did not finish within 0.5 s (--codec-timeout)"},
+    };
+    int n = 0;
+    for (const Case& c : cases) {
+        SCOPED_TRACE(std::string(c.variable) + "=" + c.how);
+        const std::string out = path("out" + std::to_string(++n) + ".mp4");
+        const auto t0 = std::chrono::steady_clock::now();
+        ToolRun r =
+            runTool(dir_,
+                    std::string(c.variable) + "=" + c.how + " LD_PRELOAD=" + EWA_VIDEO_CRASH + " " +
+                        EWA_WARP_BINARY + " " + in + " " + out + " --matrix " + kMatrix +
+                        " --codec-timeout 0.5 --quiet",
+                    false);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_EQ(r.status, 2);
+        EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_FALSE(fs::exists(out));
+        EXPECT_LT(seconds, 20);
+    }
+    for (const auto& entry : fs::directory_iterator(dir_)) {
+        EXPECT_NE(entry.path().filename().string().rfind(".ewa-", 0), 0u) << entry.path();
+    }
+    // No helper outlives the tool: none has the run's folder on its command line.
+    for (const auto& proc : fs::directory_iterator("/proc")) {
+        std::ifstream cmdline(proc.path() / "cmdline");
+        std::string text((std::istreambuf_iterator<char>(cmdline)),
+                         std::istreambuf_iterator<char>());
+        EXPECT_EQ(text.find(dir_.string()), std::string::npos) << proc.path();
     }
 }
 
