@@ -119,8 +119,13 @@ int threadCount() {
 }
 
 // The request a worker is on, in memory the supervisor shares: its seq from when the request
-// is read whole until its reply is sent, -seq while the reply is being sent, 0 in between.
+// is read whole until its reply is sent, -seq while the reply is being sent, 0 in between;
+// kKilled once the supervisor has claimed the request to kill the worker for it. The worker
+// and the supervisor each swap the seq away (compare-exchange), so exactly one of them
+// answers a request that outlasts the limit just as its reply is ready: the worker, which
+// then sends its reply whole, or the supervisor, whose worker then sends nothing.
 using InFlight = std::atomic<int64_t>;
+constexpr int64_t kKilled = INT64_MAX;
 
 // A worker: opens the module (its libraries' load is the point) and serves requests until
 // the tool's end closes (the tool exited), and ends without running any destructor.
@@ -200,7 +205,10 @@ using InFlight = std::atomic<int64_t>;
                 r.bytes = static_cast<int64_t>(m.total() * m.elemSize());
             }
         }
-        in_flight->store(-q.seq);
+        int64_t own = q.seq;
+        if (!in_flight->compare_exchange_strong(own, -q.seq)) {
+            for (;;) ::pause();  // claimed by the supervisor, which is killing this worker
+        }
         const bool sent =
             writeAll(fd, &r, sizeof(r)) &&
             (r.ok != kModuleProblem || writeAll(fd, problem.data(), problem.size())) &&
@@ -213,8 +221,8 @@ using InFlight = std::atomic<int64_t>;
 
 // Waits for the worker to end and returns its status. With a time limit (limit_ms > 0) it
 // looks at the worker's request every kWatchNs: one in flight for longer than the limit gets
-// the worker killed, and *timed_out its seq.
-int awaitWorker(pid_t worker, const InFlight* in_flight, int limit_ms, int64_t* timed_out) {
+// the worker killed (unless it has started its reply), and *timed_out its seq.
+int awaitWorker(pid_t worker, InFlight* in_flight, int limit_ms, int64_t* timed_out) {
     int64_t watched = 0;
     timespec since{};
     for (;;) {
@@ -229,11 +237,14 @@ int awaitWorker(pid_t worker, const InFlight* in_flight, int limit_ms, int64_t* 
         if (seq != watched) {
             watched = seq;
             since = now;
-        } else if (seq > 0 && *timed_out == 0 &&
+        } else if (seq > 0 && seq != kKilled && *timed_out == 0 &&
                    (now.tv_sec - since.tv_sec) * 1000 + (now.tv_nsec - since.tv_nsec) / 1000000 >=
                        limit_ms) {
-            *timed_out = seq;
-            ::kill(worker, SIGKILL);
+            int64_t claimed = seq;
+            if (in_flight->compare_exchange_strong(claimed, kKilled)) {
+                *timed_out = seq;
+                ::kill(worker, SIGKILL);
+            }
         }
         const timespec pause{0, kWatchNs};
         ::nanosleep(&pause, nullptr);
@@ -267,15 +278,16 @@ int awaitWorker(pid_t worker, const InFlight* in_flight, int limit_ms, int64_t* 
         int64_t timed_out = 0;
         const int status = awaitWorker(worker, in_flight, limit_ms, &timed_out);
         if (!WIFSIGNALED(status)) std::_Exit(0);  // the tool's end closed
-        const int64_t seq = in_flight->exchange(0);
+        const int64_t word = in_flight->exchange(0);
         // Died while sending its reply: the stream holds part of it, and only the tool's
         // seeing the helper end keeps the two sides in step.
-        if (seq < 0) std::_Exit(0);
-        if (seq > 0) {
+        if (word < 0) std::_Exit(0);
+        if (word > 0) {
+            const bool killed = word == kKilled;
             Reply r{};
-            r.seq = seq;
-            r.ok = seq == timed_out ? kTimedOut : kCrashed;
-            r.rows = seq == timed_out ? limit_ms : WTERMSIG(status);
+            r.seq = killed ? timed_out : word;
+            r.ok = killed ? kTimedOut : kCrashed;
+            r.rows = killed ? limit_ms : WTERMSIG(status);
             if (!writeAll(fd, &r, sizeof(r))) std::_Exit(0);
         }
     }
