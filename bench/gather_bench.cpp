@@ -88,14 +88,16 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     state.counters["pyramid_ms"] = pyramid_ms / state.iterations();
 }
 
-// The same warp through an ewa::WarpPlan built once (outside the timing): per image, what
-// a batch or a video pays.
+// The same warp through an ewa::WarpPlan built once and applied three times (outside the
+// timing: its record of the gather's calls is made over the second and third): per image,
+// what a batch or a video pays.
 void BM_ewa_plan(benchmark::State& state, int scene, cv::Size dsize, int type) {
     Problem p = makeProblem(scene, dsize, type);
     ewa::WarpPlan plan = ewa::WarpPlan::perspective(p.src.size(), p.src.type(), p.N, p.dsize,
                                                     cv::WARP_INVERSE_MAP, p.border);
     cv::Mat out;
-    plan.apply(p.src, out);
+    for (int i = 0; i < 3; ++i) plan.apply(p.src, out);
+    state.counters["plan_MB"] = plan.memoryBytes() * 1e-6;
     checkOutput(state, out, p);
     for (auto _ : state) plan.apply(p.src, out);
     setCounters(state, p);

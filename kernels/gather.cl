@@ -13,7 +13,53 @@
 //                       >= 1)
 //   ANTI_RINGING        table filters, 1: clamp to the range of the positively weighted texels
 //   LINEAR, PREMULTIPLY, ONE  the levels' colour space (pyramid.cl): undone at the store
+//   RECORD              1: the program is ewa_gather_record's, which runs the gather and
+//                       writes down its geometry for a plan (below); 0: ewa_gather and
+//                       ewa_gather_replay
 #include "common.cl"
+
+#ifndef RECORD
+#define RECORD 0
+#endif
+
+// A plan's record of the gather's geometry (docs/design.md, section 6): for a homography, the
+// Gaussian on the pyramid (ewa_gather_lanes), the set-up's outcome per work-item as a list of
+// the filter calls it made, with their arguments, so that ewa_gather_replay makes the same
+// calls, in the same order, on another image: the same bits, without the set-up. Each op is
+// a word (EWA_OP_*, then the lane in bits 4-6 and the op's flags from bit 8) and its operands.
+enum {
+    EWA_OP_LANES = 1,    // the work-item as ewa_gather_lanes does it (sky, affine lanes)
+    EWA_OP_PIXEL = 2,    // lane l by ewa_gather_pixel
+    EWA_OP_WINDOW = 3,   // lane l by ewa_filter_window4: L, x0, y0, u, v, a, b2, c
+    EWA_OP_TALL = 4,     // lane l by ewa_filter_tall4: L, x0, y0, n4, u, v, a, b2, c
+    EWA_OP_LEVEL = 5,    // lane l by the line path on level L: L; then its calls, then END
+    EWA_OP_LWINDOW = 6,  // the line path's window: x0, y0, u, v, a, b2, c
+    EWA_OP_LINES = 7,    // the lines' constants (flag 1: by columns): p, q, a, b, c, ratio
+    EWA_OP_COLUMNS = 8,  // ewa_gauss_columns (flags: eight, then the lanes in bits 9-16):
+                         // col, jb, s0, n_seg
+    EWA_OP_RUN_VEC = 9,  // ewa_gauss_run_vec: offset, m, i, j
+    EWA_OP_RUN = 10,     // ewa_gauss_run: offset, stride, m, its m weights
+    EWA_OP_BORDER = 11,  // CONSTANT's unstored texels: m, i, j
+    EWA_OP_END = 12,     // the line path's sums normalised and stored
+};
+// Where ewa_gather_record writes: p (0: count only) and the words so far.
+typedef struct {
+    __global uint* p;
+    uint n;
+} ewa_rec;
+#if RECORD
+#define EWA_REC(rec, w)                                   \
+    do {                                                  \
+        if (rec) {                                        \
+            if ((rec)->p) (rec)->p[(rec)->n] = (uint)(w); \
+            ++(rec)->n;                                   \
+        }                                                 \
+    } while (0)
+#else
+#define EWA_REC(rec, w) ((void)0)
+#endif
+#define EWA_RECF(rec, f) EWA_REC(rec, as_uint((float)(f)))
+#define EWA_OP(op, l, flags) ((uint)(op) | ((uint)(l) << 4) | ((uint)(flags) << 8))
 
 #ifndef TABLE_CUBIC
 #define TABLE_CUBIC 0  // 1: the table filter is the Keys cubic of CUBIC_B, CUBIC_C (Robidoux)
@@ -125,9 +171,10 @@ inline bool ewa_inverse_map(const ewa_gather_args* args, __global const float2* 
 // adds the weighted texels to *sum and the weights to *wsum. Weights come from the table, the
 // even and the odd texels are summed apart: nothing chains from texel to texel but two
 // additions, so consecutive texels overlap.
+// (Recording for a plan, it also writes down the weights, in order: ewa_gauss_run_replay.)
 inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, float a, float bj,
                           float qj, __global const float* table, float table_scale, float4* sum,
-                          float* wsum) {
+                          float* wsum, ewa_rec* rec) {
     float4 s0 = (float4)(0.f), s1 = (float4)(0.f);
     float ws0 = 0.f, ws1 = 0.f;
     int c = 0;
@@ -137,6 +184,8 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
         float d1 = di + 1.f;
         float w1 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
                                     (a * d1 + bj) * d1 + qj);
+        EWA_RECF(rec, w0);
+        EWA_RECF(rec, w1);
         s0 += w0 * ewa_load(t, c * stride);
         s1 += w1 * ewa_load(t, (c + 1) * stride);
         ws0 += w0;
@@ -145,12 +194,37 @@ inline void ewa_gauss_run(__global const SRC_T* t, int stride, int n, float di, 
     if (c < n) {
         float w0 = ewa_table_weight(table, table_scale, EWA_FILTER_TABLE_SIZE - 1,
                                     (a * di + bj) * di + qj);
+        EWA_RECF(rec, w0);
         s0 += w0 * ewa_load(t, c * stride);
         ws0 += w0;
     }
     *sum += s0 + s1;
     *wsum += ws0 + ws1;
 }
+
+#if !RECORD
+// ewa_gauss_run with the weights it recorded (w, as floats' bits): the same sums.
+inline void ewa_gauss_run_replay(__global const SRC_T* t, int stride, int n, __global const uint* w,
+                                 float4* sum, float* wsum) {
+    float4 s0 = (float4)(0.f), s1 = (float4)(0.f);
+    float ws0 = 0.f, ws1 = 0.f;
+    int c = 0;
+    for (; c + 1 < n; c += 2) {
+        float w0 = as_float(w[c]), w1 = as_float(w[c + 1]);
+        s0 += w0 * ewa_load(t, c * stride);
+        s1 += w1 * ewa_load(t, (c + 1) * stride);
+        ws0 += w0;
+        ws1 += w1;
+    }
+    if (c < n) {
+        float w0 = as_float(w[c]);
+        s0 += w0 * ewa_load(t, c * stride);
+        ws0 += w0;
+    }
+    *sum += s0 + s1;
+    *wsum += ws0 + ws1;
+}
+#endif
 
 // Masks that spread three texels' weights over their channels as the texels lie in memory
 // (with EWA_SPREAD4 of common.cl): the first eight elements and the last four.
@@ -885,7 +959,8 @@ inline bool ewa_filter_tall4(__global const SRC_T* level, int step, int x0, int 
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,
-                              float gauss_cut, float4* acc, float4* lo, float4* hi, int* texels) {
+                              float gauss_cut, float4* acc, float4* lo, float4* hi, int* texels,
+                              ewa_rec* rec) {
     // Positions on the image's periodic copies moved onto the image (a mirror flips the
     // ellipse's tilt): its lines then mostly lie inside it, where the fast paths apply.
     float flip = 1.f;
@@ -909,9 +984,17 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         if (hx < 2.f && hy < 2.f && x0 >= 0 && y0 >= 0 && x0 + EWA_WINDOW_READ - 1 < cols &&
             y0 + 3 < rows) {
             float4 sum = (float4)(0.f);
-            float wsum =
-                ewa_filter_window4(level, step, x0, y0, u, v, V11 * inv_det, -2.f * V01 * inv_det,
-                                   V00 * inv_det, gauss_cut, cutoff2, &sum, texels);
+            float wa = V11 * inv_det, wb2 = -2.f * V01 * inv_det, wc = V00 * inv_det;
+            EWA_REC(rec, EWA_OP(EWA_OP_LWINDOW, 0, 0));
+            EWA_REC(rec, x0);
+            EWA_REC(rec, y0);
+            EWA_RECF(rec, u);
+            EWA_RECF(rec, v);
+            EWA_RECF(rec, wa);
+            EWA_RECF(rec, wb2);
+            EWA_RECF(rec, wc);
+            float wsum = ewa_filter_window4(level, step, x0, y0, u, v, wa, wb2, wc, gauss_cut,
+                                            cutoff2, &sum, texels);
             *acc = sum;
             *lo = sum;
             *hi = sum;
@@ -923,6 +1006,13 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #if FILTER == EWA_FILTER_GAUSSIAN
     // The differencing's ratio: ewa_gauss_columns' k (by columns), else ewa_gauss_run_vec's.
     float ratio = exp(-a * (by_columns ? 1.f : (float)(EWA_RUN_STEP * EWA_RUN_STEP)));
+    EWA_REC(rec, EWA_OP(EWA_OP_LINES, 0, by_columns));
+    EWA_RECF(rec, p);
+    EWA_RECF(rec, q);
+    EWA_RECF(rec, a);
+    EWA_RECF(rec, b);
+    EWA_RECF(rec, c);
+    EWA_RECF(rec, ratio);
 #endif
     float inv_a = 1.f / a, b_over_a = b * inv_a, a_r2 = a * cutoff2;
     float half_p = ewa_half_extent(cutoff2, Vpp);
@@ -1018,6 +1108,16 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
                                           eight, border, &sum, &wsum, &low, &high, &wneg);
 #else
+#if RECORD
+                        int8 bit = meets & (int8)(1, 2, 4, 8, 16, 32, 64, 128);
+                        int4 bit4 = bit.lo | bit.hi;
+                        int bits = (bit4.x | bit4.y) | (bit4.z | bit4.w);
+                        EWA_REC(rec, EWA_OP(EWA_OP_COLUMNS, l, (eight ? 1 : 0) | (bits << 1)));
+                        EWA_REC(rec, col);
+                        EWA_REC(rec, jb);
+                        EWA_REC(rec, s0);
+                        EWA_REC(rec, n_seg);
+#endif
                         ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
                                           eight, ratio, gauss_cut, border, &sum, &wsum);
@@ -1072,14 +1172,27 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                         // vectors; otherwise one texel at a time.
                         int span = (m + EWA_RUN_STEP - 1) / EWA_RUN_STEP * EWA_RUN_STEP;
                         if (along_stride == CN && dir > 0 && k + span <= n_along) {
+                            EWA_REC(rec, EWA_OP(EWA_OP_RUN_VEC, 0, 0));
+                            EWA_REC(rec, (linep - level) + k * CN);
+                            EWA_REC(rec, m);
+                            EWA_REC(rec, i);
+                            EWA_REC(rec, j);
                             ewa_gauss_run_vec(linep + k * CN, m, di, a, bj, qj, ratio, gauss_cut,
                                               &sum, &wsum);
                         } else {
+                            EWA_REC(rec, EWA_OP(EWA_OP_RUN, 0, 0));
+                            EWA_REC(rec, (linep - level) + k * along_stride);
+                            EWA_REC(rec, dir * along_stride);
+                            EWA_REC(rec, m);
                             ewa_gauss_run(linep + k * along_stride, dir * along_stride, m, di, a,
-                                          bj, qj, table, table_scale, &sum, &wsum);
+                                          bj, qj, table, table_scale, &sum, &wsum, rec);
                         }
 #endif
                     } else if (BORDER == EWA_BORDER_CONSTANT) {
+                        EWA_REC(rec, EWA_OP(EWA_OP_BORDER, 0, 0));
+                        EWA_REC(rec, m);
+                        EWA_REC(rec, i);
+                        EWA_REC(rec, j);
                         for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
                             float w =
                                 ewa_filter_weight(table, table_scale, (a * di + bj) * di + qj);
@@ -1123,12 +1236,12 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather_args* args, int L,
                                   float u, float v, float V00, float V01, float V11, float det,
                                   float4 border, __global const float* table, float4* out,
-                                  int* texels) {
+                                  int* texels, ewa_rec* rec) {
     float4 acc, lo, hi;
     float wsum =
         ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
                          args->level_step[L], u, v, V00, V01, V11, det, args->cutoff2, border,
-                         table, args->table_scale, args->gauss_cut, &acc, &lo, &hi, texels);
+                         table, args->table_scale, args->gauss_cut, &acc, &lo, &hi, texels, rec);
     if (!(wsum > 0.f)) return false;
     *out = acc / wsum;
 #if FILTER == EWA_FILTER_TABLE && ANTI_RINGING
@@ -1150,7 +1263,7 @@ inline bool ewa_sample_level(__global const SRC_T* levels, const ewa_gather_args
     float inv = ldexp(1.f, -L);
     float origin = (float)args->level_origin[L];  // level texel i is stored at i + origin
     return ewa_filter_normalised(levels, args, L, u.x * inv + origin, u.y * inv + origin, v00, v01,
-                                 v11, v00 * v11 - v01 * v01, border, table, out, texels);
+                                 v11, v00 * v11 - v01 * v01, border, table, out, texels, 0);
 }
 
 // The two neighbouring levels' results blended by the fractional level t, or the one that had
@@ -1196,7 +1309,7 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         // No minification to speak of: level 0 as it is (its blur is 0 and V >= R there, so
         // ewa_sample_level would change nothing), without the level set-up.
         return ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
-                                     result, texels);
+                                     result, texels, 0);
     }
     float4 fine, coarse;
     bool has_fine =
@@ -1269,7 +1382,7 @@ inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
     hit = have && ewa_half_extent(args->cutoff2, V00) < EWA_COORD_LIMIT &&
           ewa_half_extent(args->cutoff2, V11) < EWA_COORD_LIMIT &&
           ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
-                                &result, &texels);
+                                &result, &texels, 0);
 #endif
 #if COUNT_TEXELS
     texel_counts[band_y * args->dst_cols + x] = texels;
@@ -1390,7 +1503,7 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
 inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                              __global const float2* map, __global int* texel_counts,
                              const ewa_gather_args* args, __global const float* table, int x0,
-                             int band_y) {
+                             int band_y, ewa_rec* rec) {
     const float* N = args->N;
     float8 x = (float)x0 + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
     float y = (float)(args->dst_y0 + band_y);
@@ -1403,6 +1516,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     // float or in ewa_gather_pixel's double (p2 is negative by far more than float's error
     // in it), so the border value (TRANSPARENT: dst as it is), without the set-up.
     if (all(p2 < -EWA_SKY_MARGIN * p2_scale)) {
+        EWA_REC(rec, EWA_OP(EWA_OP_LANES, 0, 0));
 #if BORDER != EWA_BORDER_TRANSPARENT
         float4 sky = ewa_encode_colour(vload4(0, args->border));
         for (int l = 0; l < n; ++l) {
@@ -1562,6 +1676,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         int texels = 0;
         if (oks[l] && Ls[l] < args->first_level) continue;  // as ewa_sample_pyramid's *finer
         if (!oks[l]) {
+            EWA_REC(rec, EWA_OP(EWA_OP_PIXEL, l, 0));
             ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
             continue;
         }
@@ -1576,6 +1691,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                              talls[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
                              args->gauss_cut, &sum, &wsum) &&
             wsum > 0.f) {
+            EWA_REC(rec, EWA_OP(EWA_OP_TALL, l, 0));
+            EWA_REC(rec, L);
+            EWA_REC(rec, fxs[l]);
+            EWA_REC(rec, fys[l]);
+            EWA_REC(rec, talls[l]);
+            for (int k = WX; k <= WC; ++k) EWA_RECF(rec, f[k][l]);
             sums[l] = sum;
             weights[l] = wsum;
             windowed |= 1 << l;
@@ -1586,9 +1707,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             // Set up, but wider than the window: the level by the line path (without
             // ewa_sample_pyramid's set-up).
             float4 result = border;
+            EWA_REC(rec, EWA_OP(EWA_OP_LEVEL, l, 0));
+            EWA_REC(rec, L);
             bool hit =
                 ewa_filter_normalised(levels, args, L, f[PX][l], f[PY][l], f[V00_][l], f[V01_][l],
-                                      f[V11_][l], f[DET_][l], border, table, &result, &texels);
+                                      f[V11_][l], f[DET_][l], border, table, &result, &texels, rec);
+            EWA_REC(rec, EWA_OP(EWA_OP_END, l, 0));
 #if COUNT_TEXELS
             texel_counts[band_y * args->dst_cols + x0 + l] = texels;
 #endif
@@ -1605,6 +1729,11 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             wsum = ewa_window4_sum(levels + args->level_offset[L], args->level_step[L], fxs[l],
                                    fys[l], fmax(w - args->gauss_cut, 0.f), &sum);
         } else {
+            EWA_REC(rec, EWA_OP(EWA_OP_WINDOW, l, 0));
+            EWA_REC(rec, L);
+            EWA_REC(rec, fxs[l]);
+            EWA_REC(rec, fys[l]);
+            for (int k = WX; k <= WC; ++k) EWA_RECF(rec, f[k][l]);
             wsum = ewa_filter_window4(levels + args->level_offset[L], args->level_step[L], fxs[l],
                                       fys[l], f[WX][l], f[WY][l], f[WA][l], f[WB2][l], f[WC][l],
                                       args->gauss_cut, args->cutoff2, &sum, &texels);
@@ -1637,7 +1766,7 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     int band_y = get_global_id(1);
     if (x0 >= args.dst_cols || band_y >= args.band_rows) return;
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
-    ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y);
+    ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y, 0);
 #else
     int n = min(EWA_GATHER_LANES, args.dst_cols - x0);
     for (int l = 0; l < n; ++l) {
@@ -1645,3 +1774,167 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     }
 #endif
 }
+
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN && !COUNT_TEXELS && \
+    BORDER != EWA_BORDER_TRANSPARENT
+// The work-item's index in a plan's records: one per EWA_GATHER_LANES pixels of each row of the
+// whole destination. records[index] is where its ops start, records[index + 1] where they end.
+inline int ewa_record_index(const ewa_gather_args* args, int band_y) {
+    return (args->dst_y0 + band_y) * ((args->dst_cols + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES) +
+           (int)get_global_id(0);
+}
+
+#if RECORD
+// ewa_gather on the plan's geometry, writing down the filter calls of each work-item (the
+// image it reads is immaterial: no decision depends on a texel). write 0: records[index]
+// gets the work-item's count of words; 1: its words go from records[records[index]] on.
+__kernel void ewa_gather_record(__global const SRC_T* levels, __global DST_T* dst,
+                                __global const float2* map, __global int* texel_counts,
+                                const ewa_gather_args args, __global const float* table,
+                                __global uint* records, int write) {
+    int x0 = get_global_id(0) * EWA_GATHER_LANES;
+    int band_y = get_global_id(1);
+    if (x0 >= args.dst_cols || band_y >= args.band_rows) return;
+    int index = ewa_record_index(&args, band_y);
+    ewa_rec rec = {write ? records + records[index] : 0, 0};
+    if (args.uniform) {  // an affine warp's lanes: cheap as they are
+        EWA_REC(&rec, EWA_OP(EWA_OP_LANES, 0, 0));
+        ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y, 0);
+    } else {
+        ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y, &rec);
+    }
+    if (!write) records[index] = rec.n;
+}
+#else
+// The float stored in a record's word.
+#define EWA_RF(k) as_float(r[k])
+
+// ewa_gather from a plan's records (ewa_gather_record): each work-item makes the filter calls
+// its record lists, with their arguments, in their order, and stores as ewa_gather_lanes
+// does: the bits of ewa_gather, without the per-pixel set-up.
+__kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* dst,
+                                __global const float2* map, __global int* texel_counts,
+                                const ewa_gather_args args, __global const float* table,
+                                __global const uint* records) {
+    int x0 = get_global_id(0) * EWA_GATHER_LANES;
+    int band_y = get_global_id(1);
+    if (x0 >= args.dst_cols || band_y >= args.band_rows) return;
+    int index = ewa_record_index(&args, band_y);
+    __global const uint* r = records + records[index];
+    __global const uint* end = records + records[index + 1];
+    float4 border = vload4(0, args.border);
+    float4 sums[EWA_GATHER_LANES];
+    float weights[EWA_GATHER_LANES];
+    int windowed = 0, texels = 0;
+    // The line path's pixel: its level, constants and sums.
+    int lane = 0, L = 0;
+    bool by_columns = false;
+    float p = 0.f, q = 0.f, a = 0.f, b = 0.f, c = 0.f, ratio = 0.f;
+    float4 sum = (float4)(0.f);
+    float wsum = 0.f;
+    __global const SRC_T* level = levels;
+    int n_along = 0, along_stride = 0;
+    while (r < end) {
+        uint op = r[0] & 15u;
+        int l = (int)((r[0] >> 4) & 7u);
+        uint flags = r[0] >> 8;
+        if (op == EWA_OP_LANES) {
+            ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y, 0);
+            return;
+        } else if (op == EWA_OP_PIXEL) {
+            ewa_gather_pixel(levels, dst, map, texel_counts, &args, table, x0 + l, band_y);
+            r += 1;
+        } else if (op == EWA_OP_WINDOW || op == EWA_OP_TALL) {
+            int Lw = (int)r[1];
+            bool tall = op == EWA_OP_TALL;
+            float4 s = (float4)(0.f);
+            float w = 0.f;
+            if (tall) {
+                ewa_filter_tall4(levels + args.level_offset[Lw], args.level_step[Lw], (int)r[2],
+                                 (int)r[3], (int)r[4], EWA_RF(5), EWA_RF(6), EWA_RF(7), EWA_RF(8),
+                                 EWA_RF(9), args.gauss_cut, &s, &w);
+                r += 10;
+            } else {
+                w = ewa_filter_window4(levels + args.level_offset[Lw], args.level_step[Lw],
+                                       (int)r[2], (int)r[3], EWA_RF(4), EWA_RF(5), EWA_RF(6),
+                                       EWA_RF(7), EWA_RF(8), args.gauss_cut, args.cutoff2, &s,
+                                       &texels);
+                r += 9;
+            }
+            if (w > 0.f) {
+                sums[l] = s;
+                weights[l] = w;
+                windowed |= 1 << l;
+            } else {
+                ewa_gather_pixel(levels, dst, map, texel_counts, &args, table, x0 + l, band_y);
+            }
+        } else if (op == EWA_OP_LEVEL) {
+            lane = l;
+            L = (int)r[1];
+            level = levels + args.level_offset[L];
+            sum = (float4)(0.f);
+            wsum = 0.f;
+            r += 2;
+        } else if (op == EWA_OP_LWINDOW) {
+            wsum = ewa_filter_window4(level, args.level_step[L], (int)r[1], (int)r[2], EWA_RF(3),
+                                      EWA_RF(4), EWA_RF(5), EWA_RF(6), EWA_RF(7), args.gauss_cut,
+                                      args.cutoff2, &sum, &texels);
+            r += 8;
+        } else if (op == EWA_OP_LINES) {
+            by_columns = flags & 1u;
+            p = EWA_RF(1);
+            q = EWA_RF(2);
+            a = EWA_RF(3);
+            b = EWA_RF(4);
+            c = EWA_RF(5);
+            ratio = EWA_RF(6);
+            n_along = by_columns ? args.level_rows[L] : args.level_cols[L];
+            along_stride = by_columns ? args.level_step[L] : CN;
+            r += 7;
+        } else if (op == EWA_OP_COLUMNS) {
+            int col = (int)r[1], jb = (int)r[2], s0 = (int)r[3], n_seg = (int)r[4];
+            int8 meets = ((int8)((int)(flags >> 1)) & (int8)(1, 2, 4, 8, 16, 32, 64, 128)) != 0;
+            float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+            float8 dj = djv + (float)l;
+            float8 bj = 2.f * b * dj, qj = c * dj * dj;
+            ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg, (float)s0 - q, a,
+                              bj, qj, meets, (int8)(0), (int8)(0), (flags & 1u) != 0, ratio,
+                              args.gauss_cut, border, &sum, &wsum);
+            r += 5;
+        } else if (op == EWA_OP_RUN) {
+            int m = (int)r[3];
+            ewa_gauss_run_replay(level + (int)r[1], (int)r[2], m, r + 4, &sum, &wsum);
+            r += 4 + m;
+        } else if (op == EWA_OP_RUN_VEC || op == EWA_OP_BORDER) {
+            int k = op == EWA_OP_RUN_VEC ? 2 : 1;  // m's word
+            int m = (int)r[k], i = (int)r[k + 1], j = (int)r[k + 2];
+            float dj = (float)j - p;
+            float qj = c * dj * dj, bj = 2.f * b * dj;
+            float di = (float)i - q;
+            if (op == EWA_OP_RUN_VEC) {
+                ewa_gauss_run_vec(level + (int)r[1], m, di, a, bj, qj, ratio, args.gauss_cut, &sum,
+                                  &wsum);
+            } else {
+                for (int t = 0; t < m; ++t, di += 1.f) {  // the border value's weight
+                    float w = ewa_filter_weight(table, args.table_scale, (a * di + bj) * di + qj);
+                    sum += w * border;
+                    wsum += w;
+                }
+            }
+            r += k + 3;
+        } else {  // EWA_OP_END: as ewa_filter_normalised, then ewa_gather_lanes' store
+            float4 result = border;
+            if (wsum > 0.f) result = sum / wsum;
+            ewa_store(dst, args.dst_offset + band_y * args.dst_step + (x0 + lane) * CN,
+                      ewa_encode_colour(result));
+            r += 1;
+        }
+    }
+    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+        if (!(windowed & (1 << l))) continue;
+        ewa_store(dst, args.dst_offset + band_y * args.dst_step + (x0 + l) * CN,
+                  ewa_encode_colour(sums[l] / weights[l]));
+    }
+}
+#endif
+#endif

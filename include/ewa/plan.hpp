@@ -20,17 +20,23 @@ namespace ewa {
 //   remap       the map, packed and uploaded to the device once;
 //   splat       every footprint and its box of pixels on the device: apply() only
 //               uploads the image, accumulates and downloads.
-// The gather's per-pixel set-up (map, Jacobian, ellipse, level) is recomputed by each apply:
-// on PoCL it costs about what storing it would cost to read back (docs/design.md, section 6).
+//   a homography's gather (the Gaussian on the pyramid, any border but TRANSPARENT, not an
+//               affine warp): the per-pixel set-up's outcome, as the record of the filter
+//               calls it makes, written by the plan's second and third applies and replayed
+//               by every later one (docs/design.md, section 6). The first apply runs as the
+//               one-shot call, so a plan applied once costs nothing more.
 //
 // apply() gives the bits the one-shot call gives on the same arguments. It may run from
-// several threads at once (each call has its own buffers; the plan's are read-only). A plan
-// is cheap to copy (copies share their device data).
+// several threads at once (each call has its own buffers; the plan's are read-only, but for
+// the record, which one apply at a time makes while the others run as before). A plan is
+// cheap to copy (copies share their device data and their record).
 //
-// Memory: memoryBytes() is what the plan holds on the device between calls. A splat plan
-// keeps its footprints whole (44 bytes a source sample) and, as the one-shot splat does,
-// works through the destination in bands of rows that fit; one whose footprints would not
-// fit Params::device_memory_budget (or the device) is refused with cv::Error::StsNoMem.
+// Memory: memoryBytes() is what the plan holds on the device between calls, the gather's
+// record once made (36 MB for a 1280x720 ground plane; none is made where it would take more
+// than a quarter of the device memory a call may use). A splat plan keeps its footprints
+// whole (44 bytes a source sample) and, as the one-shot splat does, works through the
+// destination in bands of rows that fit; one whose footprints would not fit
+// Params::device_memory_budget (or the device) is refused with cv::Error::StsNoMem.
 class WarpPlan {
   public:
     // warpPerspective's plan.
@@ -65,7 +71,8 @@ class WarpPlan {
     int srcType() const;
     cv::Size dstSize() const;
     bool isSplat() const;
-    // Bytes the plan holds on the device between calls (maps, footprints, pairs, tables).
+    // Bytes the plan holds on the device between calls (maps, footprints, pairs, tables, the
+    // gather's record once its third apply has made it).
     std::size_t memoryBytes() const;
 
     struct Impl;

@@ -2,7 +2,10 @@
 #include "gather/gather_cl.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <iterator>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "gather/source_impl.hpp"
@@ -39,8 +42,81 @@ struct GatherKernel {
     cl::Buffer table;
 };
 
-// ewa_gather's arguments, by name (kernels/gather.cl).
-enum GatherArg { kArgLevels, kArgDst, kArgMap, kArgCounts, kArgArgs, kArgTable };
+// What one call does with its plan's record (GatherRecorder): nothing (ewa_gather), replay
+// it, or (holding the recorder's mutex) count or write it.
+struct Recording {
+    enum Mode { kNone, kReplay, kCount, kWrite } mode = kNone;
+    std::shared_ptr<const cl::Buffer> records;  // kReplay
+    std::unique_lock<std::mutex> lock;          // kCount, kWrite
+};
+
+Recording beginRecording(const GatherDeviceData* kept) {
+    Recording r;
+    GatherRecorder* rec = kept ? kept->recorder.get() : nullptr;
+    if (!rec) return r;
+    r.records = std::atomic_load(&rec->records);
+    if (r.records) {
+        r.mode = Recording::kReplay;
+        return r;
+    }
+    std::unique_lock<std::mutex> lock(rec->mutex, std::try_to_lock);
+    if (!lock.owns_lock() || rec->stage == 3) return r;  // another apply records; or none
+    if (rec->stage == 0) {
+        rec->stage = 1;  // a plan applied once runs as the one-shot call
+        return r;
+    }
+    r.mode = rec->stage == 1 ? Recording::kCount : Recording::kWrite;
+    r.lock = std::move(lock);
+    return r;
+}
+
+// After the call's kernels have run: the counts become the record's offsets (and its buffer,
+// where it fits the limit), or the written record is published for the plan's later calls.
+void finishRecording(Context::Impl& ctx, const GatherPlan& plan, GatherRecorder& rec,
+                     Recording::Mode mode) {
+    const size_t items =
+        static_cast<size_t>((plan.dsize.width + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES) *
+        plan.dsize.height;
+    if (mode == Recording::kWrite) {
+        std::atomic_store(&rec.records, std::make_shared<const cl::Buffer>(rec.pending));
+        rec.pending = cl::Buffer();
+        rec.stage = 3;
+        return;
+    }
+    std::vector<cl_uint> offsets(items + 1);
+    ctx.queue.enqueueReadBuffer(rec.pending, CL_TRUE, 0, items * sizeof(cl_uint), offsets.data());
+    // Offsets from the buffer's start: the items + 1 offsets come first, then the words.
+    uint64_t at = items + 1;
+    for (size_t i = 0; i <= items; ++i) {
+        const uint64_t n = i < items ? offsets[i] : 0;
+        offsets[i] = static_cast<cl_uint>(std::min<uint64_t>(at, UINT32_MAX));
+        at += n;
+    }
+    const size_t bytes = at * sizeof(cl_uint);
+    rec.pending = cl::Buffer();
+    if (at > UINT32_MAX || bytes > rec.limit_bytes) {
+        rec.stage = 3;  // too large: the plan's calls go on without a record
+        return;
+    }
+    rec.pending = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, bytes);
+    ctx.queue.enqueueWriteBuffer(rec.pending, CL_TRUE, 0, offsets.size() * sizeof(cl_uint),
+                                 offsets.data());
+    rec.bytes = bytes;
+    rec.stage = 2;
+}
+
+// ewa_gather's arguments, by name (kernels/gather.cl); ewa_gather_replay's and
+// ewa_gather_record's go on with the records (and the latter's pass).
+enum GatherArg {
+    kArgLevels,
+    kArgDst,
+    kArgMap,
+    kArgCounts,
+    kArgArgs,
+    kArgTable,
+    kArgRecords,
+    kArgWrite
+};
 
 // The map (remap; a placeholder for homographies) and the weight table, uploaded.
 GatherDeviceData uploadData(Context::Impl& ctx, const GatherPlan& plan,
@@ -63,12 +139,38 @@ GatherDeviceData uploadData(Context::Impl& ctx, const GatherPlan& plan,
 }
 
 GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const DeviceSource& in,
-                           const GatherDeviceData* kept, std::vector<cl::Event>* uploads) {
+                           const GatherDeviceData* kept, std::vector<cl::Event>* uploads,
+                           const Recording& recording = {}) {
     GatherKernel g;
     GatherDeviceData data = kept ? *kept : uploadData(ctx, plan, uploads);
     g.map = data.map;
     g.table = data.table;
-    g.kernel = cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options), "ewa_gather");
+    switch (recording.mode) {
+        case Recording::kNone:
+            g.kernel =
+                cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options), "ewa_gather");
+            break;
+        case Recording::kReplay:
+            g.kernel = cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options),
+                                  "ewa_gather_replay");
+            g.kernel.setArg(kArgRecords, *recording.records);
+            break;
+        default: {
+            GatherRecorder& rec = *data.recorder;
+            const bool write = recording.mode == Recording::kWrite;
+            if (!write) {
+                const size_t items = static_cast<size_t>((plan.dsize.width + EWA_GATHER_LANES - 1) /
+                                                         EWA_GATHER_LANES) *
+                                     plan.dsize.height;
+                rec.pending = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, items * sizeof(cl_uint));
+            }
+            g.kernel =
+                cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options + " -DRECORD=1"),
+                           "ewa_gather_record");
+            g.kernel.setArg(kArgRecords, rec.pending);
+            g.kernel.setArg(kArgWrite, write ? 1 : 0);
+        }
+    }
     g.kernel.setArg(kArgLevels, plan.float_levels > 0 ? in.levels : in.buffer);
     g.kernel.setArg(kArgMap, g.map);
     g.kernel.setArg(kArgTable, g.table);
@@ -166,7 +268,8 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
     ewa_gather_args args = plan.args;
     args.dst_step = dst.cols * dst.channels();
     args.dst_offset = 0;
-    GatherKernel gather = prepareGather(ctx, plan, in, kept, &uploads);
+    Recording recording = beginRecording(kept);
+    GatherKernel gather = prepareGather(ctx, plan, in, kept, &uploads, recording);
     std::vector<cl::Event> kernels, downloads;
     int bands = 0;
     for (int y0 = 0; y0 < dst.rows; y0 += band_rows, ++bands) {
@@ -184,6 +287,10 @@ void gatherImpl(const GatherPlan& plan, const cv::Mat& src_in, cv::Mat& dst, cv:
         progress.report(y0 + args.band_rows, dst.rows);
     }
     recordTimings(ctx, uploads, pyramid_events, kernels, downloads, bands);
+    if (recording.mode == Recording::kCount || recording.mode == Recording::kWrite) {
+        queue.finish();
+        finishRecording(ctx, plan, *kept->recorder, recording.mode);
+    }
     if (out.data != dst.data) out.copyTo(dst);
 }
 
@@ -219,9 +326,18 @@ void gatherUMatImpl(const GatherPlan& plan, const cv::UMat& src, cv::UMat& dst) 
     recordTimings(ctx, uploads, pyramid_events, kernels, {}, 1);
 }
 
+// Whether the plan's gather runs ewa_gather_lanes' set-up, which ewa_gather_record writes
+// down (kernels/gather.cl: a homography, the Gaussian on the pyramid, not an affine warp's
+// shared ellipse, no texel counts, and not TRANSPARENT, whose lines are cut to the image).
+bool recordable(const GatherPlan& plan) {
+    return plan.homography && plan.pyramid && plan.filter.kind == EWA_FILTER_GAUSSIAN &&
+           !plan.args.uniform && !plan.count_texels && plan.border != cv::BORDER_TRANSPARENT &&
+           plan.first_level == 0;
+}
+
 }  // namespace
 
-GatherDeviceData uploadGatherData(const GatherPlan& plan) {
+GatherDeviceData uploadGatherData(const GatherPlan& plan, size_t device_memory_budget) {
     GatherDeviceData d;
     withClErrors([&] {
         Context::Impl& ctx = defaultContext();
@@ -229,6 +345,11 @@ GatherDeviceData uploadGatherData(const GatherPlan& plan) {
         // The programs too (the context keeps them), so that no apply builds one.
         ctx.program(ewa_kernel_gather, plan.gather_options);
         if (plan.float_levels > 0) ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
+        if (recordable(plan)) {
+            const DeviceMemoryLimits limits = deviceMemoryLimits(ctx, device_memory_budget);
+            d.recorder = std::make_shared<GatherRecorder>();
+            d.recorder->limit_bytes = std::min(limits.total_bytes / 4, limits.buffer_bytes);
+        }
         ctx.queue.finish();  // later calls, from any thread, read it without waiting on events
     });
     return d;

@@ -32,7 +32,9 @@ void checkShape(cv::Size src_size, int src_type) {
 
 std::shared_ptr<const WarpPlan::Impl> gatherImpl(detail::GatherPlan plan, const Params& params) {
     auto impl = std::make_shared<WarpPlan::Impl>(params);
-    if (plan.target == detail::Target::Device) impl->gather_data = detail::uploadGatherData(plan);
+    if (plan.target == detail::Target::Device) {
+        impl->gather_data = detail::uploadGatherData(plan, params.device_memory_budget);
+    }
     impl->gather = std::move(plan);
     return impl;
 }
@@ -128,7 +130,9 @@ cv::Size WarpPlan::dstSize() const { return impl_->shape().dsize; }
 bool WarpPlan::isSplat() const { return impl_->splat.has_value(); }
 
 std::size_t WarpPlan::memoryBytes() const {
-    return impl_->splat ? impl_->splat_geometry.bytes : impl_->gather_data.bytes;
+    if (impl_->splat) return impl_->splat_geometry.bytes;
+    const detail::GatherDeviceData& d = impl_->gather_data;
+    return d.bytes + (d.recorder ? d.recorder->bytes.load() : 0);
 }
 
 }  // namespace ewa

@@ -61,6 +61,8 @@ declare -A KERNEL_ONLY=(
     [ewa_map_derivative8]="ewa_map_derivative for eight entries, as vectors"
     [ewa_splat_window4]="a footprint's 4 x 4 box as one vector; the reference weighs each pixel"
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
+    [ewa_gauss_run_replay]="ewa_gauss_run from a plan's recorded weights; the reference keeps no record"
+    [ewa_record_index]="a work-item's place in a plan's record of the gather's calls"
 )
 
 names() { grep -oE '^(inline )?[a-zA-Z][a-zA-Z0-9_:<> ]*[ *](ewa_[a-z0-9_]+)\(' | sed -E 's/.*(ewa_[a-z0-9_]+)\($/\1/'; }

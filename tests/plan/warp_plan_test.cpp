@@ -1,5 +1,5 @@
 // ewa::WarpPlan: apply() gives the one-shot call's bits for every kind of warp, border and
-// filter, from several threads at once; its checks and its memory bound.
+// filter, from several threads at once, recorded or not; its checks and its memory bound.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -45,6 +45,64 @@ TEST_F(WarpPlanTest, PerspectiveEqualsTheOneShotCallForEveryBorderAndFilter) {
             plan.apply(img, again);
             EXPECT_TRUE(bitIdentical(again, want));
         }
+    }
+}
+
+// A plan records its gather's filter calls over its second and third applies and replays
+// them from the fourth on (a homography, the Gaussian on the pyramid, not TRANSPARENT): every
+// apply gives the one-shot call's bits, for every border, and one, three and four channels of
+// each depth, on warps that take every path of the set-up (the standard warps: windows, tall
+// windows, lines, the sky beyond a horizon and the pixels next to it, levels past the top),
+// and the record shows in memoryBytes() once made, where the geometry allows one. (Each
+// border and type is a program of its own, and its record another: six, not the whole
+// matrix, keep the test's first run short.)
+TEST_F(WarpPlanTest, RecordedPlansGiveTheOneShotCallsBitsOnEveryApply) {
+    const cv::Size size(96, 72);
+    const std::pair<int, int> cases[] = {
+        {cv::BORDER_CONSTANT, CV_8UC3}, {cv::BORDER_REPLICATE, CV_8UC1},
+        {cv::BORDER_REFLECT, CV_16UC4}, {cv::BORDER_REFLECT_101, CV_32FC3},
+        {cv::BORDER_WRAP, CV_8UC4},     {cv::BORDER_TRANSPARENT, CV_8UC3}};
+    for (const ewa_test::Warp& warp : ewa_test::standardWarps(size)) {
+        for (const auto& [border, type] : cases) {
+            cv::Mat img = ewa_test::randomImage(size, type, 11);
+            {
+                SCOPED_TRACE(cv::format("%s, %s, border %d", warp.name.c_str(),
+                                        cv::typeToString(type).c_str(), border));
+                ewa::WarpPlan plan = ewa::WarpPlan::perspective(
+                    img.size(), img.type(), warp.M, size, warp.flags, border, cv::Scalar(9, 200));
+                cv::Mat want = cv::Mat(size, type, cv::Scalar::all(77));
+                ewa::warpPerspective(img, want, warp.M, size, warp.flags, border,
+                                     cv::Scalar(9, 200));
+                const size_t before = plan.memoryBytes();
+                for (int apply = 1; apply <= 5; ++apply) {
+                    cv::Mat got(size, type, cv::Scalar::all(77));
+                    plan.apply(img, got);
+                    EXPECT_TRUE(bitIdentical(got, want)) << "apply " << apply;
+                }
+                // The record, where one is made: not for TRANSPARENT, nor for an affine warp
+                // (one ellipse for every pixel, planned on the host).
+                const bool affine = warp.M(2, 0) == 0 && warp.M(2, 1) == 0;
+                if (border == cv::BORDER_TRANSPARENT || affine) {
+                    EXPECT_EQ(plan.memoryBytes(), before);
+                } else {
+                    EXPECT_GT(plan.memoryBytes(), before);
+                }
+            }
+        }
+    }
+}
+
+// Another image through a recorded plan: the replay reads only the geometry from its record.
+TEST_F(WarpPlanTest, RecordedPlanWarpsOtherImagesAsTheOneShotCall) {
+    const cv::Size size(120, 90);
+    const ewa_test::Warp plane = ewa_test::standardWarps(size).back();
+    ewa::WarpPlan plan = ewa::WarpPlan::perspective(size, CV_8UC3, plane.M, size, plane.flags,
+                                                    cv::BORDER_REFLECT_101);
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+        cv::Mat img = ewa_test::randomImage(size, CV_8UC3, seed), want, got;
+        ewa::warpPerspective(img, want, plane.M, size, plane.flags, cv::BORDER_REFLECT_101);
+        plan.apply(img, got);
+        EXPECT_TRUE(bitIdentical(got, want)) << seed;
     }
 }
 
@@ -146,9 +204,9 @@ TEST_F(WarpPlanTest, AppliesFromSeveralThreadsAtOnce) {
     ewa::WarpPlan splat =
         ewa::WarpPlan::splatPerspective(img.size(), img.type(), kM, cv::Size(150, 100));
     cv::Mat want_gather, want_splat;
-    gather.apply(img, want_gather);
+    ewa::warpPerspective(img, want_gather, kM, cv::Size(150, 100), 0, cv::BORDER_WRAP);
     splat.apply(img, want_splat);
-    constexpr int kThreads = 4, kRounds = 3;
+    constexpr int kThreads = 4, kRounds = 4;  // the record made while other applies run
     std::vector<cv::Mat> got(kThreads * kRounds * 2);
     std::vector<std::thread> threads;
     for (int t = 0; t < kThreads; ++t) {
