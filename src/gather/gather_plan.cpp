@@ -220,7 +220,7 @@ ewa_gather_args gatherArgs(const GatherPlan& plan) {
         for (int L = plan.first_level; L < args.num_levels; ++L) {
             args.level_rows[L] = plan.layout.sizes[L].height;
             args.level_cols[L] = plan.layout.sizes[L].width;
-            args.level_step[L] = plan.layout.sizes[L].width * cn;
+            args.level_step[L] = plan.layout.steps[L];
             args.level_offset[L] = static_cast<int>(plan.layout.offsets[L] - base);
             args.level_origin[L] = plan.layout.origins[L];
         }

@@ -73,8 +73,10 @@ std::vector<cv::Mat> pyramidLevels(cv::InputArray image_, int first, int last, i
         cl::Buffer levels = detail::buildPyramid(ctx, plan, buf, src.cols * cn, 0, layout, nullptr);
         for (int L = first; L <= last; ++L) {
             cv::Mat& m = out[L - first];
+            cv::Mat rows(m.rows, layout.steps[L], CV_32F);  // the stored rows, padding included
             ctx.queue.enqueueReadBuffer(levels, CL_TRUE, layout.offsets[L] * sizeof(float),
-                                        m.total() * m.elemSize(), m.data);
+                                        rows.total() * rows.elemSize(), rows.data);
+            rows.colRange(0, m.cols * cn).copyTo(m.reshape(1));
         }
     });
     return out;

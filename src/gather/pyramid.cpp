@@ -17,10 +17,17 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int bor
     for (;;) {
         int margin = pyramidMargin(static_cast<int>(layout.sizes.size()), border);
         cv::Size stored(size.width + 2 * margin, size.height + 2 * margin);
+        const bool first = layout.sizes.empty();
+        const auto align = [first](size_t floats) {
+            return first ? floats : (floats + kLevelRowAlign - 1) / kLevelRowAlign * kLevelRowAlign;
+        };
+        const int step = static_cast<int>(align(static_cast<size_t>(stored.width) * channels));
         layout.sizes.push_back(stored);
         layout.origins.push_back(margin);
+        layout.steps.push_back(step);
+        layout.total_floats = align(layout.total_floats);
         layout.offsets.push_back(layout.total_floats);
-        layout.total_floats += static_cast<size_t>(stored.width) * stored.height * channels;
+        layout.total_floats += static_cast<size_t>(step) * stored.height;
         if ((size.width == 1 && size.height == 1) ||
             static_cast<int>(layout.sizes.size()) >= std::min(max_levels, EWA_MAX_LEVELS)) {
             break;
@@ -32,10 +39,31 @@ PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int bor
 
 namespace {
 
+// Work-items across a work-group of the levels' kernels on a CPU device: 64, or the power of
+// two that holds a narrower level's row. PoCL 3.1 otherwise divides the global size by its
+// own choice, which for a row of a prime count of work-items (257 for a 1028-texel level) is
+// one work-item per group: 2.4x the time of ewa_pyr_down on a 1028x1028 source against
+// 1024x1024. The work-items past the level's width return at once.
+size_t levelGroupWidth(size_t items) {
+    size_t w = 1;
+    while (w < items && w < 64) w *= 2;
+    return w;
+}
+
 // The launch of ewa_pyr_convert and ewa_pyr_down over a level of that size: EWA_PYR_OUT
-// texels of a row per work-item.
-cl::NDRange levelRange(cv::Size level) {
-    return cl::NDRange((level.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT, level.height);
+// texels of a row per work-item, in groups of levelGroupWidth on a CPU device (elsewhere, the
+// runtime's choice).
+void enqueueLevel(Context::Impl& ctx, const cl::Kernel& kernel, cv::Size level,
+                  std::vector<cl::Event>* events) {
+    size_t across = (level.width + EWA_PYR_OUT - 1) / EWA_PYR_OUT;
+    cl::NDRange local = cl::NullRange;
+    if (ctx.cpu_device) {
+        const size_t w = levelGroupWidth(across);
+        across = (across + w - 1) / w * w;
+        local = cl::NDRange(w, 1);
+    }
+    ctx.queue.enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(across, level.height), local,
+                                   nullptr, ctx.newEvent(events));
 }
 
 // Levels from + 1 to the layout's last, each from the one below, in `levels` (which holds the
@@ -43,18 +71,17 @@ cl::NDRange levelRange(cv::Size level) {
 void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPlan& plan,
                   const cl::Buffer& levels, const PyramidLayout& layout, size_t from, size_t base,
                   std::vector<cl::Event>* events) {
-    const int cn = CV_MAT_CN(plan.src_type);
     ewa_pyr_args args{};
     for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
     for (size_t L = from + 1; L < layout.sizes.size(); ++L) {
         cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
         args.src_rows = s.height;
         args.src_cols = s.width;
-        args.src_step = s.width * cn;
+        args.src_step = layout.steps[L - 1];
         args.src_offset = static_cast<int>(layout.offsets[L - 1] - base);
         args.dst_rows = d.height;
         args.dst_cols = d.width;
-        args.dst_step = d.width * cn;
+        args.dst_step = layout.steps[L];
         args.dst_offset = static_cast<int>(layout.offsets[L] - base);
         args.src_origin = layout.origins[L - 1];
         args.dst_origin = layout.origins[L];
@@ -62,8 +89,7 @@ void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPl
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        ctx.queue.enqueueNDRangeKernel(down, cl::NullRange, levelRange(d), cl::NullRange, nullptr,
-                                       ctx.newEvent(events));
+        enqueueLevel(ctx, down, d, events);
     }
 }
 
@@ -89,8 +115,7 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
     cl::Buffer decode_buf(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                           decode.size() * sizeof(float), decode.data());
     convert.setArg(6, decode_buf);
-    ctx.queue.enqueueNDRangeKernel(convert, cl::NullRange, levelRange(s0), cl::NullRange, nullptr,
-                                   ctx.newEvent(events));
+    enqueueLevel(ctx, convert, s0, events);
     reduceLevels(ctx, program, plan, levels, layout, 0, 0, events);
     return levels;
 }
@@ -102,8 +127,10 @@ cl::Buffer buildPyramidFromLevel(Context::Impl& ctx, const GatherPlan& plan, con
     const size_t base = layout.offsets[first];
     cl::Program program = ctx.program(ewa_kernel_pyramid, plan.pyramid_options);
     cl::Buffer levels(ctx.context, CL_MEM_READ_WRITE, (layout.total_floats - base) * sizeof(float));
-    const cv::Mat stored = level.isContinuous() ? level : level.clone();
-    ctx.queue.enqueueWriteBuffer(levels, CL_FALSE, 0, stored.total() * stored.elemSize(),
+    // The level's rows at the layout's step (uploaded before the call returns: blocking).
+    cv::Mat stored(level.rows, layout.steps[first], CV_32F);
+    level.reshape(1).copyTo(stored.colRange(0, level.cols * level.channels()));
+    ctx.queue.enqueueWriteBuffer(levels, CL_TRUE, 0, stored.total() * stored.elemSize(),
                                  stored.data, nullptr, ctx.newEvent(uploads));
     reduceLevels(ctx, program, plan, levels, layout, first, base, events);
     return levels;

@@ -19,16 +19,24 @@ constexpr int kPyramidMargin = 2;
 // The texels level L keeps beyond each side: kPyramidMargin for L >= 1 under CONSTANT, else 0.
 int pyramidMargin(int level, int border);
 
+// Levels from 1 on start, and their rows are padded, to a multiple of this many floats (64
+// bytes, a cache line): a row's vector reads then cross no more lines than they must (a
+// 1024x1024 RGBA source under CONSTANT, whose level 1 is 516 texels wide with its margins,
+// built its pyramid in 13-20 ms with rows of 516 texels, 3.9 ms at 512).
+constexpr int kLevelRowAlign = 16;
+
 struct PyramidLayout {
     std::vector<cv::Size> sizes;  // level L's stored size, margins included; level 0: the source
     std::vector<int> origins;     // stored index of level L's texel 0 (its margin)
     std::vector<size_t> offsets;  // first float of level L in the buffer
+    std::vector<int> steps;       // floats per stored row of level L (level 0: width * channels)
     size_t total_floats = 0;
 };
 
 // Levels halve (rounding up) until both sides are 1: level L+1 texel i sits on level-L texel
 // 2i, so level-L texel i is at source position i * 2^L, stored at index i + origins[L]. Under
 // CONSTANT, levels L >= 1 carry kPyramidMargin texels beyond each side. At most max_levels.
+// Rows of levels L >= 1 are padded to kLevelRowAlign floats (the padding is never read).
 PyramidLayout pyramidLayout(cv::Size size, int channels, int max_levels, int border);
 
 struct GatherPlan;
