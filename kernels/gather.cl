@@ -318,6 +318,21 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
 #endif
 }
 
+// The Gaussian's weight of m consecutive texels of a line that the level does not store
+// (CONSTANT: they all hold the border value), the first at di = i - q: exp(-q / 2) -
+// gauss_cut, eight texels as one float8 exp (the lanes past m weigh nothing).
+inline float ewa_gauss_border_weight(int m, float di, float a, float bj, float qj,
+                                     float gauss_cut) {
+    const float8 lane = (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+    float8 d = di + lane, ws = (float8)(0.f);
+    for (int c = 0; c < m; c += 8, d += 8.f) {
+        float8 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
+        ws += select((float8)(0.f), w, convert_int8((float)c + lane) < (int8)(m));
+    }
+    float4 w4 = ws.lo + ws.hi;
+    return (w4.x + w4.y) + (w4.z + w4.w);
+}
+
 // A table filter's weight w on texel value f: the positive part into *sum, *wsum and the
 // range *low, *high (for the anti-ringing clamp), the negative lobes' part kept apart.
 inline void ewa_add_signed(float w, float4 f, float4* sum, float* wsum, float4* low, float4* high,
@@ -951,9 +966,9 @@ inline bool ewa_filter_tall4(__global const SRC_T* level, int step, int x0, int 
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). The Gaussian's weight is shifted to reach zero at the cut-off
 // (exp(-q/2) - exp(-r^2/2)), so it is continuous there: computed as vectors in the window
-// and the vector paths (column groups, row runs), elsewhere read from the table
-// (ewa_table_weight), as every table filter's is; a table filter's negative part is limited
-// to EWA_MAX_NEGATIVE_SHARE of the positive. Adds to *acc and returns the weight sum; *lo,
+// and the vector paths (column groups, row runs, CONSTANT's unstored texels), elsewhere read
+// from the table (ewa_table_weight), as every table filter's is; a table filter's negative
+// part is limited to EWA_MAX_NEGATIVE_SHARE of the positive. Adds to *acc and returns the weight sum; *lo,
 // *hi get the range of the texels of positive weight (table filters; for the anti-ringing
 // clamp). Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
@@ -1193,16 +1208,17 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                         EWA_REC(rec, m);
                         EWA_REC(rec, i);
                         EWA_REC(rec, j);
+#if FILTER == EWA_FILTER_TABLE
                         for (int c = 0; c < m; ++c, di += 1.f) {  // the border value's weight
                             float w =
                                 ewa_filter_weight(table, table_scale, (a * di + bj) * di + qj);
-#if FILTER == EWA_FILTER_TABLE
                             ewa_add_signed(w, border, &sum, &wsum, &low, &high, &sum_neg, &wneg);
-#else
-                            sum += w * border;
-                            wsum += w;
-#endif
                         }
+#else
+                        float wb = ewa_gauss_border_weight(m, di, a, bj, qj, gauss_cut);
+                        sum += wb * border;
+                        wsum += wb;
+#endif
                     }
                     i += m;
                     ewa_run_next(n_along, &k, &dir);
@@ -1915,11 +1931,9 @@ __kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* ds
                 ewa_gauss_run_vec(level + (int)r[1], m, di, a, bj, qj, ratio, args.gauss_cut, &sum,
                                   &wsum);
             } else {
-                for (int t = 0; t < m; ++t, di += 1.f) {  // the border value's weight
-                    float w = ewa_filter_weight(table, args.table_scale, (a * di + bj) * di + qj);
-                    sum += w * border;
-                    wsum += w;
-                }
+                float wb = ewa_gauss_border_weight(m, di, a, bj, qj, args.gauss_cut);
+                sum += wb * border;
+                wsum += wb;
             }
             r += k + 3;
         } else {  // EWA_OP_END: as ewa_filter_normalised, then ewa_gather_lanes' store

@@ -63,6 +63,7 @@ declare -A KERNEL_ONLY=(
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
     [ewa_gauss_run_replay]="ewa_gauss_run from a plan's recorded weights; the reference keeps no record"
     [ewa_record_index]="a work-item's place in a plan's record of the gather's calls"
+    [ewa_gauss_border_weight]="the Gaussian's weight of CONSTANT's unstored texels of a line, as vectors; the reference weighs each"
 )
 
 names() { grep -oE '^(inline )?[a-zA-Z][a-zA-Z0-9_:<> ]*[ *](ewa_[a-z0-9_]+)\(' | sed -E 's/.*(ewa_[a-z0-9_]+)\($/\1/'; }
