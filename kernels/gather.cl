@@ -962,15 +962,35 @@ inline bool ewa_filter_tall4(__global const SRC_T* level, int step, int x0, int 
     return true;
 }
 
+// The line path's terms of q along line j, dj = j - p across from the ellipse's centre:
+// q(di) = (a di + bj) di + qj, bj = 2 b dj, qj = c dj^2; for one line, and for eight lines
+// from jb on, the eight offsets as well. ewa_filter_level and a plan's replay
+// (ewa_gather_replay) both take them from here, so that they have the same bits.
+inline void ewa_line_terms(int j, float p, float b, float c, float* bj, float* qj) {
+    float dj = (float)j - p;
+    *qj = c * dj * dj;
+    *bj = 2.f * b * dj;
+}
+
+inline float8 ewa_block_offsets(int jb, float p) {
+    return ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+}
+
+inline void ewa_group_terms(float8 djv, int l, float b, float c, float8* bj, float8* qj) {
+    float8 dj = djv + (float)l;
+    *bj = 2.f * b * dj;
+    *qj = c * dj * dj;
+}
+
 // Sums w * f over the texels of one level inside the ellipse q = d^T Vinv d <= r^2, with
 // Vinv = (a b; b c) from V and its determinant det (passed in: the caller knows it without
 // cancellation). The Gaussian's weight is shifted to reach zero at the cut-off
 // (exp(-q/2) - exp(-r^2/2)), so it is continuous there: computed as vectors in the window
 // and the vector paths (column groups, row runs, CONSTANT's unstored texels), elsewhere read
 // from the table (ewa_table_weight), as every table filter's is; a table filter's negative
-// part is limited to EWA_MAX_NEGATIVE_SHARE of the positive. Adds to *acc and returns the weight sum; *lo,
-// *hi get the range of the texels of positive weight (table filters; for the anti-ringing
-// clamp). Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
+// part is limited to EWA_MAX_NEGATIVE_SHARE of the positive. Adds to *acc and returns the
+// weight sum; *lo, *hi get the range of the texels of positive weight (table filters; for the
+// anti-ringing clamp). Level texel (i, j) sits at (u, v) = (i, j) in the level's own units.
 inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, int step, float u,
                               float v, float V00, float V01, float V11, float det, float cutoff2,
                               float4 border, __global const float* table, float table_scale,
@@ -1053,7 +1073,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             // The texels of line j inside the ellipse: a di^2 + 2 b dj di + c dj^2 <= r^2, with
             // di along the line and dj across; eight lines at a time, as vectors (the set-up's
             // latency chain, from the square root to the rounding, then overlaps).
-            float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+            float8 djv = ewa_block_offsets(jb, p);
             // Eight lines' intervals, then eight empty ones for the columns' shifted read.
             int i0s[16], i1s[16];
             ewa_line_intervals8(djv, q, b_over_a, a_r2, inv_det, inv_a, i0s, i1s);
@@ -1087,8 +1107,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 gi1 = min(gi1, n_along - 1);
 #endif
                 int8 live = ((int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int8)(n_live)) & (gi1 >= gi0);
-                float8 dj = djv + (float)l;
-                float8 bj = 2.f * b * dj, qj = c * dj * dj;
+                float8 bj, qj;
+                ewa_group_terms(djv, l, b, c, &bj, &qj);
                 int lo, hi;
                 ewa_rows_of_lines(gi0, gi1, live, &lo, &hi);
                 // Its rows in segments: one where every line's Gaussian stays in float's normal
@@ -1149,7 +1169,6 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             for (int l = 0; l < n_block; ++l) {
                 if (grouped & (1 << l)) continue;
                 int j = jb + l;
-                float dj = (float)j - p;
                 int i0 = i0s[l], i1 = i1s[l];
                 if (i1 < i0) continue;
                 int line = ewa_border_index(j, n_lines, BORDER);
@@ -1157,7 +1176,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 i0 = max(i0, 0);
                 i1 = min(i1, n_along - 1);
 #endif
-                float qj = c * dj * dj, bj = 2.f * b * dj;
+                float bj, qj;
+                ewa_line_terms(j, p, b, c, &bj, &qj);
                 __global const SRC_T* linep = level + (line >= 0 ? line : 0) * line_stride;
                 // The line's texels as runs of consecutive stored texels: one run when the line
                 // lies inside the image (no modulo then).
@@ -1503,6 +1523,17 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
     return columns & (hy < 2.f) & (*y0 >= 0) & (convert_float8(*y0) + 3.f < r);
 }
 
+// The lanes from x0 on that a window path summed (bit l of windowed), normalised and stored
+// (ewa_gather_lanes, after its other pixels; a plan's replay the same).
+inline void ewa_store_windowed(__global DST_T* dst, const ewa_gather_args* args, int x0, int band_y,
+                               int windowed, const float4* sums, const float* weights) {
+    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+        if (!(windowed & (1 << l))) continue;
+        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                  ewa_encode_colour(sums[l] / weights[l]));
+    }
+}
+
 // How far below zero, relative to its terms, p2 is where every lane is taken as beyond the
 // horizon at once (ewa_gather_lanes): ~100x float's rounding error in it, so ewa_gather_pixel's
 // double-precision map agrees.
@@ -1766,11 +1797,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
         }
     }
-    for (int l = 0; l < n; ++l) {
-        if (!(windowed & (1 << l))) continue;
-        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                  ewa_encode_colour(sums[l] / weights[l]));
-    }
+    ewa_store_windowed(dst, args, x0, band_y, windowed, sums, weights);
 }
 #endif
 
@@ -1910,9 +1937,8 @@ __kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* ds
         } else if (op == EWA_OP_COLUMNS) {
             int col = (int)r[1], jb = (int)r[2], s0 = (int)r[3], n_seg = (int)r[4];
             int8 meets = ((int8)((int)(flags >> 1)) & (int8)(1, 2, 4, 8, 16, 32, 64, 128)) != 0;
-            float8 djv = ((float)jb - p) + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
-            float8 dj = djv + (float)l;
-            float8 bj = 2.f * b * dj, qj = c * dj * dj;
+            float8 bj, qj;
+            ewa_group_terms(ewa_block_offsets(jb, p), l, b, c, &bj, &qj);
             ewa_gauss_columns(level + col * CN, along_stride, n_along, s0, n_seg, (float)s0 - q, a,
                               bj, qj, meets, (int8)(0), (int8)(0), (flags & 1u) != 0, ratio,
                               args.gauss_cut, border, &sum, &wsum);
@@ -1924,8 +1950,8 @@ __kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* ds
         } else if (op == EWA_OP_RUN_VEC || op == EWA_OP_BORDER) {
             int k = op == EWA_OP_RUN_VEC ? 2 : 1;  // m's word
             int m = (int)r[k], i = (int)r[k + 1], j = (int)r[k + 2];
-            float dj = (float)j - p;
-            float qj = c * dj * dj, bj = 2.f * b * dj;
+            float bj, qj;
+            ewa_line_terms(j, p, b, c, &bj, &qj);
             float di = (float)i - q;
             if (op == EWA_OP_RUN_VEC) {
                 ewa_gauss_run_vec(level + (int)r[1], m, di, a, bj, qj, ratio, args.gauss_cut, &sum,
@@ -1944,11 +1970,7 @@ __kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* ds
             r += 1;
         }
     }
-    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-        if (!(windowed & (1 << l))) continue;
-        ewa_store(dst, args.dst_offset + band_y * args.dst_step + (x0 + l) * CN,
-                  ewa_encode_colour(sums[l] / weights[l]));
-    }
+    ewa_store_windowed(dst, &args, x0, band_y, windowed, sums, weights);
 }
 #endif
 #endif

@@ -50,6 +50,13 @@ struct Recording {
     std::unique_lock<std::mutex> lock;          // kCount, kWrite
 };
 
+// The work-items of the whole destination, EWA_GATHER_LANES pixels of a row each: the
+// record's offsets, one per work-item (kernels/gather.cl, ewa_record_index).
+size_t recordItems(const GatherPlan& plan) {
+    return static_cast<size_t>((plan.dsize.width + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES) *
+           plan.dsize.height;
+}
+
 Recording beginRecording(const GatherDeviceData* kept) {
     Recording r;
     GatherRecorder* rec = kept ? kept->recorder.get() : nullptr;
@@ -74,15 +81,13 @@ Recording beginRecording(const GatherDeviceData* kept) {
 // where it fits the limit), or the written record is published for the plan's later calls.
 void finishRecording(Context::Impl& ctx, const GatherPlan& plan, GatherRecorder& rec,
                      Recording::Mode mode) {
-    const size_t items =
-        static_cast<size_t>((plan.dsize.width + EWA_GATHER_LANES - 1) / EWA_GATHER_LANES) *
-        plan.dsize.height;
     if (mode == Recording::kWrite) {
         std::atomic_store(&rec.records, std::make_shared<const cl::Buffer>(rec.pending));
         rec.pending = cl::Buffer();
         rec.stage = 3;
         return;
     }
+    const size_t items = recordItems(plan);
     std::vector<cl_uint> offsets(items + 1);
     ctx.queue.enqueueReadBuffer(rec.pending, CL_TRUE, 0, items * sizeof(cl_uint), offsets.data());
     // Offsets from the buffer's start: the items + 1 offsets come first, then the words.
@@ -158,11 +163,9 @@ GatherKernel prepareGather(Context::Impl& ctx, const GatherPlan& plan, const Dev
         default: {
             GatherRecorder& rec = *data.recorder;
             const bool write = recording.mode == Recording::kWrite;
-            if (!write) {
-                const size_t items = static_cast<size_t>((plan.dsize.width + EWA_GATHER_LANES - 1) /
-                                                         EWA_GATHER_LANES) *
-                                     plan.dsize.height;
-                rec.pending = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, items * sizeof(cl_uint));
+            if (!write) {  // the counts, one per work-item
+                rec.pending =
+                    cl::Buffer(ctx.context, CL_MEM_READ_WRITE, recordItems(plan) * sizeof(cl_uint));
             }
             g.kernel =
                 cl::Kernel(ctx.program(ewa_kernel_gather, plan.gather_options + " -DRECORD=1"),

@@ -63,6 +63,10 @@ declare -A KERNEL_ONLY=(
     [ewa_srgb_encode]="its twin is srgbEncode (src/gather/colour.cpp)"
     [ewa_gauss_run_replay]="ewa_gauss_run from a plan's recorded weights; the reference keeps no record"
     [ewa_record_index]="a work-item's place in a plan's record of the gather's calls"
+    [ewa_line_terms]="a line's q terms, shared by the line path and a plan's replay; the reference evaluates q per texel"
+    [ewa_block_offsets]="eight lines' offsets across, as ewa_line_terms"
+    [ewa_group_terms]="eight lines' q terms, as ewa_line_terms"
+    [ewa_store_windowed]="the lanes' windowed pixels stored, shared by ewa_gather_lanes and a plan's replay"
     [ewa_gauss_border_weight]="the Gaussian's weight of CONSTANT's unstored texels of a line, as vectors; the reference weighs each"
 )
 
