@@ -572,11 +572,13 @@ inline void ewa_table_sums_init(ewa_table_sums* t) {
     t->wp = t->wn = (float8)(0.f);
 }
 
-// The range of the texels f whose weights w are positive, into lo and hi.
-#define EWA_RANGE_ADD(lo, hi, f, w)            \
-    do {                                       \
-        lo = select(lo, fmin(lo, f), w > 0.f); \
-        hi = select(hi, fmax(hi, f), w > 0.f); \
+// The range of the texels f whose weights w are positive, into lo and hi. A comparison's
+// select rather than fmin and fmax, whose handling of NaN costs two more instructions per
+// vector on x86 (a NaN texel leaves the range as it is either way).
+#define EWA_RANGE_ADD(lo, hi, f, w)               \
+    do {                                          \
+        lo = select(lo, f, (f < lo) & (w > 0.f)); \
+        hi = select(hi, f, (f > hi) & (w > 0.f)); \
     } while (0)
 
 // Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed; lanes past
@@ -670,10 +672,11 @@ inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsu
 // ewa_gauss_columns for a table filter: lane l weighs row lo + i of its column by
 // ewa_filter_weight8 at q = (a di + bj) di + qj, di = di0 + i, inside its line's interval
 // [i0, i1] (rows outside it weigh nothing), the texels' signed sum into *sum (ewa_table_sums).
-// Every q is computed afresh (no differencing), so any row span will do. The rows go in chunks
-// of EWA_TABLE_CHUNK: their weights first, each row's a chain of its own (the square root or
-// the polynomial, then the masks) that overlaps with the others', then the sums, which then
-// wait on no weight.
+// The rows go in chunks of EWA_TABLE_CHUNK: q computed afresh at a chunk's first row and by
+// differencing from there (two additions a row, a few ulp off at most over a chunk), so any
+// row span will do; the chunk's weights first, each row's a chain of its own from its q (the
+// square root or the polynomial, then the mask) that overlaps with the others', then the
+// sums, which then wait on no weight.
 #define EWA_TABLE_CHUNK 16
 inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, int lo, int n,
                               float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
@@ -693,16 +696,31 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         while (i < end) {
             int m = min(end - i, EWA_TABLE_CHUNK);
             float8 w[EWA_TABLE_CHUNK];
+            // q at the chunk's first row, then by differencing (its step grows by 2a a row).
+            // Rows outside a line's interval have q beyond the support, where the weight is 0:
+            // only TRANSPARENT's cut lines need their interval's mask.
+            float di = di0 + (float)i;
+            float8 qr = (a * di + bj) * di + qj, dq = a * (2.f * di + 1.f) + bj;
             for (int r = 0; r < m; ++r) {
-                float di = di0 + (float)(i + r);
-                float8 wr = ewa_filter_weight8((a * di + bj) * di + qj);
+                float8 wr = ewa_filter_weight8(qr);
+                qr += dq;
+                dq += 2.f * a;
+#if BORDER == EWA_BORDER_TRANSPARENT
                 w[r] =
                     select((float8)(0.f), wr, live & ((int8)(i + r) >= i0) & ((int8)(i + r) <= i1));
+#else
+                w[r] = select((float8)(0.f), wr, live);
+#endif
                 t.wp += fmax(w[r], 0.f);
                 t.wn += fmin(w[r], 0.f);
             }
             if (row >= 0) {
-                for (int r = 0; r < m; ++r, p += p_step) ewa_table_sums_add(&t, p, eight, w[r]);
+                // One loop per group width, so that each keeps its sums in registers.
+                if (eight) {
+                    for (int r = 0; r < m; ++r, p += p_step) ewa_table_sums_add(&t, p, true, w[r]);
+                } else {
+                    for (int r = 0; r < m; ++r, p += p_step) ewa_table_sums_add(&t, p, false, w[r]);
+                }
             } else {
                 for (int r = 0; r < m; ++r) {
                     wb += w[r];
