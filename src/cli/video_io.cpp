@@ -70,12 +70,15 @@ class HelperWriter : public VideoWriter {
     explicit HelperWriter(std::string named) : named_(std::move(named)) {}
     void write(const cv::Mat& frame) override {
         ++frame_;
+        bool written = false;
         try {
-            if (!helperVideoWrite(frame)) {
-                throw CodecsCrashed("the video encoder has no open output");
-            }
+            written = helperVideoWrite(frame);
         } catch (const CodecsCrashed& e) {
             throw UsageError(atFrame("write", named_, frame_, e.what()));
+        }
+        if (!written) {
+            throw UsageError(
+                atFrame("write", named_, frame_, "the video encoder has no open output"));
         }
     }
     bool close() override {
