@@ -1020,6 +1020,20 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     u = ewa_fold_level(u, cols, &flip);
     v = ewa_fold_level(v, rows, &flip);
     V01 *= flip;
+#if BORDER == EWA_BORDER_CONSTANT
+    {
+        // The whole ellipse beyond the stored level, by more than a texel (a CONSTANT image
+        // seen from outside, the far side of a plane beyond its image): every texel it weighs
+        // holds the border value, which is then the normalised sum, without the lines.
+        float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
+        if (u + hx < -1.f || u - hx > (float)cols || v + hy < -1.f || v - hy > (float)rows) {
+            *acc = border;
+            *lo = border;
+            *hi = border;
+            return 1.f;
+        }
+    }
+#endif
     // Lines run along the ellipse's longer extent (rows when it is wider than tall, columns
     // otherwise): fewer lines, each longer, and the per-line set-up is what costs.
     bool by_columns = V11 > V00;
