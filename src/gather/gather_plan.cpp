@@ -94,8 +94,13 @@ double exactTexelsAt(const GatherPlan& plan, double x, double y) {
     ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
     // The kernel gives the border value, visiting nothing, where the ellipse reaches past
     // EWA_COORD_LIMIT.
-    if (!(ewa_half_extent(f.cutoff2, V00) < EWA_COORD_LIMIT &&
-          ewa_half_extent(f.cutoff2, V11) < EWA_COORD_LIMIT)) {
+    const double hx = ewa_half_extent(f.cutoff2, V00), hy = ewa_half_extent(f.cutoff2, V11);
+    if (!(hx < EWA_COORD_LIMIT && hy < EWA_COORD_LIMIT)) return 0;
+    // Nor under CONSTANT where the whole ellipse lies beyond the image by more than a texel
+    // (ewa_filter_level gives the border value at once).
+    if (plan.border == cv::BORDER_CONSTANT &&
+        (u[0] + hx < -1 || u[0] - hx > plan.src_size.width || u[1] + hy < -1 ||
+         u[1] - hy > plan.src_size.height)) {
         return 0;
     }
     return CV_PI * f.cutoff2 * std::sqrt(detV) + 2 * std::sqrt(f.cutoff2);

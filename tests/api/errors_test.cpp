@@ -155,6 +155,21 @@ TEST(GatherErrors, ExactFilterRefusedPastItsTimeBound) {
         cv::Error::StsOutOfRange, "10-20 s");
 }
 
+TEST(GatherErrors, ExactFilterCostLeavesOutFootprintsBeyondAConstantImage) {
+    // The same view under CONSTANT: every footprint lies beyond the 64x64 image, where the
+    // kernel gives the border value without visiting a texel, so the call is not refused.
+    cv::Mat src(64, 64, CV_8UC4, cv::Scalar(5, 6, 7, 255));
+    cv::Matx33d N(-30.0701639, -25.7489614, 6098.85599, -10.9446446, 18.0296169, -8896.59013, 0,
+                  -0.125, 1);
+    ewa::Params exact;
+    exact.pyramid = false;
+    const cv::Scalar border(1, 2, 3, 4);
+    cv::Mat dst;
+    ASSERT_NO_THROW(ewa::warpPerspective(src, dst, N, cv::Size(160, 160), cv::WARP_INVERSE_MAP,
+                                         cv::BORDER_CONSTANT, border, exact));
+    EXPECT_EQ(cv::norm(dst, cv::Mat(dst.size(), dst.type(), border), cv::NORM_INF), 0);
+}
+
 TEST(GatherErrors, SourceRefusesBadImages) {
     expectRefused([] { ewa::Source s{cv::Mat()}; }, cv::Error::StsBadArg, "src is empty");
     expectRefused([] { ewa::Source s{smallImage(CV_64FC1)}; }, cv::Error::StsUnsupportedFormat,
