@@ -75,6 +75,30 @@ TEST_F(GatherProperties, ConstantImageInteriorUnderConstantBorder) {
     EXPECT_LT(edge, 250);
 }
 
+TEST_F(GatherProperties, FootprintsBeyondAConstantImageGetTheBorderValueExactly) {
+    // A float image seen from beyond its edge, shifted by 300 texels and tilted: every
+    // footprint lies past the image, so every pixel is the border value itself, for each
+    // filter, pyramid and exact (a weighted sum of border texels would be within a few ulp).
+    cv::Mat src(64, 64, CV_32FC3);
+    cv::randu(src, 0.f, 1.f);
+    const cv::Scalar border(0.1, 0.7, 0.3);
+    cv::Matx33d N(1.2, 0.3, 300, -0.2, 0.9, 20, 0.0005, 0.0002, 1);  // destination -> source
+    for (ewa::Filter filter :
+         {ewa::Filter::Gaussian, ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
+        for (bool pyramid : {true, false}) {
+            ewa::Params p;
+            p.filter = filter;
+            p.pyramid = pyramid;
+            cv::Mat dst;
+            ewa::warpPerspective(src, dst, N, cv::Size(96, 64), cv::WARP_INVERSE_MAP,
+                                 cv::BORDER_CONSTANT, border, p);
+            cv::Mat expected(dst.size(), dst.type(), border);
+            EXPECT_EQ(cv::norm(dst, expected, cv::NORM_INF), 0)
+                << "filter " << static_cast<int>(filter) << ", pyramid " << pyramid;
+        }
+    }
+}
+
 TEST_F(GatherProperties, RemapWithHomographyMapsEqualsWarpPerspective) {
     // Central differences of a homography's maps differ from its exact Jacobian by
     // O(h^2 * second derivative): tiny for this mild perspective. Tolerance 1 LSB.
