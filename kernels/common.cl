@@ -283,6 +283,13 @@ inline void ewa_level_variance(float V00, float V01, float V11, int L, float pre
 // variance is Vaa.
 inline float ewa_half_extent(float cutoff2, float Vaa) { return sqrt(cutoff2 * Vaa); }
 
+// Whether the bounding box of an ellipse at (u, v) with half-extents hx, hy lies beyond an
+// image of cols x rows texels by more than a texel, on some side (CONSTANT: every texel it
+// weighs then holds the border value).
+inline bool ewa_beyond_image(float u, float v, float hx, float hy, int cols, int rows) {
+    return u + hx < -1.f || u - hx > (float)cols || v + hy < -1.f || v - hy > (float)rows;
+}
+
 // The texels [i0, i1] of one line of the ellipse a di^2 + 2 b dj di + c dj^2 <= r^2 (di along
 // the line from its position q, dj across it; ac - b^2 = 1 / |V|), from b / a, a r^2,
 // 1 / |V| and 1 / a; i1 < i0 when the line misses the ellipse. (The gather sets up eight

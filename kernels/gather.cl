@@ -1025,8 +1025,8 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         // The whole ellipse beyond the stored level, by more than a texel (a CONSTANT image
         // seen from outside, the far side of a plane beyond its image): every texel it weighs
         // holds the border value, which is then the normalised sum, without the lines.
-        float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
-        if (u + hx < -1.f || u - hx > (float)cols || v + hy < -1.f || v - hy > (float)rows) {
+        if (ewa_beyond_image(u, v, ewa_half_extent(cutoff2, V00), ewa_half_extent(cutoff2, V11),
+                             cols, rows)) {
             *acc = border;
             *lo = border;
             *hi = border;

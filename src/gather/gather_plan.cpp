@@ -99,8 +99,7 @@ double exactTexelsAt(const GatherPlan& plan, double x, double y) {
     // Nor under CONSTANT where the whole ellipse lies beyond the image by more than a texel
     // (ewa_filter_level gives the border value at once).
     if (plan.border == cv::BORDER_CONSTANT &&
-        (u[0] + hx < -1 || u[0] - hx > plan.src_size.width || u[1] + hy < -1 ||
-         u[1] - hy > plan.src_size.height)) {
+        ewa_beyond_image(u[0], u[1], hx, hy, plan.src_size.width, plan.src_size.height)) {
         return 0;
     }
     return CV_PI * f.cutoff2 * std::sqrt(detV) + 2 * std::sqrt(f.cutoff2);

@@ -185,6 +185,10 @@ void ewa_level_variance(double V00, double V01, double V11, int L, double prefil
 
 double ewa_half_extent(double cutoff2, double Vaa) { return std::sqrt(cutoff2 * Vaa); }
 
+bool ewa_beyond_image(double u, double v, double hx, double hy, int cols, int rows) {
+    return u + hx < -1 || u - hx > cols || v + hy < -1 || v - hy > rows;
+}
+
 void ewa_line_interval(double dj, double q, double b_over_a, double a_r2, double inv_det,
                        double inv_a, int* i0, int* i1) {
     // Roots di = (-b dj +- sqrt(a r^2 - dj^2 / |V|)) / a, since ac - b^2 = 1 / |V|.

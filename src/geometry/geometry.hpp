@@ -109,6 +109,11 @@ void ewa_level_variance(double V00, double V01, double V11, int L, double prefil
 // variance is Vaa: sqrt(cutoff2 Vaa).
 double ewa_half_extent(double cutoff2, double Vaa);
 
+// Whether the bounding box of an ellipse at (u, v) with half-extents hx, hy lies beyond an
+// image of cols x rows texels by more than a texel, on some side (CONSTANT: every texel it
+// weighs then holds the border value).
+bool ewa_beyond_image(double u, double v, double hx, double hy, int cols, int rows);
+
 // The texels of one line of the ellipse a di^2 + 2 b dj di + c dj^2 <= r^2 (di along the
 // line, dj across it, ac - b^2 = 1 / |V|): [i0, i1] around the along-line position q, from
 // b / a, a r^2, 1 / |V| and 1 / a; i1 < i0 when the line misses the ellipse.

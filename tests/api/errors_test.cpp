@@ -138,19 +138,25 @@ TEST(GatherErrors, ExactFilterCostBounded) {
     EXPECT_EQ(dst.size(), cv::Size(2000, 1000));
 }
 
-TEST(GatherErrors, ExactFilterRefusedPastItsTimeBound) {
-    // A rotated ground plane seen close to its horizon, 160x160: about 8e9 texel visits,
-    // twice the limit, which the kernels would take 20-40 s to do on two cores.
+// A rotated ground plane seen close to its horizon, 160x160 from a 64x64 image, with the
+// exact filter, under `border`.
+void warpNearHorizonExactly(int border, const cv::Scalar& value, cv::Mat& dst) {
     cv::Mat src(64, 64, CV_8UC4, cv::Scalar(5, 6, 7, 255));
     cv::Matx33d N(-30.0701639, -25.7489614, 6098.85599, -10.9446446, 18.0296169, -8896.59013, 0,
                   -0.125, 1);
     ewa::Params exact;
     exact.pyramid = false;
+    ewa::warpPerspective(src, dst, N, cv::Size(160, 160), cv::WARP_INVERSE_MAP, border, value,
+                         exact);
+}
+
+TEST(GatherErrors, ExactFilterRefusedPastItsTimeBound) {
+    // Under WRAP: about 8e9 texel visits, twice the limit, which the kernels would take 20-40 s
+    // to do on two cores.
     expectRefused(
-        [&] {
+        [] {
             cv::Mat dst;
-            ewa::warpPerspective(src, dst, N, cv::Size(160, 160), cv::WARP_INVERSE_MAP,
-                                 cv::BORDER_WRAP, cv::Scalar(), exact);
+            warpNearHorizonExactly(cv::BORDER_WRAP, cv::Scalar(), dst);
         },
         cv::Error::StsOutOfRange, "10-20 s");
 }
@@ -158,15 +164,9 @@ TEST(GatherErrors, ExactFilterRefusedPastItsTimeBound) {
 TEST(GatherErrors, ExactFilterCostLeavesOutFootprintsBeyondAConstantImage) {
     // The same view under CONSTANT: every footprint lies beyond the 64x64 image, where the
     // kernel gives the border value without visiting a texel, so the call is not refused.
-    cv::Mat src(64, 64, CV_8UC4, cv::Scalar(5, 6, 7, 255));
-    cv::Matx33d N(-30.0701639, -25.7489614, 6098.85599, -10.9446446, 18.0296169, -8896.59013, 0,
-                  -0.125, 1);
-    ewa::Params exact;
-    exact.pyramid = false;
     const cv::Scalar border(1, 2, 3, 4);
     cv::Mat dst;
-    ASSERT_NO_THROW(ewa::warpPerspective(src, dst, N, cv::Size(160, 160), cv::WARP_INVERSE_MAP,
-                                         cv::BORDER_CONSTANT, border, exact));
+    ASSERT_NO_THROW(warpNearHorizonExactly(cv::BORDER_CONSTANT, border, dst));
     EXPECT_EQ(cv::norm(dst, cv::Mat(dst.size(), dst.type(), border), cv::NORM_INF), 0);
 }
 
