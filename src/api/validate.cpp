@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "ewa/gather.hpp"
+#include "runtime/kernels.hpp"
 #include "runtime/scratch.hpp"
 
 namespace ewa {
@@ -240,14 +241,59 @@ cv::Mat sourceCopyIfAliased(const cv::Mat& src, cv::OutputArray dst) {
 namespace {
 
 // M validated (3x3, float, finite, not singular) as both directions, N (destination ->
-// source) and fwd (source -> destination), and the sign that makes the source's own points
-// visible: sign * (fwd (u, v, 1))_2 > 0 there.
+// source) and fwd (source -> destination), and the sign of the visible side: sign * p2 > 0
+// there, p2 = (N (x, y, 1))_2 = 1 / w, w = (fwd (u, v, 1))_2.
 struct HomographyPair {
     cv::Matx33d N, fwd;
     double sign = 1;
 };
 
-HomographyPair validatedHomography(cv::InputArray M_, int flags, cv::Size src_size) {
+// Destination points per axis (edges included) at which visibleSign looks for the source.
+constexpr int kVisibleGrid = 33;
+
+// The visible side of the horizon: the side on which the destination sees the source image,
+// most of it where it sees some on both (a grid of destination points, each counted for the
+// sign of its p2 where its source point lies on the image). A view of a road from above sees
+// the part of a camera's image below its horizon, whatever the image holds above it. Where
+// the grid sees no point of the image (a view of the periodic copies of a plane, or past
+// the image), the side of the source's own points: the sign of w at its centre, or at the
+// corner farthest from the horizon when the centre lies on it.
+double visibleSign(const HomographyPair& pair, cv::Size src_size, cv::Size dst_size) {
+    int seen[2] = {0, 0};  // p2 < 0, p2 > 0
+    const cv::Matx33d& N = pair.N;
+    for (int gy = 0; gy < kVisibleGrid; ++gy) {
+        for (int gx = 0; gx < kVisibleGrid; ++gx) {
+            const double x = (dst_size.width - 1) * gx / double(kVisibleGrid - 1);
+            const double y = (dst_size.height - 1) * gy / double(kVisibleGrid - 1);
+            const double p0 = N(0, 0) * x + N(0, 1) * y + N(0, 2);
+            const double p1 = N(1, 0) * x + N(1, 1) * y + N(1, 2);
+            const double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
+            const double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
+            if (!(std::abs(p2) > EWA_HORIZON_EPS * scale)) continue;
+            const double u = p0 / p2, v = p1 / p2;
+            if (u >= 0 && u <= src_size.width - 1.0 && v >= 0 && v <= src_size.height - 1.0) {
+                ++seen[p2 > 0];
+            }
+        }
+    }
+    if (seen[0] != seen[1]) return seen[1] > seen[0] ? 1.0 : -1.0;
+    double cu = 0.5 * (src_size.width - 1), cv_ = 0.5 * (src_size.height - 1);
+    const cv::Matx33d& fwd = pair.fwd;
+    auto w_at = [&](double u, double v) { return fwd(2, 0) * u + fwd(2, 1) * v + fwd(2, 2); };
+    double w = w_at(cu, cv_);
+    const double corners[4][2] = {{0, 0},
+                                  {src_size.width - 1.0, 0},
+                                  {0, src_size.height - 1.0},
+                                  {src_size.width - 1.0, src_size.height - 1.0}};
+    for (const auto& c : corners) {
+        double wc = w_at(c[0], c[1]);
+        if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
+    }
+    return w < 0 ? -1.0 : 1.0;
+}
+
+HomographyPair validatedHomography(cv::InputArray M_, int flags, cv::Size src_size,
+                                   cv::Size dst_size) {
     cv::Mat M = M_.getMat();
     if (M.empty()) CV_Error(cv::Error::StsBadArg, "ewa: M is empty");
     if (M.rows != 3 || M.cols != 3 || M.channels() != 1) {
@@ -288,21 +334,7 @@ HomographyPair validatedHomography(cv::InputArray M_, int flags, cv::Size src_si
     pair.N = inverse_given ? given : given.inv();
     pair.fwd = inverse_given ? given.inv() : given;
 
-    // Visible side: the sign of w = (M (u, v, 1))_2 at the source's own points (its centre,
-    // or the corner farthest from the horizon when the centre lies on it).
-    double cu = 0.5 * (src_size.width - 1), cv_ = 0.5 * (src_size.height - 1);
-    const cv::Matx33d& fwd = pair.fwd;
-    auto w_at = [&](double u, double v) { return fwd(2, 0) * u + fwd(2, 1) * v + fwd(2, 2); };
-    double w = w_at(cu, cv_);
-    const double corners[4][2] = {{0, 0},
-                                  {src_size.width - 1.0, 0},
-                                  {0, src_size.height - 1.0},
-                                  {src_size.width - 1.0, src_size.height - 1.0}};
-    for (const auto& c : corners) {
-        double wc = w_at(c[0], c[1]);
-        if (std::abs(w) < 1e-9 * std::abs(wc)) w = wc;
-    }
-    pair.sign = w < 0 ? -1.0 : 1.0;
+    pair.sign = visibleSign(pair, src_size, dst_size);
     return pair;
 }
 
@@ -315,15 +347,15 @@ cv::Matx33d normalised(const cv::Matx33d& H, double sign) {
 
 }  // namespace
 
-cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size) {
+cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size, cv::Size dst_size) {
     // For x = M u / w, (N x)_2 = 1 / w, so the sign that makes w > 0 on the source makes
     // "visible" mean p2 > 0 for N.
-    HomographyPair pair = validatedHomography(M, flags, src_size);
+    HomographyPair pair = validatedHomography(M, flags, src_size, dst_size);
     return normalised(pair.N, pair.sign);
 }
 
-cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size) {
-    HomographyPair pair = validatedHomography(M, flags, src_size);
+cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size, cv::Size dst_size) {
+    HomographyPair pair = validatedHomography(M, flags, src_size, dst_size);
     return normalised(pair.fwd, pair.sign);
 }
 

@@ -35,12 +35,14 @@ void checkRemapInterpolation(int interpolation);
 cv::Size destinationSize(cv::Size dsize, cv::Size src_size);
 
 // N from M (source -> destination, or destination -> source with WARP_INVERSE_MAP),
-// validated (3x3, float, finite, not singular) and normalised for the kernels.
-cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size);
+// validated (3x3, float, finite, not singular) and normalised for the kernels: p2 =
+// (N (x, y, 1))_2 > 0 on the visible side of the horizon, where a destination of dst_size
+// sees the source image (validate.cpp, visibleSign).
+cv::Matx33d inverseHomography(cv::InputArray M, int flags, cv::Size src_size, cv::Size dst_size);
 
 // M (or, with WARP_INVERSE_MAP, M's inverse) validated as for the gather and normalised so
-// that w = (M (u, v, 1))_2 > 0 on the source's own points.
-cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size);
+// that w = (M (u, v, 1))_2 > 0 on the visible side (the same side as inverseHomography's).
+cv::Matx33d forwardHomography(cv::InputArray M, int flags, cv::Size src_size, cv::Size dst_size);
 
 // One CV_32FC2 map from remap's (map1, map2) pair; validated against each other.
 cv::Mat packMap(cv::InputArray map1, cv::InputArray map2);

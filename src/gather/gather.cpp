@@ -49,8 +49,8 @@ GatherPlan perspectiveGatherCall(cv::Size src_size, int src_type, cv::InputArray
     checkParams(params);
     checkColourParams(params, src_type);
     checkBorder(borderMode, borderValue);
-    const cv::Matx33d N = inverseHomography(M, flags, src_size);
     const cv::Size size = destinationSize(dsize, src_size);
+    const cv::Matx33d N = inverseHomography(M, flags, src_size, size);
     return planHomographyGather(src_size, src_type, N, size, borderMode, borderValue, params,
                                 target, count_texels);
 }

@@ -70,8 +70,8 @@ SplatPlan perspectiveSplatCall(cv::Size src_size, int src_type, cv::InputArray M
     checkParams(params);
     checkSplatParams(params);
     checkBorder(borderMode, borderValue);
-    const cv::Matx33d fwd = forwardHomography(M, flags, src_size);
     const cv::Size size = destinationSize(dsize, src_size);
+    const cv::Matx33d fwd = forwardHomography(M, flags, src_size, size);
     return planHomographySplat(src_size, src_type, fwd, size, borderMode, borderValue, params);
 }
 

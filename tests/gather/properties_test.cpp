@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -166,6 +167,40 @@ TEST_F(GatherProperties, InverseMapFlagWithNEqualsM) {
     // Scaling M (also by a negative number) is the same homography.
     ewa::warpPerspective(src, b, M * -3.0, size);
     EXPECT_TRUE(imagesNear(a, b, 1.0, "M vs -3 M"));
+}
+
+// A view of a road from above: the destination's corners map to a trapezoid in the lower
+// part of a 320x180 camera image, below the camera's horizon (row 94.4), which the image's
+// centre lies above.
+cv::Matx33d roadFromAbove() {
+    const std::vector<cv::Point2f> dst = {{0, 0}, {200, 0}, {200, 200}, {0, 200}};
+    const std::vector<cv::Point2f> src = {{140, 105}, {180, 105}, {320, 179}, {0, 179}};
+    return cv::getPerspectiveTransform(dst, src);  // destination -> source
+}
+
+TEST_F(GatherProperties, TheVisibleSideIsWhereTheDestinationSeesTheSource) {
+    // The side of the horizon that is warped is the one on which the destination sees the
+    // source image, not the side of the image's centre: every pixel of the road from above
+    // is the flat source's value, for M and -M, one-shot and plan, as cv::warpPerspective
+    // gives it.
+    const cv::Size size(200, 200);
+    const cv::Mat src(180, 320, CV_8UC4, cv::Scalar(200, 150, 100, 255));
+    const cv::Matx33d N = roadFromAbove();
+    const cv::Rect inner(2, 2, 196, 196);
+    cv::Mat want;
+    cv::warpPerspective(src, want, N, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP);
+    ASSERT_TRUE(imagesNear(want(inner), cv::Mat(inner.size(), CV_8UC4, src.at<cv::Vec4b>(0, 0)),
+                           0.0, "cv::warpPerspective"));
+    for (double k : {1.0, -1.0}) {
+        cv::Mat got;
+        ewa::warpPerspective(src, got, N * k, size, cv::WARP_INVERSE_MAP);
+        EXPECT_TRUE(imagesNear(got(inner), want(inner), 1.0, cv::format("M times %g", k)));
+        ewa::WarpPlan plan =
+            ewa::WarpPlan::perspective(src.size(), src.type(), N * k, size, cv::WARP_INVERSE_MAP);
+        cv::Mat planned;
+        plan.apply(src, planned);
+        EXPECT_TRUE(ewa_test::bitIdentical(planned, got));
+    }
 }
 
 TEST_F(GatherProperties, ResultDoesNotDependOnTheMatrixScale) {
@@ -361,7 +396,7 @@ TEST_F(GatherProperties, LevelBoundLosesNothing) {
         cv::Mat got, want(size, src.type());
         ewa::warpPerspective(src, got, M, size, 0, cv::BORDER_REFLECT);
         ewa::detail::GatherPlan plan = ewa::detail::planHomographyGather(
-            src.size(), src.type(), ewa::detail::inverseHomography(M, 0, src.size()), size,
+            src.size(), src.type(), ewa::detail::inverseHomography(M, 0, src.size(), size), size,
             cv::BORDER_REFLECT, cv::Scalar(), ewa::Params(), ewa::detail::Target::Reference);
         const int bounded = plan.num_levels;
         plan.num_levels = ewa::detail::fullPyramidDepth(src.size());  // every level

@@ -1,7 +1,8 @@
 """ewa.dask.warpPerspective on a real dask.distributed LocalCluster (two worker processes on the
 loopback interface) and on the threaded scheduler: the one-call warp of the whole image
 within 1 LSB (8-bit) or 1e-4 relative (float), for every border mode, a strong minification,
-a perspective and a horizon inside the output; chunks read only their windows."""
+a perspective, a horizon inside the output and a road seen from above; chunks read only
+their windows."""
 
 import dask.array as da
 import distributed
@@ -20,6 +21,11 @@ CASES = {
                     (500, 400)),
     "horizon": (np.linalg.inv(np.array([[64, 0, -64 * 399.5], [0, 0, 64 * 640],
                                         [0, 1, -100.0]])), (800, 500)),
+    # A road from above: the output sees the source's rows below its horizon (row 377.9),
+    # the source's centre lies above it.
+    "from_above": (np.array([[-0.2194207586004117, -0.3969420758600412, 237.7683034401647],
+                             [0.0, -0.8820935019112042, 352.8374007644814],
+                             [0.0, -0.002646280505733611, 1.0]]), (300, 300)),
 }
 
 
@@ -105,6 +111,20 @@ def test_threads_equal_one_call_float(case):
                                        borderValue=0.25).compute(scheduler="threads")
         want = ewa.warpPerspective(img, M, dsize, borderMode=border, borderValue=0.25)
         assert_close(got, want, M, dsize, border)
+
+
+def test_the_visible_side_is_the_librarys():
+    # The road from above, its matrix scaled by -1 as well: the side of the horizon warped is
+    # the one on which the output sees the source (the library's choice), the flat source's
+    # value everywhere, chunked as in one call.
+    M, dsize = CASES["from_above"]
+    img = np.full((600, 800, 3), (200, 150, 100), np.uint8)
+    src = da.from_array(img, chunks=(256, 256, 3))
+    for k in (1.0, -1.0):
+        got = ewa.dask.warpPerspective(src, M * k, dsize, chunks=100).compute(scheduler="threads")
+        want = ewa.warpPerspective(img, M * k, dsize)
+        np.testing.assert_array_equal(got, want)
+        assert np.abs(want[2:-2, 2:-2].astype(int) - (200, 150, 100)).max() <= 1
 
 
 def test_chunks_read_only_their_windows(monkeypatch):

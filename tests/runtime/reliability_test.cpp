@@ -103,11 +103,11 @@ TEST_F(Reliability, BandedSplatEqualsOneLaunch) {
             // of dst, coverage and scratch, from 50 KB up in steps of 1.25 until the call
             // fits: the first budget that fits is too small for one launch, so every warp
             // runs in several.
-            int ring =
-                ewa::detail::planHomographySplat(
-                    size, src.type(), ewa::detail::forwardHomography(warp.M, warp.flags, size),
-                    size, border, cv::Scalar(), {})
-                    .ring;
+            int ring = ewa::detail::planHomographySplat(
+                           size, src.type(),
+                           ewa::detail::forwardHomography(warp.M, warp.flags, size, size), size,
+                           border, cv::Scalar(), {})
+                           .ring;
             size_t samples = size_t(size.width + 2 * ring) * (size.height + 2 * ring);
             bool fitted = false;
             for (double room = 5e4; room < 1e8 && !fitted; room *= 1.25) {

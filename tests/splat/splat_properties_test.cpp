@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ewa/ewa.hpp"
@@ -213,6 +214,29 @@ TEST_F(SplatProperties, SamplesBehindTheCameraAreSkipped) {
     EXPECT_TRUE(ewa_test::allFinite(cov_a));
     EXPECT_TRUE(bitIdentical(a, b));
     EXPECT_GT(cv::countNonZero(cov_a > 0.5), 100);
+}
+
+TEST_F(SplatProperties, TheVisibleSideIsWhereTheDestinationSeesTheSource) {
+    // A view of a road from above (the destination's corners on a trapezoid in the lower
+    // part of a 320x180 camera image, below its horizon at row 94.4, the image's centre above
+    // it): the samples splatted are the road's, the ones beyond the horizon are skipped, so
+    // the flat source fills the view with its value, for M and -M.
+    const std::vector<cv::Point2f> dst_pts = {{0, 0}, {200, 0}, {200, 200}, {0, 200}};
+    const std::vector<cv::Point2f> src_pts = {{140, 105}, {180, 105}, {320, 179}, {0, 179}};
+    const cv::Matx33d M = cv::getPerspectiveTransform(src_pts, dst_pts);  // source -> dst
+    const cv::Size size(200, 200);
+    const cv::Mat src(180, 320, CV_32FC1, cv::Scalar(0.75));
+    for (double k : {1.0, -1.0}) {
+        cv::Mat dst, coverage;
+        ewa::splatPerspective(src, dst, M * k, size, 0, cv::BORDER_CONSTANT, cv::Scalar(), {},
+                              coverage);
+        const cv::Rect inner(4, 4, 192, 192);
+        EXPECT_EQ(cv::countNonZero(coverage(inner) > 0.5), inner.area()) << "M times " << k;
+        double lo, hi;
+        cv::minMaxLoc(dst(inner), &lo, &hi);
+        EXPECT_NEAR(lo, 0.75, 1e-5) << "M times " << k;
+        EXPECT_NEAR(hi, 0.75, 1e-5) << "M times " << k;
+    }
 }
 
 TEST_F(SplatProperties, ForwardMapsEqualTheHomography) {

@@ -70,6 +70,32 @@ def _inverse(M, flags):
         raise ewa.ArgumentError("ewa: M is singular") from None
 
 
+def _visible_sign(N, src_w, src_h, width, height):
+    """The sign that puts the visible side of the horizon at p2 > 0, as the library chooses
+    it (src/api/validate.cpp, visibleSign): the side on which a 33x33 grid of the
+    destination sees the source image, most of it where it sees some on both; else the side
+    of the source's centre (or of the corner farthest from the horizon)."""
+    X, Y = np.meshgrid(np.linspace(0, width - 1, 33), np.linspace(0, height - 1, 33))
+    p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
+    p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
+    p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
+    scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = p0 / p2, p1 / p2
+    seen = ((np.abs(p2) > 1e-5 * scale) & (u >= 0) & (u <= src_w - 1) & (v >= 0)
+            & (v <= src_h - 1))
+    ahead, behind = np.count_nonzero(seen & (p2 > 0)), np.count_nonzero(seen & (p2 < 0))
+    if ahead != behind:
+        return 1.0 if ahead > behind else -1.0
+    fwd = np.linalg.inv(N)[2]
+    w = fwd @ (0.5 * (src_w - 1), 0.5 * (src_h - 1), 1.0)
+    for c in ((0, 0), (src_w - 1, 0), (0, src_h - 1), (src_w - 1, src_h - 1)):
+        wc = fwd @ (c[0], c[1], 1.0)
+        if abs(w) < 1e-9 * abs(wc):
+            w = wc
+    return -1.0 if w < 0 else 1.0
+
+
 def _chunk_bounds(chunks, size):
     bounds, start = [], 0
     for c in chunks:
@@ -431,6 +457,7 @@ def warpPerspective(arr, M, dsize, chunks=2048, flags=0, borderMode=ewa.BORDER_C
     if width <= 0 or height <= 0:
         raise ewa.ArgumentError(f"ewa: dsize {width}x{height} is empty")
     N = _inverse(M, flags)
+    N = N * _visible_sign(N, src_w, src_h, width, height)
     value = _value4(borderValue)
     out_chunks = _output_chunks(chunks, height, width)
     # The call's checks (matrix, border, params, dtype), once, on the client, for one chunk:
