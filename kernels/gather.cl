@@ -41,6 +41,7 @@ enum {
     EWA_OP_RUN = 10,     // ewa_gauss_run: offset, stride, m, its m weights
     EWA_OP_BORDER = 11,  // CONSTANT's unstored texels: m, i, j
     EWA_OP_END = 12,     // the line path's sums normalised and stored
+    EWA_OP_EDGE = 13,    // ewa_gauss_edge: offset, s0, n, its n row weights
 };
 // Where ewa_gather_record writes: p (0: count only) and the words so far.
 typedef struct {
@@ -516,6 +517,50 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
     *sum += b * border;
     *wsum += (w4.x + w4.y) + (w4.z + w4.w) + b;
 }
+
+#if BORDER == EWA_BORDER_REPLICATE
+// REPLICATE: up to eight lines past the level's left or right edge (by columns), which all
+// read the edge column `col`: its rows lo to lo + n - 1 (beyond the level, the edge rows)
+// weighed by the lines' weights summed per row, the Gaussian coming down each line by
+// ewa_gauss_columns' differencing. One product a row where each line was a run of its own.
+// (Recording for a plan, it also writes down the row weights: ewa_gauss_edge_replay.)
+inline void ewa_gauss_edge(__global const SRC_T* col, int step, int n_rows, int lo, int n,
+                           float di0, float a, float8 bj, float8 qj, int8 live, float k,
+                           float gauss_cut, float4* sum, float* wsum, ewa_rec* rec) {
+    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
+    float8 g = select((float8)(0.f), e.lo, live), r = select((float8)(0.f), e.hi, live);
+    float4 s = (float4)(0.f);
+    float ws = 0.f;
+    for (int i = 0; i < n; ++i) {
+        float8 w = fmax(g - gauss_cut, 0.f);
+        g *= r;
+        r *= k;
+        float4 w4 = w.lo + w.hi;
+        float wr = (w4.x + w4.y) + (w4.z + w4.w);
+        EWA_RECF(rec, wr);
+        s += wr * ewa_load(col, clamp(lo + i, 0, n_rows - 1) * step);
+        ws += wr;
+    }
+    *sum += s;
+    *wsum += ws;
+}
+
+#if !RECORD
+// ewa_gauss_edge with the row weights it recorded (w, as floats' bits): the same sums.
+inline void ewa_gauss_edge_replay(__global const SRC_T* col, int step, int n_rows, int lo, int n,
+                                  __global const uint* w, float4* sum, float* wsum) {
+    float4 s = (float4)(0.f);
+    float ws = 0.f;
+    for (int i = 0; i < n; ++i) {
+        float wr = as_float(w[i]);
+        s += wr * ewa_load(col, clamp(lo + i, 0, n_rows - 1) * step);
+        ws += wr;
+    }
+    *sum += s;
+    *wsum += ws;
+}
+#endif
+#endif
 
 #if FILTER == EWA_FILTER_TABLE
 // ewa_filter_weight for eight values of q, lane by lane. The table filters' weights are
@@ -1121,6 +1166,11 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #if BORDER == EWA_BORDER_WRAP
             for (int l = 0; groups && by_columns && l < n_block;) {
                 int col = ewa_mod(jb + l, n_lines);
+#elif BORDER == EWA_BORDER_REPLICATE && FILTER == EWA_FILTER_GAUSSIAN
+            // REPLICATE: the lines past either edge, which all read the edge column, are a
+            // group too (ewa_gauss_edge).
+            for (int l = 0; groups && by_columns && l < n_block;) {
+                int col = clamp(jb + l, 0, n_lines - 1);
 #else
             for (int l = max(-jb, 0); groups && by_columns && l < n_block && jb + l < n_lines;) {
                 int col = jb + l;
@@ -1129,7 +1179,14 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 int n_live = min(n_block - l, avail);
                 bool eight = n_live > 4 && avail >= 8;
                 n_live = min(n_live, eight ? 8 : 4);
-                if (!eight && avail < 4) {  // too near the edge for a vector read
+                bool edge = false;  // the lines past an edge (REPLICATE)
+#if BORDER == EWA_BORDER_REPLICATE && FILTER == EWA_FILTER_GAUSSIAN
+                if (jb + l < 0 || jb + l >= n_lines) {
+                    edge = true;
+                    n_live = jb + l < 0 ? min(-(jb + l), n_block - l) : n_block - l;
+                }
+#endif
+                if (!edge && !eight && avail < 4) {  // too near the edge for a vector read
                     l += n_live;
                     continue;
                 }
@@ -1175,6 +1232,18 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
                                           eight, border, &sum, &wsum, &low, &high, &wneg);
 #else
+#if BORDER == EWA_BORDER_REPLICATE
+                        if (edge) {
+                            EWA_REC(rec, EWA_OP(EWA_OP_EDGE, 0, 0));
+                            EWA_REC(rec, col * CN);
+                            EWA_REC(rec, s0);
+                            EWA_REC(rec, n_seg);
+                            ewa_gauss_edge(level + col * CN, along_stride, n_along, s0, n_seg,
+                                           (float)s0 - q, a, bj, qj, meets, ratio, gauss_cut, &sum,
+                                           &wsum, rec);
+                            continue;
+                        }
+#endif
 #if RECORD
                         int8 bit = meets & (int8)(1, 2, 4, 8, 16, 32, 64, 128);
                         int4 bit4 = bit.lo | bit.hi;
@@ -1979,6 +2048,13 @@ __kernel void ewa_gather_replay(__global const SRC_T* levels, __global DST_T* ds
             int m = (int)r[3];
             ewa_gauss_run_replay(level + (int)r[1], (int)r[2], m, r + 4, &sum, &wsum);
             r += 4 + m;
+#if BORDER == EWA_BORDER_REPLICATE
+        } else if (op == EWA_OP_EDGE) {
+            int m = (int)r[3];
+            ewa_gauss_edge_replay(level + (int)r[1], along_stride, n_along, (int)r[2], m, r + 4,
+                                  &sum, &wsum);
+            r += 4 + m;
+#endif
         } else if (op == EWA_OP_RUN_VEC || op == EWA_OP_BORDER) {
             int k = op == EWA_OP_RUN_VEC ? 2 : 1;  // m's word
             int m = (int)r[k], i = (int)r[k + 1], j = (int)r[k + 2];
