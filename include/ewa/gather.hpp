@@ -18,7 +18,9 @@ constexpr long long kMaxPixels = 1LL << 28;
 // size), as cv::warpPerspective does, with an EWA Gaussian filter instead of point
 // interpolation. M maps source to destination unless flags holds cv::WARP_INVERSE_MAP (then
 // M maps destination to source); other flag bits are ignored. Pixels beyond the horizon get
-// borderValue (TRANSPARENT: stay as they were).
+// borderValue (TRANSPARENT: stay as they were); the side warped is the one on which dst sees
+// the source image (a road seen from above shows the road, whatever the camera's image holds
+// beyond its horizon), the side of the source's centre where dst sees none of it.
 void warpPerspective(cv::InputArray src, cv::OutputArray dst, cv::InputArray M,
                      cv::Size dsize = cv::Size(), int flags = 0,
                      int borderMode = cv::BORDER_CONSTANT,
