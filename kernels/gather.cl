@@ -807,6 +807,14 @@ inline void ewa_table_row(__global const SRC_T* t, int n, float di, float a, flo
 }
 #endif
 
+// Whether any lane of a mask (each 0 or -1) is set, without a branch: PoCL compiles any() of
+// an int8 to a test and a branch per pair of lanes.
+inline bool ewa_any8(int8 m) {
+    int4 a = m.lo | m.hi;
+    int2 b = a.lo | a.hi;
+    return (b.x | b.y) < 0;
+}
+
 // Which of eight lines (dj as bj = 2 b dj, qj = c dj^2) have q > EWA_COLUMNS_MAX_Q at row
 // lo or at row lo + n - 1 (rows at di = row - q along them): too far for ewa_gauss_columns's
 // differencing to start or end there.
@@ -1206,14 +1214,14 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                 // nothing there): at the default cut-off (r = 2) a line's q is then at most
                 // (r + 8)^2 = 100 at the segment's ends. Where even that fails (larger cut-offs)
                 // the group goes line by line.
-                int seg = any(live) ? hi - lo + 1 : 1;  // no line: nothing to read
+                int seg = ewa_any8(live) ? hi - lo + 1 : 1;  // no line: nothing to read
 #if FILTER == EWA_FILTER_GAUSSIAN
-                if (any(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
+                if (ewa_any8(live & ewa_columns_far(lo, seg, q, a, bj, qj))) {
                     seg = clamp((int)(8.f * rsqrt(a)), 4, seg);
                     for (int s0 = lo; s0 <= hi; s0 += seg) {
                         int n_seg = min(seg, hi - s0 + 1);
                         int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
-                        if (any(meets & ewa_columns_far(s0, n_seg, q, a, bj, qj))) {
+                        if (ewa_any8(meets & ewa_columns_far(s0, n_seg, q, a, bj, qj))) {
                             seg = 0;  // line by line
                             break;
                         }
@@ -1226,7 +1234,7 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
                     for (int s0 = lo; s0 <= hi; s0 += seg) {
                         int n_seg = min(seg, hi - s0 + 1);
                         int8 meets = live & (gi0 < s0 + n_seg) & (gi1 >= s0);
-                        if (!any(meets)) continue;
+                        if (!ewa_any8(meets)) continue;
 #if FILTER == EWA_FILTER_TABLE
                         ewa_table_columns(level + col * CN, along_stride, n_along, s0, n_seg,
                                           (float)s0 - q, a, bj, qj, meets, gi0 - s0, gi1 - s0,
