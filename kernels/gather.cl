@@ -427,6 +427,16 @@ inline int ewa_run_length(int i, int n, int k, int dir, int left) {
 // multiplies from exp(-q / 2), which must stay a normal float.
 #define EWA_COLUMNS_MAX_Q 100.f
 
+// The Gaussian at the first row of eight lines (di0 = first row - q along them), and its
+// ratio to the next row's: the start of the forward differencing down their rows
+// (ewa_gauss_columns, ewa_gauss_edge), 0 for the lanes not live.
+inline void ewa_columns_start(float di0, float a, float8 bj, float8 qj, int8 live, float8* g,
+                              float8* r) {
+    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
+    *g = select((float8)(0.f), e.lo, live);
+    *r = select((float8)(0.f), e.hi, live);
+}
+
 // Eight adjacent columns of a level (lines of an ellipse taller than wide) at once, or the
 // first four (`eight` false), rows lo to lo + n - 1 of col (the group's first column): each
 // row's texels of the columns lie at consecutive addresses, read as vectors, one lane per
@@ -441,8 +451,8 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
                               float di0, float a, float8 bj, float8 qj, int8 live, int8 i0, int8 i1,
                               bool eight, float k, float gauss_cut, float4 border, float4* sum,
                               float* wsum) {
-    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
-    float8 g = select((float8)(0.f), e.lo, live), r = select((float8)(0.f), e.hi, live);
+    float8 g, r;
+    ewa_columns_start(di0, a, bj, qj, live, &g, &r);
     float8 ws = (float8)(0.f), wb = (float8)(0.f);
 #if CN == 1
     float8 acc = (float8)(0.f);
@@ -527,8 +537,8 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
 inline void ewa_gauss_edge(__global const SRC_T* col, int step, int n_rows, int lo, int n,
                            float di0, float a, float8 bj, float8 qj, int8 live, float k,
                            float gauss_cut, float4* sum, float* wsum, ewa_rec* rec) {
-    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
-    float8 g = select((float8)(0.f), e.lo, live), r = select((float8)(0.f), e.hi, live);
+    float8 g, r;
+    ewa_columns_start(di0, a, bj, qj, live, &g, &r);
     float4 s = (float4)(0.f);
     float ws = 0.f;
     for (int i = 0; i < n; ++i) {

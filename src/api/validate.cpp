@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "ewa/gather.hpp"
-#include "runtime/kernels.hpp"
+#include "geometry/geometry.hpp"
 #include "runtime/scratch.hpp"
 
 namespace ewa {
@@ -260,19 +260,16 @@ constexpr int kVisibleGrid = 33;
 // corner farthest from the horizon when the centre lies on it.
 double visibleSign(const HomographyPair& pair, cv::Size src_size, cv::Size dst_size) {
     int seen[2] = {0, 0};  // p2 < 0, p2 > 0
-    const cv::Matx33d& N = pair.N;
     for (int gy = 0; gy < kVisibleGrid; ++gy) {
         for (int gx = 0; gx < kVisibleGrid; ++gx) {
             const double x = (dst_size.width - 1) * gx / double(kVisibleGrid - 1);
             const double y = (dst_size.height - 1) * gy / double(kVisibleGrid - 1);
-            const double p0 = N(0, 0) * x + N(0, 1) * y + N(0, 2);
-            const double p1 = N(1, 0) * x + N(1, 1) * y + N(1, 2);
-            const double p2 = N(2, 0) * x + N(2, 1) * y + N(2, 2);
-            const double scale = std::abs(N(2, 0) * x) + std::abs(N(2, 1) * y) + std::abs(N(2, 2));
-            if (!(std::abs(p2) > EWA_HORIZON_EPS * scale)) continue;
-            const double u = p0 / p2, v = p1 / p2;
-            if (u >= 0 && u <= src_size.width - 1.0 && v >= 0 && v <= src_size.height - 1.0) {
-                ++seen[p2 > 0];
+            for (int side = 0; side < 2; ++side) {  // the map with N, then with -N
+                double u[2], J[4];
+                if (ewa_projective_map(side ? pair.N : pair.N * -1.0, x, y, u, J) && u[0] >= 0 &&
+                    u[0] <= src_size.width - 1.0 && u[1] >= 0 && u[1] <= src_size.height - 1.0) {
+                    ++seen[side];
+                }
             }
         }
     }

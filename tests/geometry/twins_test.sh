@@ -26,6 +26,7 @@ declare -A KERNEL_ONLY=(
     [ewa_run_length]="as ewa_run_start"
     [ewa_gauss_run_vec]="ewa_gauss_run as vectors of consecutive texels"
     [ewa_gauss_columns]="ewa_gauss_run for eight adjacent columns at once, as vector lanes"
+    [ewa_columns_start]="the start of ewa_gauss_columns' differencing"
     [ewa_gauss_edge]="ewa_gauss_columns for lines that all read one edge column (REPLICATE)"
     [ewa_gauss_edge_replay]="ewa_gauss_edge from a plan's recorded row weights; the reference keeps no record"
     [ewa_rows_of_lines]="the rows ewa_gauss_columns spans"

@@ -70,19 +70,26 @@ def _inverse(M, flags):
         raise ewa.ArgumentError("ewa: M is singular") from None
 
 
+# The library's visible-side rule (src/api/validate.cpp, visibleSign): its grid of
+# destination points per axis and its horizon test (EWA_HORIZON_EPS).
+_VISIBLE_GRID = 33
+_VISIBLE_EPS = 1e-5
+
+
 def _visible_sign(N, src_w, src_h, width, height):
     """The sign that puts the visible side of the horizon at p2 > 0, as the library chooses
     it (src/api/validate.cpp, visibleSign): the side on which a 33x33 grid of the
     destination sees the source image, most of it where it sees some on both; else the side
     of the source's centre (or of the corner farthest from the horizon)."""
-    X, Y = np.meshgrid(np.linspace(0, width - 1, 33), np.linspace(0, height - 1, 33))
+    X, Y = np.meshgrid(np.linspace(0, width - 1, _VISIBLE_GRID),
+                       np.linspace(0, height - 1, _VISIBLE_GRID))
     p0 = N[0, 0] * X + N[0, 1] * Y + N[0, 2]
     p1 = N[1, 0] * X + N[1, 1] * Y + N[1, 2]
     p2 = N[2, 0] * X + N[2, 1] * Y + N[2, 2]
     scale = np.abs(N[2, 0] * X) + np.abs(N[2, 1] * Y) + np.abs(N[2, 2])
     with np.errstate(divide="ignore", invalid="ignore"):
         u, v = p0 / p2, p1 / p2
-    seen = ((np.abs(p2) > 1e-5 * scale) & (u >= 0) & (u <= src_w - 1) & (v >= 0)
+    seen = ((np.abs(p2) > _VISIBLE_EPS * scale) & (u >= 0) & (u <= src_w - 1) & (v >= 0)
             & (v <= src_h - 1))
     ahead, behind = np.count_nonzero(seen & (p2 > 0)), np.count_nonzero(seen & (p2 < 0))
     if ahead != behind:
