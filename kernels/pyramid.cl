@@ -74,36 +74,66 @@ __constant float ewa_pyr_taps[5] = {1.f / 16, 4.f / 16, 6.f / 16, 4.f / 16, 1.f 
 #define EWA_PYR_SPAN (2 * EWA_PYR_OUT + 3)
 #define EWA_PYR_VECS ((EWA_PYR_SPAN * CN + 15) / 16)
 
-// One level-(L+1) texel, stored index (dx, dy), from level L: the 5x5 binomial (separable)
-// centred on level-L stored texel (cx, cy), honouring the border mode where a tap lies
-// outside: CONSTANT taps read the border value, TRANSPARENT taps are dropped and the rest
-// renormalised. Inside, the columns' vertical sums first, then the row of them, as
-// ewa_pyr_down's vectors sum them: the same bits either way (LevelsTest).
-inline void ewa_pyr_down_texel(__global const float* src, __global float* dst,
-                               const ewa_pyr_args* args, int dx, int dy, int cx, int cy) {
+// The CN channels of a source texel, as float.
+inline float4 ewa_load_source(__global const SRC_T* p) {
+#if CN == 1
+    return (float4)(convert_float(p[0]), 0.f, 0.f, 0.f);
+#elif CN == 3
+    return (float4)(convert_float3(vload3(0, p)), 0.f);
+#else
+    return convert_float4(vload4(0, p));
+#endif
+}
+
+// The CN channels of texel `index` (in elements) of level L: of the float level `level`, or
+// where that is 0, of the source `source` (converted: the values of its level 0).
+inline float4 ewa_pyr_tap(__global const float* level, __global const SRC_T* source, int index) {
+    return level ? ewa_load_float(level + index) : ewa_load_source(source + index);
+}
+
+// ewa_pyr_tap's sixteen elements from `index`.
+inline float16 ewa_pyr_tap16(__global const float* level, __global const SRC_T* source, int index) {
+    return level ? vload16(0, level + index) : convert_float16(vload16(0, source + index));
+}
+
+// One level-(L+1) texel, stored index (dx, dy), from level L (ewa_pyr_tap's `level` or
+// `source`): the 5x5 binomial (separable) centred on level-L stored texel (cx, cy), honouring
+// the border mode where a tap lies outside: CONSTANT taps read the border value, TRANSPARENT
+// taps are dropped and the rest renormalised. Inside, the columns' vertical sums first, then
+// the row of them, as ewa_pyr_down's vectors sum them: the same bits either way (LevelsTest).
+// Outside, each tap's weight is the product of its row's and column's, the five rows' and
+// columns' indices found once.
+inline void ewa_pyr_down_texel(__global const float* level, __global const SRC_T* source,
+                               __global float* dst, const ewa_pyr_args* args, int dx, int dy,
+                               int cx, int cy) {
     float4 border = vload4(0, args->border);
     float4 acc = (float4)(0.f);
     float wsum = 0.f;
     if (cx - 2 >= 0 && cy - 2 >= 0 && cx + 2 < args->src_cols && cy + 2 < args->src_rows) {
-        __global const float* p =
-            src + args->src_offset + (cy - 2) * args->src_step + (cx - 2) * CN;
+        int p = args->src_offset + (cy - 2) * args->src_step + (cx - 2) * CN;
         for (int a = 0; a < 5; ++a) {
             float4 column = (float4)(0.f);
             for (int b = 0; b < 5; ++b) {
-                column += ewa_pyr_taps[b] * ewa_load_float(p + b * args->src_step + a * CN);
+                column +=
+                    ewa_pyr_taps[b] * ewa_pyr_tap(level, source, p + b * args->src_step + a * CN);
             }
             acc += ewa_pyr_taps[a] * column;
         }
         wsum = 1.f;
     } else {
+        int cols[5], rows[5];
+        for (int k = 0; k < 5; ++k) {
+            cols[k] = ewa_border_index(cx + k - 2, args->src_cols, BORDER);
+            rows[k] = ewa_border_index(cy + k - 2, args->src_rows, BORDER);
+        }
         for (int b = 0; b < 5; ++b) {
-            int j = ewa_border_index(cy + b - 2, args->src_rows, BORDER);
+            int j = rows[b];
             for (int a = 0; a < 5; ++a) {
                 float w = ewa_pyr_taps[a] * ewa_pyr_taps[b];
-                int i = ewa_border_index(cx + a - 2, args->src_cols, BORDER);
+                int i = cols[a];
                 if (i >= 0 && j >= 0) {
-                    __global const float* p = src + args->src_offset + j * args->src_step + i * CN;
-                    acc += w * ewa_load_float(p);
+                    acc += w * ewa_pyr_tap(level, source,
+                                           args->src_offset + j * args->src_step + i * CN);
                     wsum += w;
                 } else if (BORDER == EWA_BORDER_CONSTANT) {
                     acc += w * border;
@@ -118,33 +148,34 @@ inline void ewa_pyr_down_texel(__global const float* src, __global float* dst,
     ewa_store_float(acc, dst + args->dst_offset + dy * args->dst_step + dx * CN);
 }
 
-// Level L+1 from level L (ewa_pyr_down_texel), EWA_PYR_OUT consecutive texels of a row per
-// work-item. A level's texel i is stored at index i + origin (its margin); the work-item ids
-// are stored indices of level L+1 (the first of its texels) and rows. Where the taps of all
-// of them lie inside level L, their 5 rows of EWA_PYR_SPAN texels are read as float16
-// vectors and summed down the columns once, the row filter then reading those sums: 5 x 3
-// vector loads for four texels, where each alone read 25 texels.
-__kernel void ewa_pyr_down(__global const float* src, __global float* dst,
-                           const ewa_pyr_args args) {
+// Level L+1 from level L (ewa_pyr_tap's `level` or `source`), EWA_PYR_OUT consecutive texels
+// of a row (ewa_pyr_down_texel) per work-item. A level's texel i is stored at index i + origin
+// (its margin); the work-item ids are stored indices of level L+1 (the first of its texels)
+// and rows. Where the taps of all of them lie inside level L, their 5 rows of EWA_PYR_SPAN
+// texels are read as float16 vectors and summed down the columns once, the row filter then
+// reading those sums: 5 x 3 vector loads for four texels, where each alone read 25 texels.
+inline void ewa_pyr_down_item(__global const float* level, __global const SRC_T* source,
+                              __global float* dst, const ewa_pyr_args* args) {
     int dx0 = get_global_id(0) * EWA_PYR_OUT;
     int dy = get_global_id(1);
-    if (dx0 >= args.dst_cols || dy >= args.dst_rows) return;
+    if (dx0 >= args->dst_cols || dy >= args->dst_rows) return;
     // The first texel's centre tap, a stored index of level L.
-    int cx0 = 2 * (dx0 - args.dst_origin) + args.src_origin;
-    int cy = 2 * (dy - args.dst_origin) + args.src_origin;
-    if (dx0 + EWA_PYR_OUT <= args.dst_cols && cx0 - 2 >= 0 && cy - 2 >= 0 &&
-        cy + 2 < args.src_rows && (cx0 - 2) * CN + 16 * EWA_PYR_VECS <= args.src_cols * CN) {
-        __global const float* p = src + args.src_offset + (cy - 2) * args.src_step + (cx0 - 2) * CN;
+    int cx0 = 2 * (dx0 - args->dst_origin) + args->src_origin;
+    int cy = 2 * (dy - args->dst_origin) + args->src_origin;
+    if (dx0 + EWA_PYR_OUT <= args->dst_cols && cx0 - 2 >= 0 && cy - 2 >= 0 &&
+        cy + 2 < args->src_rows && (cx0 - 2) * CN + 16 * EWA_PYR_VECS <= args->src_cols * CN) {
+        int p = args->src_offset + (cy - 2) * args->src_step + (cx0 - 2) * CN;
         float16 v[EWA_PYR_VECS];
         for (int i = 0; i < EWA_PYR_VECS; ++i) v[i] = (float16)(0.f);
         for (int b = 0; b < 5; ++b) {
             for (int i = 0; i < EWA_PYR_VECS; ++i) {
-                v[i] += ewa_pyr_taps[b] * vload16(i, p + b * args.src_step);
+                v[i] +=
+                    ewa_pyr_taps[b] * ewa_pyr_tap16(level, source, p + b * args->src_step + 16 * i);
             }
         }
         float sums[16 * EWA_PYR_VECS];
         for (int i = 0; i < EWA_PYR_VECS; ++i) vstore16(v[i], i, sums);
-        __global float* d = dst + args.dst_offset + dy * args.dst_step + dx0 * CN;
+        __global float* d = dst + args->dst_offset + dy * args->dst_step + dx0 * CN;
         for (int k = 0; k < EWA_PYR_OUT; ++k) {
             float4 acc = (float4)(0.f);
             for (int a = 0; a < 5; ++a) {
@@ -161,8 +192,23 @@ __kernel void ewa_pyr_down(__global const float* src, __global float* dst,
         }
         return;
     }
-    int n = min(EWA_PYR_OUT, args.dst_cols - dx0);
+    int n = min(EWA_PYR_OUT, args->dst_cols - dx0);
     for (int k = 0; k < n; ++k) {
-        ewa_pyr_down_texel(src, dst, &args, dx0 + k, dy, cx0 + 2 * k, cy);
+        ewa_pyr_down_texel(level, source, dst, args, dx0 + k, dy, cx0 + 2 * k, cy);
     }
+}
+
+// Level L+1 from the float level L (ewa_pyr_down_item).
+__kernel void ewa_pyr_down(__global const float* src, __global float* dst,
+                           const ewa_pyr_args args) {
+    ewa_pyr_down_item(src, 0, dst, &args);
+}
+
+// Level 1 from the source, whose conversion is level 0 (neither LINEAR nor PREMULTIPLY):
+// ewa_pyr_down's texels, from the source's elements (a quarter of level 0's bytes for 8-bit
+// images) where ewa_pyr_down would read ewa_pyr_convert's floats. Steps and offsets in
+// elements of the source type.
+__kernel void ewa_pyr_down_source(__global const SRC_T* src, __global float* dst,
+                                  const ewa_pyr_args args) {
+    ewa_pyr_down_item(0, src, dst, &args);
 }

@@ -66,30 +66,38 @@ void enqueueLevel(Context::Impl& ctx, const cl::Kernel& kernel, cv::Size level,
                                    nullptr, ctx.newEvent(events));
 }
 
+// ewa_pyr_down's arguments for level L of the layout from level L - 1, stored at offsets[L-1]
+// - base floats with its layout step (the caller changes them where level L - 1 is the
+// source).
+ewa_pyr_args downArgs(const GatherPlan& plan, const PyramidLayout& layout, size_t L, size_t base) {
+    ewa_pyr_args args{};
+    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
+    cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
+    args.src_rows = s.height;
+    args.src_cols = s.width;
+    args.src_step = layout.steps[L - 1];
+    args.src_offset = static_cast<int>(layout.offsets[L - 1] - base);
+    args.dst_rows = d.height;
+    args.dst_cols = d.width;
+    args.dst_step = layout.steps[L];
+    args.dst_offset = static_cast<int>(layout.offsets[L] - base);
+    args.src_origin = layout.origins[L - 1];
+    args.dst_origin = layout.origins[L];
+    return args;
+}
+
 // Levels from + 1 to the layout's last, each from the one below, in `levels` (which holds the
 // layout's level L at offsets[L] - base floats).
 void reduceLevels(Context::Impl& ctx, const cl::Program& program, const GatherPlan& plan,
                   const cl::Buffer& levels, const PyramidLayout& layout, size_t from, size_t base,
                   std::vector<cl::Event>* events) {
-    ewa_pyr_args args{};
-    for (int c = 0; c < 4; ++c) args.border[c] = static_cast<float>(plan.working_border[c]);
     for (size_t L = from + 1; L < layout.sizes.size(); ++L) {
-        cv::Size s = layout.sizes[L - 1], d = layout.sizes[L];
-        args.src_rows = s.height;
-        args.src_cols = s.width;
-        args.src_step = layout.steps[L - 1];
-        args.src_offset = static_cast<int>(layout.offsets[L - 1] - base);
-        args.dst_rows = d.height;
-        args.dst_cols = d.width;
-        args.dst_step = layout.steps[L];
-        args.dst_offset = static_cast<int>(layout.offsets[L] - base);
-        args.src_origin = layout.origins[L - 1];
-        args.dst_origin = layout.origins[L];
+        const ewa_pyr_args args = downArgs(plan, layout, L, base);
         cl::Kernel down(program, "ewa_pyr_down");
         down.setArg(0, levels);
         down.setArg(1, levels);
         down.setArg(2, sizeof(args), &args);
-        enqueueLevel(ctx, down, d, events);
+        enqueueLevel(ctx, down, layout.sizes[L], events);
     }
 }
 
@@ -116,7 +124,21 @@ cl::Buffer buildPyramid(Context::Impl& ctx, const GatherPlan& plan, const cl::Bu
                           decode.size() * sizeof(float), decode.data());
     convert.setArg(6, decode_buf);
     enqueueLevel(ctx, convert, s0, events);
-    reduceLevels(ctx, program, plan, levels, layout, 0, 0, events);
+    size_t reduced = 0;  // the last level made
+    if (!plan.colour.active() && layout.sizes.size() > 1) {
+        // Level 0 is the source's values as they are: level 1 reads the source's elements (a
+        // quarter of level 0's bytes for 8-bit images), with the same sums.
+        ewa_pyr_args args = downArgs(plan, layout, 1, 0);
+        args.src_step = static_cast<int>(src_step_elems);
+        args.src_offset = static_cast<int>(src_offset_elems);
+        cl::Kernel down(program, "ewa_pyr_down_source");
+        down.setArg(0, src_buf);
+        down.setArg(1, levels);
+        down.setArg(2, sizeof(args), &args);
+        enqueueLevel(ctx, down, layout.sizes[1], events);
+        reduced = 1;
+    }
+    reduceLevels(ctx, program, plan, levels, layout, reduced, 0, events);
     return levels;
 }
 
