@@ -437,6 +437,50 @@ inline void ewa_columns_start(float di0, float a, float8 bj, float8 qj, int8 liv
     *r = select((float8)(0.f), e.hi, live);
 }
 
+// ewa_gauss_columns' sums of the columns' channels: acc (and acc2, unused with one channel).
+#if CN == 1
+#define EWA_COLUMNS_ACC float8
+#define EWA_COLUMNS_ACC2 float
+#elif CN == 3
+#define EWA_COLUMNS_ACC float16
+#define EWA_COLUMNS_ACC2 float8
+#else
+#define EWA_COLUMNS_ACC float16
+#define EWA_COLUMNS_ACC2 float16
+#endif
+
+// Row i of ewa_gauss_columns (its texels from p): the lanes' weights from the differencing's
+// *g, which then steps to the next row, added to *ws, the weighted texels to *acc and *acc2.
+inline void ewa_columns_row(__global const SRC_T* p, bool eight, int i, int8 i0, int8 i1, float k,
+                            float gauss_cut, float8* g, float8* r, float8* ws, EWA_COLUMNS_ACC* acc,
+                            EWA_COLUMNS_ACC2* acc2) {
+    float8 w = fmax(*g - gauss_cut, 0.f);
+#if BORDER == EWA_BORDER_TRANSPARENT
+    w = select((float8)(0.f), w, ((int8)(i) >= i0) & ((int8)(i) <= i1));
+#endif
+    *g *= *r;
+    *r *= k;
+    *ws += w;
+#if CN == 1
+    if (eight) {
+        *acc += w * convert_float8(vload8(0, p));
+    } else {
+        (*acc).lo += w.lo * convert_float4(vload4(0, p));
+    }
+#elif CN == 3
+    if (eight) {
+        *acc += shuffle(w, EWA_SPREAD3_8_LO) * convert_float16(vload16(0, p));
+        *acc2 += shuffle(w, EWA_SPREAD3_8_HI) * convert_float8(vload8(0, p + 16));
+    } else {
+        (*acc).lo += shuffle(w.lo, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
+        (*acc2).lo += shuffle(w.lo, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
+    }
+#else
+    *acc += shuffle(w.lo, EWA_SPREAD4) * convert_float16(vload16(0, p));
+    if (eight) *acc2 += shuffle(w.hi, EWA_SPREAD4) * convert_float16(vload16(1, p));
+#endif
+}
+
 // Eight adjacent columns of a level (lines of an ellipse taller than wide) at once, or the
 // first four (`eight` false), rows lo to lo + n - 1 of col (the group's first column): each
 // row's texels of the columns lie at consecutive addresses, read as vectors, one lane per
@@ -454,14 +498,8 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
     float8 g, r;
     ewa_columns_start(di0, a, bj, qj, live, &g, &r);
     float8 ws = (float8)(0.f), wb = (float8)(0.f);
-#if CN == 1
-    float8 acc = (float8)(0.f);
-#elif CN == 3
-    float16 acc = (float16)(0.f);
-    float8 acc2 = (float8)(0.f);
-#else
-    float16 acc = (float16)(0.f), acc2 = (float16)(0.f);
-#endif
+    EWA_COLUMNS_ACC acc = (EWA_COLUMNS_ACC)(0.f);
+    EWA_COLUMNS_ACC2 acc2 = (EWA_COLUMNS_ACC2)(0.f);
     int row = lo, dir = 1;
     bool inside = lo >= 0 && lo + n <= n_rows;
     if (!inside) ewa_run_start(lo, n_rows, &row, &dir);
@@ -470,32 +508,15 @@ inline void ewa_gauss_columns(__global const SRC_T* col, int step, int n_rows, i
         if (row >= 0) {
             __global const SRC_T* p = col + row * step;
             int p_step = dir * step;
-            for (; i < end; ++i, p += p_step) {
-                float8 w = fmax(g - gauss_cut, 0.f);
-#if BORDER == EWA_BORDER_TRANSPARENT
-                w = select((float8)(0.f), w, ((int8)(i) >= i0) & ((int8)(i) <= i1));
-#endif
-                g *= r;
-                r *= k;
-                ws += w;
-#if CN == 1
-                if (eight) {
-                    acc += w * convert_float8(vload8(0, p));
-                } else {
-                    acc.lo += w.lo * convert_float4(vload4(0, p));
+            // One loop for eight columns, one for four: no test of `eight` per row.
+            if (eight) {
+                for (; i < end; ++i, p += p_step) {
+                    ewa_columns_row(p, true, i, i0, i1, k, gauss_cut, &g, &r, &ws, &acc, &acc2);
                 }
-#elif CN == 3
-                if (eight) {
-                    acc += shuffle(w, EWA_SPREAD3_8_LO) * convert_float16(vload16(0, p));
-                    acc2 += shuffle(w, EWA_SPREAD3_8_HI) * convert_float8(vload8(0, p + 16));
-                } else {
-                    acc.lo += shuffle(w.lo, EWA_SPREAD3_LO) * convert_float8(vload8(0, p));
-                    acc2.lo += shuffle(w.lo, EWA_SPREAD3_HI) * convert_float4(vload4(0, p + 8));
+            } else {
+                for (; i < end; ++i, p += p_step) {
+                    ewa_columns_row(p, false, i, i0, i1, k, gauss_cut, &g, &r, &ws, &acc, &acc2);
                 }
-#else
-                acc += shuffle(w.lo, EWA_SPREAD4) * convert_float16(vload16(0, p));
-                if (eight) acc2 += shuffle(w.hi, EWA_SPREAD4) * convert_float16(vload16(1, p));
-#endif
             }
         } else {
             for (; i < end; ++i) {  // CONSTANT's unstored rows: the border value's weight

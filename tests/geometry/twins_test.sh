@@ -42,6 +42,7 @@ declare -A KERNEL_ONLY=(
     [ewa_table_columns]="ewa_table_run for eight adjacent columns at once, as vector lanes"
     [ewa_table_row]="ewa_table_run as vectors of consecutive texels"
     [ewa_any8]="any() of a lane mask without branches; the reference has no lanes"
+    [ewa_columns_row]="a row of ewa_gauss_columns' eight or four lanes"
     [ewa_columns_far]="whether ewa_gauss_columns can start and end its rows at a line"
     [ewa_filter_window4]="a 4 x 4 window as vectors, a case of the reference's ewa_filter_level"
     [ewa_window4_sum]="ewa_filter_window4's sums for given weights"
