@@ -62,6 +62,36 @@ typedef struct {
 #define EWA_RECF(rec, f) EWA_REC(rec, as_uint((float)(f)))
 #define EWA_OP(op, l, flags) ((uint)(op) | ((uint)(l) << 4) | ((uint)(flags) << 8))
 
+// exp(x) for eight (sixteen) values, each clamped to [-87, 88], where it is a normal float:
+// the Gaussian's weights and the differencing's starts and ratios. The algorithm of SLEEF's
+// expf, which PoCL's exp compiles to on this CPU (x ln 2 split as q + s, a polynomial of
+// degree 6 in s, then the scale 2^q), with the same operations in the same order: on [-87, 88]
+// the same bits as exp (checked on 16.8 million arguments). Without exp's tests for NaN, for
+// overflow and for underflow, its scale in two halves (for results below float's normal
+// range) and its rounding by a conversion: a third fewer instructions. The rounding adds 1.5
+// 2^23 (round to nearest even, as the conversion); the product x log2(e) is its own statement
+// so that it is rounded first, as exp rounds it, not fused into that sum.
+#define EWA_EXP(NAME, T, TI, AS_T)                         \
+    inline T NAME(T x) {                                   \
+        x = clamp(x, -87.f, 88.f);                         \
+        T t = x * 1.442695040888963407359924681001892137f; \
+        T m = t + 12582912.f;                              \
+        TI q = as_##TI(m) - 0x4B400000;                    \
+        T qf = m - 12582912.f;                             \
+        T s = fma(qf, -0.693145751953125f, x);             \
+        s = fma(qf, -1.428606765330187045e-06f, s);        \
+        T u = 0.000198527617612853646278381f;              \
+        u = fma(u, s, 0.00139304355252534151077271f);      \
+        u = fma(u, s, 0.00833336077630519866943359f);      \
+        u = fma(u, s, 0.0416664853692054748535156f);       \
+        u = fma(u, s, 0.166666671633720397949219f);        \
+        u = fma(u, s, 0.5f);                               \
+        u = 1.0f + fma(s * s, u, s);                       \
+        return u * AS_T((q << 23) + 0x3f800000);           \
+    }
+EWA_EXP(ewa_exp8, float8, int8, as_float8)
+EWA_EXP(ewa_exp16, float16, int16, as_float16)
+
 #ifndef TABLE_CUBIC
 #define TABLE_CUBIC 0  // 1: the table filter is the Keys cubic of CUBIC_B, CUBIC_C (Robidoux)
 #endif
@@ -282,9 +312,11 @@ inline void ewa_gauss_run_vec(__global const SRC_T* t, int n, float di, float a,
     // g: each lane's exp(-q / 2); r: its ratio to the next step's (one exp for both); k: r's
     // own ratio, exp(-a S^2), the same along every line.
 #if CN == 1
-    float16 e = exp(-0.5f * (float16)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
+    float16 e =
+        ewa_exp16(-0.5f * (float16)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
 #else
-    float8 e = exp(-0.5f * (float8)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
+    float8 e =
+        ewa_exp8(-0.5f * (float8)((a * d + bj) * d + qj, a * (2.f * S * d + S * S) + bj * S));
 #endif
     ewa_run_weights g = e.lo, r = e.hi;
     for (int c = 0; c < n; c += EWA_RUN_STEP) {
@@ -327,7 +359,7 @@ inline float ewa_gauss_border_weight(int m, float di, float a, float bj, float q
     const float8 lane = (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
     float8 d = di + lane, ws = (float8)(0.f);
     for (int c = 0; c < m; c += 8, d += 8.f) {
-        float8 w = fmax(exp(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
+        float8 w = fmax(ewa_exp8(-0.5f * ((a * d + bj) * d + qj)) - gauss_cut, 0.f);
         ws += select((float8)(0.f), w, convert_int8((float)c + lane) < (int8)(m));
     }
     float4 w4 = ws.lo + ws.hi;
@@ -432,7 +464,7 @@ inline int ewa_run_length(int i, int n, int k, int dir, int left) {
 // (ewa_gauss_columns, ewa_gauss_edge), 0 for the lanes not live.
 inline void ewa_columns_start(float di0, float a, float8 bj, float8 qj, int8 live, float8* g,
                               float8* r) {
-    float16 e = exp(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
+    float16 e = ewa_exp16(-0.5f * (float16)((a * di0 + bj) * di0 + qj, a * (2.f * di0 + 1.f) + bj));
     *g = select((float8)(0.f), e.lo, live);
     *r = select((float8)(0.f), e.hi, live);
 }
@@ -1016,7 +1048,7 @@ inline float ewa_filter_window4(__global const SRC_T* level, int step, int x0, i
     const float16 col = convert_float16(EWA_REPEAT4), row = convert_float16(EWA_SPREAD4);
     float16 dx = ((float)x0 - u) + col, dy = ((float)y0 - v) + row;
     float16 q = (a * dx + b2 * dy) * dx + c * dy * dy;
-    float16 w = fmax(exp(-0.5f * q) - gauss_cut, 0.f);
+    float16 w = fmax(ewa_exp16(-0.5f * q) - gauss_cut, 0.f);
 #if COUNT_TEXELS
     int16 inside = q <= cutoff2;  // -1 per texel inside
     int8 i8 = inside.lo + inside.hi;
@@ -1045,7 +1077,7 @@ inline bool ewa_filter_tall4(__global const SRC_T* level, int step, int x0, int 
     float4 q0 = (a * dx + b2 * dy0) * dx + c * dy0 * dy0;
     float4 q1 = (a * dx + b2 * dy1) * dx + c * dy1 * dy1;
     if (any(fmax(q0, q1) > EWA_COLUMNS_MAX_Q)) return false;
-    float8 e = exp(-0.5f * (float8)(q0, b2 * dx + c * (2.f * dy0 + 1.f)));
+    float8 e = ewa_exp8(-0.5f * (float8)(q0, b2 * dx + c * (2.f * dy0 + 1.f)));
     float4 g = e.lo, r = e.hi;
     float k = exp(-c);
     float4 sum = (float4)(0.f);
@@ -1842,17 +1874,17 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         // Each lane's first column and row, from its centre.
         float8 dx = convert_float8(fx0) - fpx, dy = convert_float8(fy0) - fpy;
         float16 d = shuffle(dx, lo) + col;
-        vstore16(exp(-0.5f * a * d * d), 0, col_factors);
+        vstore16(ewa_exp16(-0.5f * a * d * d), 0, col_factors);
         d = shuffle(dx, hi) + col;
-        vstore16(exp(-0.5f * a * d * d), 1, col_factors);
+        vstore16(ewa_exp16(-0.5f * a * d * d), 1, col_factors);
         if (shared_row) {
             float4 e = dy.s0 + col.s0123;
             vstore4(exp(-0.5f * c * e * e), 0, row_factors);
         } else {
             d = shuffle(dy, lo) + col;
-            vstore16(exp(-0.5f * c * d * d), 0, row_factors);
+            vstore16(ewa_exp16(-0.5f * c * d * d), 0, row_factors);
             d = shuffle(dy, hi) + col;
-            vstore16(exp(-0.5f * c * d * d), 1, row_factors);
+            vstore16(ewa_exp16(-0.5f * c * d * d), 1, row_factors);
         }
     }
     // The window paths' sums per lane, and which lanes took them.
