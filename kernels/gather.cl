@@ -1610,8 +1610,8 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
                                float8 V00, float8 V01, float8 V11, float8 detV, float8* a,
                                float8* b2, float8* c, float8* hx, float8* hy, float8* px,
                                float8* py, float8* V) {
-    float8 Lf = convert_float8(L);
-    float8 scale = exp2(-2.f * Lf);
+    // 4^-L and 2^-L (below) from their exponent bits: exp2's values at these integers.
+    float8 scale = as_float8((127 - 2 * L) << 23);
     float8 pre = (1.f - scale) * (args->prefilter_scale / 3.f);
     float8 v00 = V00 * scale - pre, v01 = V01 * scale, v11 = V11 * scale - pre;
     float8 mean = 0.5f * (v00 + v11), d = 0.5f * (v00 - v11);
@@ -1633,7 +1633,7 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     *c = v00 * inv_det;
     *hx = sqrt(args->cutoff2 * v00);
     *hy = sqrt(args->cutoff2 * v11);
-    float8 inv = exp2(-Lf);
+    float8 inv = as_float8((127 - L) << 23);
     float8 o;
     if (all(L == (int8)(L.s0))) {  // the common case: one level for the eight lanes
         o = (float8)((float)args->level_origin[L.s0]);
@@ -1785,11 +1785,17 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         float8 lmin_c = select(lmin, lmin_new, clamped);
         float target = args->level_target;
         float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
-        float8 level = fmax(0.5f * log2(lmin_c / aim), 0.f);
-        ok &= level <= (float)top;  // past the top level: the general path shrinks the ellipse
+        // The level, floor(max(log2(lmin_c / aim) / 2, 0)) (the Gaussian filters one level),
+        // from the ratio's exponent bits: exact, where a float log2 can round up to the next
+        // integer just below a power of 4, and cheap, where log2 cost 3% of the ground plane's
+        // kernel time. Past the top level (the ratio above 4^top; NaN is not, as its log2 was
+        // not): the general path shrinks the ellipse.
+        float8 ratio = lmin_c / aim;
+        ok &= ~isgreater(ratio, as_float8((int8)((127 + 2 * top) << 23)));
         // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
-        // horizon can hold an infinite or NaN level): the lanes' level arrays are indexed by it.
-        L0 = clamp(ewa_floor_int8(level), 0, top);
+        // horizon can hold an infinite or NaN ratio): the lanes' level arrays are indexed by it.
+        // Below 1 (NaN too) the level is 0.
+        L0 = select((int8)(0), clamp(((as_int8(ratio) >> 23) - 127) >> 1, 0, top), ratio >= 1.f);
         ewa_level_ellipse8(args, L0, ux, uy, V00, V01, V11, detV, &fa, &fb, &fc, &fhx, &fhy, &fpx,
                            &fpy, fV);
     }
