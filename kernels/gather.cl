@@ -64,7 +64,7 @@ typedef struct {
 
 // exp(x) for eight (sixteen) values, each clamped to [-87, 88], where it is a normal float:
 // the Gaussian's weights and the differencing's starts and ratios. The algorithm of SLEEF's
-// expf, which PoCL's exp compiles to on this CPU (x ln 2 split as q + s, a polynomial of
+// expf, which PoCL's exp compiles to on this CPU (x split as q ln 2 + s, a polynomial of
 // degree 6 in s, then the scale 2^q), with the same operations in the same order: on [-87, 88]
 // the same bits as exp (checked on 16.8 million arguments). Without exp's tests for NaN, for
 // overflow and for underflow, its scale in two halves (for results below float's normal
