@@ -65,6 +65,25 @@ TEST_F(UMatPath, FiltersAndColourSpacesEqualTheMatPath) {
     }
 }
 
+TEST_F(UMatPath, PyramidOfASourceRoiEqualsTheMatPath) {
+    // An 8x minification, so the gather reads the pyramid's coarser levels (level 1 from the
+    // source's own elements, read at the UMat's offset and step): the same bits as from the
+    // Mat. Odd sizes, and the borders with and without the levels' margins.
+    cv::Mat big = ewa_test::randomImage(cv::Size(300, 220), CV_8UC4, 6), want;
+    const cv::Rect roi(11, 7, 257, 181);
+    cv::Mat img = big(roi);
+    cv::UMat src = big.getUMat(cv::ACCESS_READ).clone()(roi), dst;
+    const cv::Matx33d shrink(8.1, 0.4, 1.5, -0.3, 7.8, 2.5, 0.002, 0.001, 1);
+    for (int border : {cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, cv::BORDER_WRAP}) {
+        ewa::warpPerspective(img, want, shrink, cv::Size(31, 22), cv::WARP_INVERSE_MAP, border,
+                             cv::Scalar(9, 60, 200, 128));
+        ewa::warpPerspective(src, dst, shrink, cv::Size(31, 22), cv::WARP_INVERSE_MAP, border,
+                             cv::Scalar(9, 60, 200, 128));
+        EXPECT_TRUE(
+            imagesNear(dst.getMat(cv::ACCESS_READ), want, 0, cv::format("border %d", border)));
+    }
+}
+
 TEST_F(UMatPath, ChainWithOpenCVEqualsMatChain) {
     // UMat -> ewa -> cv::GaussianBlur (OpenCV's OpenCL) -> ewa, against the same on cv::Mat.
     // 2 LSB: OpenCV's OpenCL and CPU GaussianBlur round differently by 1, and ewa can carry
