@@ -1602,6 +1602,10 @@ inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
 }
 
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
+// 2^e for eight integer exponents within float's normal range (-126 to 127), from its
+// exponent bits: exp2's values at these integers, without its polynomial.
+inline float8 ewa_pow2i8(int8 e) { return as_float8((e + 127) << 23); }
+
 // A level's ellipse for EWA_GATHER_LANES pixels at level L (as ewa_sample_level): V / 4^L less
 // the pyramid's blur, its smallest eigenvalue floored; the inverse's coefficients (a, b2, c)
 // of q = (a dx + b2 dy) dx + c dy^2, the bounding half-extents and the position in the level.
@@ -1610,8 +1614,7 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
                                float8 V00, float8 V01, float8 V11, float8 detV, float8* a,
                                float8* b2, float8* c, float8* hx, float8* hy, float8* px,
                                float8* py, float8* V) {
-    // 4^-L and 2^-L (below) from their exponent bits: exp2's values at these integers.
-    float8 scale = as_float8((127 - 2 * L) << 23);
+    float8 scale = ewa_pow2i8(-2 * L);  // 4^-L
     float8 pre = (1.f - scale) * (args->prefilter_scale / 3.f);
     float8 v00 = V00 * scale - pre, v01 = V01 * scale, v11 = V11 * scale - pre;
     float8 mean = 0.5f * (v00 + v11), d = 0.5f * (v00 - v11);
@@ -1633,7 +1636,7 @@ inline void ewa_level_ellipse8(const ewa_gather_args* args, int8 L, float8 ux, f
     *c = v00 * inv_det;
     *hx = sqrt(args->cutoff2 * v00);
     *hy = sqrt(args->cutoff2 * v11);
-    float8 inv = as_float8((127 - L) << 23);
+    float8 inv = ewa_pow2i8(-L);
     float8 o;
     if (all(L == (int8)(L.s0))) {  // the common case: one level for the eight lanes
         o = (float8)((float)args->level_origin[L.s0]);
@@ -1791,7 +1794,7 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         // kernel time. Past the top level (the ratio above 4^top; NaN is not, as its log2 was
         // not): the general path shrinks the ellipse.
         float8 ratio = lmin_c / aim;
-        ok &= ~isgreater(ratio, as_float8((int8)((127 + 2 * top) << 23)));
+        ok &= ~isgreater(ratio, ewa_pow2i8((int8)(2 * top)));
         // Clamped into [0, top] in every lane, also where the set-up failed (a lane beyond the
         // horizon can hold an infinite or NaN ratio): the lanes' level arrays are indexed by it.
         // Below 1 (NaN too) the level is 0.

@@ -55,6 +55,7 @@ declare -A KERNEL_ONLY=(
     [ewa_pyr_tap16]="ewa_pyr_tap as a vector of sixteen elements"
     [ewa_load_source]="a source texel as float, as the reference's level 0"
     [ewa_gather_lanes]="pixels as vector lanes; the reference takes them one by one"
+    [ewa_pow2i8]="2^e from exponent bits for ewa_level_ellipse8 and the lanes' level test"
     [ewa_level_ellipse8]="ewa_sample_level's set-up for eight pixels as vectors"
     [ewa_uniform_ellipse8]="an affine warp's ellipse, planned once by setUniformEllipse (src/gather/gather_plan.cpp)"
     [ewa_window_fits8]="whether ewa_filter_window4 (or ewa_filter_tall4) applies, for eight pixels"
