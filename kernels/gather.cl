@@ -850,6 +850,45 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
 #endif
 }
 
+// Rows [0, n) of ewa_table_window from p, eight (`eight`) or four texels each.
+inline __attribute__((always_inline)) void ewa_table_window_rows(__global const SRC_T* p, int step,
+                                                                 int n, bool eight, float dy,
+                                                                 float8 adx, float8 bdx, float c,
+                                                                 int8 live, ewa_table_sums* t) {
+    for (int r = 0; r < n; ++r, p += step, dy += 1.f) {
+        float8 w = ewa_filter_weight8(adx + (bdx + c * dy) * dy);
+        w = select((float8)(0.f), w, live);
+        t->wp += fmax(w, 0.f);
+        t->wn += fmin(w, 0.f);
+        ewa_table_sums_add(t, p, eight, w);
+    }
+}
+
+// A table filter over the window of n rows from y0 and eight (`eight`) or four columns from x0
+// of a stored level (all inside it), with the ellipse q = (a dx + b2 dy) dx + c dy^2 around
+// (u, v): each row's weights ewa_filter_weight8 as one vector (0 beyond the support), its
+// texels summed as ewa_table_row's, and the sums folded once. ewa_filter_level's path for the
+// ellipses that fit (magnified and unwarped pixels: the clamp keeps the ellipse a texel wide,
+// so its support spans four to eight texels), with no per-line set-up and no fold per line.
+inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int y0, int n,
+                             bool eight, float u, float v, float a, float b2, float c, float4* sum,
+                             float* wsum, float4* low, float4* high, float* wneg) {
+    ewa_table_sums t;
+    ewa_table_sums_init(&t);
+    const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    float8 dx = ((float)x0 - u) + convert_float8(lane);
+    float8 adx = a * dx * dx, bdx = b2 * dx;
+    __global const SRC_T* p = level + y0 * step + x0 * CN;
+    float dy = (float)y0 - v;
+    // One loop per width, so that each keeps its sums in registers.
+    if (eight) {
+        ewa_table_window_rows(p, step, n, true, dy, adx, bdx, c, (int8)(-1), &t);
+    } else {
+        ewa_table_window_rows(p, step, n, false, dy, adx, bdx, c, lane < 4, &t);
+    }
+    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);
+}
+
 // ewa_table_run along a stored row, forwards, eight texels at a time (the last four where
 // only they are left), as ewa_table_columns sums its rows: lane l weighs texel c + l. Reads
 // n rounded up to a multiple of four texels from t.
@@ -1182,6 +1221,32 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
             *lo = sum;
             *hi = sum;
             return wsum;
+        }
+    }
+#endif
+#if FILTER == EWA_FILTER_TABLE
+    {
+        // An ellipse within 8 x 8 texels of the stored level (or 4 wide): ewa_table_window,
+        // unless the negative lobes' bound would bind (it does not inside a level).
+        float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
+        int x0 = ewa_ceil_int(u - hx), y0 = ewa_ceil_int(v - hy);
+        int nx = ewa_floor_int(u + hx) - x0 + 1, ny = ewa_floor_int(v + hy) - y0 + 1;
+        bool eight = nx > 4;
+        if (hx < 4.f && hy < 4.f && x0 >= 0 && y0 >= 0 && x0 + (eight ? 8 : 4) <= cols &&
+            y0 + ny <= rows) {
+            float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
+            float wsum = 0.f, wneg = 0.f;
+            ewa_table_window(level, step, x0, y0, ny, eight, u, v, V11 * inv_det,
+                             -2.f * V01 * inv_det, V00 * inv_det, &sum, &wsum, &low, &high, &wneg);
+            if (!(wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wsum / wneg < 1.f)) {
+#if COUNT_TEXELS
+                *texels += nx * ny;
+#endif
+                *acc = sum;
+                *lo = low;
+                *hi = high;
+                return wsum + wneg;
+            }
         }
     }
 #endif
@@ -1601,6 +1666,72 @@ inline void ewa_gather_pixel(__global const SRC_T* levels, __global DST_T* dst,
     ewa_store(dst, dst_idx, ewa_encode_colour(result));
 }
 
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID
+// How far below zero, relative to its terms, p2 is where every lane is taken as beyond the
+// horizon at once (ewa_lanes_sky): ~100x float's rounding error in it, so ewa_gather_pixel's
+// double-precision map agrees.
+#define EWA_SKY_MARGIN 1e-3f
+
+// The map's denominator p2 = N20 x + N21 y + N22 at EWA_GATHER_LANES pixels (x, y) of a row,
+// and the scale of its terms (ewa_projective_map as vectors).
+inline void ewa_lanes_denominator(const float* N, float8 x, float y, float8* p2, float8* p2_scale) {
+    *p2 = N[6] * x + N[7] * y + N[8];
+    *p2_scale = fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]);
+}
+
+#if !COUNT_TEXELS
+// Every lane far beyond the horizon (the sky of a ground plane): no source point, in float or
+// in ewa_gather_pixel's double (p2 is negative by far more than float's error in it). Stores
+// the border value in the n lanes from x0 (TRANSPARENT: dst as it is), without the set-up,
+// and returns true; false otherwise.
+inline bool ewa_lanes_sky(__global DST_T* dst, const ewa_gather_args* args, int x0, int band_y,
+                          int n, float8 p2, float8 p2_scale) {
+    if (!all(p2 < -EWA_SKY_MARGIN * p2_scale)) return false;
+#if BORDER != EWA_BORDER_TRANSPARENT
+    float4 sky = ewa_encode_colour(vload4(0, args->border));
+    for (int l = 0; l < n; ++l) {
+        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN, sky);
+    }
+#endif
+    return true;
+}
+#endif
+
+// The lanes' source points (ux, uy) and which lanes have one that the vector set-up takes: in
+// front of the horizon, within EWA_FOLD_FROM texels (the others go to ewa_gather_pixel, whose
+// map folds in double) and, TRANSPARENT, on the image (ewa_gather_pixel's test).
+inline int8 ewa_lanes_position(const ewa_gather_args* args, float8 x, float y, float8 p2,
+                               float8 p2_scale, float8* ux, float8* uy) {
+    const float* N = args->N;
+    int8 ok = p2 > EWA_HORIZON_EPS * p2_scale;
+    *ux = (N[0] * x + N[1] * y + N[2]) / p2;
+    *uy = (N[3] * x + N[4] * y + N[5]) / p2;
+    ok &= (fabs(*ux) < EWA_FOLD_FROM) & (fabs(*uy) < EWA_FOLD_FROM);
+#if BORDER == EWA_BORDER_TRANSPARENT
+    ok &= (*ux >= -0.5f) & (*uy >= -0.5f) & (*ux < (float)args->src_cols - 0.5f) &
+          (*uy < (float)args->src_rows - 0.5f);
+#endif
+    return ok;
+}
+
+// The anisotropy clamp (ewa_clamp_anisotropy) for eight ellipses: returns the smaller
+// eigenvalue after it, *lmin0 before; d = (V00 - V11) / 2.
+inline float8 ewa_clamp_anisotropy8(float8* V00, float8* V01, float8* V11, float8* detV, float8 d,
+                                    float max_aniso2, float8* lmin0) {
+    float8 lmax = 0.5f * (*V00 + *V11) + sqrt(d * d + *V01 * *V01);
+    float8 lmin = *detV / lmax;
+    int8 clamped = lmax > max_aniso2 * lmin;
+    float8 lmin_new = lmax / max_aniso2;
+    float8 s = (lmax - lmin_new) / (lmax - lmin);
+    *V00 = select(*V00, lmin_new + s * (*V00 - lmin), clamped);
+    *V01 = select(*V01, s * *V01, clamped);
+    *V11 = select(*V11, lmin_new + s * (*V11 - lmin), clamped);
+    *detV = select(*detV, lmax * lmin_new, clamped);
+    *lmin0 = lmin;
+    return select(lmin, lmin_new, clamped);
+}
+#endif
+
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
 // 2^e for eight integer exponents within float's normal range (-126 to 127), from its
 // exponent bits: exp2's values at these integers, without its polynomial.
@@ -1709,11 +1840,6 @@ inline void ewa_store_windowed(__global DST_T* dst, const ewa_gather_args* args,
     }
 }
 
-// How far below zero, relative to its terms, p2 is where every lane is taken as beyond the
-// horizon at once (ewa_gather_lanes): ~100x float's rounding error in it, so ewa_gather_pixel's
-// double-precision map agrees.
-#define EWA_SKY_MARGIN 1e-3f
-
 // EWA_GATHER_LANES consecutive pixels from x0 on (the Gaussian on the pyramid, homography):
 // eight lanes far beyond the horizon take the border value at once; otherwise the per-pixel set-up
 // (map, variance, anisotropy clamp, level choice, the level's ellipse) as vectors, one pixel per
@@ -1730,31 +1856,17 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float8 x = (float)x0 + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
     float y = (float)(args->dst_y0 + band_y);
     // The map and its Jacobian (ewa_projective_map).
-    float8 p2 = N[6] * x + N[7] * y + N[8];
-    float8 p2_scale = fabs(N[6] * x) + fabs(N[7] * y) + fabs(N[8]);
+    float8 p2, p2_scale;
+    ewa_lanes_denominator(N, x, y, &p2, &p2_scale);
     int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
 #if !COUNT_TEXELS
-    // Every lane far beyond the horizon (the sky of a ground plane): no source point, in
-    // float or in ewa_gather_pixel's double (p2 is negative by far more than float's error
-    // in it), so the border value (TRANSPARENT: dst as it is), without the set-up.
-    if (all(p2 < -EWA_SKY_MARGIN * p2_scale)) {
+    if (ewa_lanes_sky(dst, args, x0, band_y, n, p2, p2_scale)) {
         EWA_REC(rec, EWA_OP(EWA_OP_LANES, 0, 0));
-#if BORDER != EWA_BORDER_TRANSPARENT
-        float4 sky = ewa_encode_colour(vload4(0, args->border));
-        for (int l = 0; l < n; ++l) {
-            ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN, sky);
-        }
-#endif
         return;
     }
 #endif
-    int8 ok = p2 > EWA_HORIZON_EPS * p2_scale;
-    float8 ux = (N[0] * x + N[1] * y + N[2]) / p2, uy = (N[3] * x + N[4] * y + N[5]) / p2;
-    ok &= (fabs(ux) < EWA_FOLD_FROM) & (fabs(uy) < EWA_FOLD_FROM);
-#if BORDER == EWA_BORDER_TRANSPARENT
-    ok &= (ux >= -0.5f) & (uy >= -0.5f) & (ux < (float)args->src_cols - 0.5f) &
-          (uy < (float)args->src_rows - 0.5f);
-#endif
+    float8 ux, uy;
+    int8 ok = ewa_lanes_position(args, x, y, p2, p2_scale, &ux, &uy);
     int top = args->num_levels - 1;
     int8 L0;
     // The level's ellipse: window coefficients, half-extents, position, V and |V|.
@@ -1775,17 +1887,9 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
         float8 d = 0.5f * (V00 - V11);
         ok &= isfinite(V00 + V11 + detV) & (fmax(fabs(d), fabs(V01)) < 1e18f);
         // Anisotropy clamp and level choice (ewa_sample_pyramid).
-        float8 lmax = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
-        float8 lmin = detV / lmax;
-        int8 clamped = lmax > args->max_aniso2 * lmin;
-        float8 lmin_new = lmax / args->max_aniso2;
-        float8 s = (lmax - lmin_new) / (lmax - lmin);
-        V00 = select(V00, lmin_new + s * (V00 - lmin), clamped);
-        V01 = select(V01, s * V01, clamped);
-        V11 = select(V11, lmin_new + s * (V11 - lmin), clamped);
-        detV = select(detV, lmax * lmin_new, clamped);
+        float8 lmin;
+        float8 lmin_c = ewa_clamp_anisotropy8(&V00, &V01, &V11, &detV, d, args->max_aniso2, &lmin);
         // ewa_pyramid_level: the level target, divided by the clamp's widening (floored).
-        float8 lmin_c = select(lmin, lmin_new, clamped);
         float target = args->level_target;
         float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
         // The level, floor(max(log2(lmin_c / aim) / 2, 0)) (the Gaussian filters one level),
@@ -1982,6 +2086,100 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
 }
 #endif
 
+#if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_TABLE
+// EWA_GATHER_LANES consecutive pixels from x0 on (a table filter on the pyramid, homography):
+// the per-pixel set-up of ewa_gather_pixel and ewa_sample_pyramid (map, the table filters'
+// ellipse, anisotropy clamp, fractional level) as vectors, one pixel per lane, where a chain
+// of scalar square roots, divisions and a log2 per pixel took most of a magnified pixel's
+// time; then each pixel's one or two levels filtered and blended as ewa_sample_pyramid does.
+// Lanes beyond the horizon, at far positions or past the top level go to ewa_gather_pixel.
+inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
+                            __global const float2* map, __global int* texel_counts,
+                            const ewa_gather_args* args, __global const float* table, int x0,
+                            int band_y) {
+    const float* N = args->N;
+    float8 x = (float)x0 + (float8)(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+    float y = (float)(args->dst_y0 + band_y);
+    float8 p2, p2_scale;
+    ewa_lanes_denominator(N, x, y, &p2, &p2_scale);
+    int n = min(EWA_GATHER_LANES, args->dst_cols - x0);
+#if !COUNT_TEXELS
+    if (ewa_lanes_sky(dst, args, x0, band_y, n, p2, p2_scale)) return;
+#endif
+    float8 ux, uy;
+    int8 ok = ewa_lanes_position(args, x, y, p2, p2_scale, &ux, &uy);
+    float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
+    float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
+    // K K^T with its eigenvalues raised to at least 1 (ewa_source_variance).
+    float8 V00 = K0 * K0 + K1 * K1, V01 = K0 * K2 + K1 * K3, V11 = K2 * K2 + K3 * K3;
+    float8 detK = K0 * K3 - K1 * K2;
+    float8 d = 0.5f * (V00 - V11);
+    ok &= fmax(fabs(d), fabs(V01)) < 1e18f;  // else ewa_max_eigenvalue's hypot
+    float8 l1 = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
+    float8 l2 = select((float8)(0.f), detK * detK / l1, l1 > 0.f);
+    float8 c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
+    float8 s = select((float8)(0.f), (c1 - c2) / (l1 - l2), l1 > l2);
+    V00 = c2 + s * (V00 - l2);
+    V01 = s * V01;
+    V11 = c2 + s * (V11 - l2);
+    float8 detV = c1 * c2;
+    ok &= isfinite(V00 + V11 + detV);
+    // The anisotropy clamp and the fractional level (ewa_sample_pyramid, ewa_pyramid_level).
+    float8 lmin;
+    float8 lmin_c =
+        ewa_clamp_anisotropy8(&V00, &V01, &V11, &detV, 0.5f * (V00 - V11), args->max_aniso2, &lmin);
+    float target = args->level_target;
+    float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
+    float8 level = fmax(0.5f * log2(lmin_c / aim), 0.f);
+    int top = args->num_levels - 1;
+    ok &= ~isgreater(level, (float8)((float)top));  // past the top: the general path shrinks
+    int oks[EWA_GATHER_LANES];
+    float f[7][EWA_GATHER_LANES];
+    vstore8(ok, 0, oks);
+    vstore8(ux, 0, f[0]);
+    vstore8(uy, 0, f[1]);
+    vstore8(V00, 0, f[2]);
+    vstore8(V01, 0, f[3]);
+    vstore8(V11, 0, f[4]);
+    vstore8(detV, 0, f[5]);
+    vstore8(level, 0, f[6]);
+    float4 border = vload4(0, args->border);
+    for (int l = 0; l < n; ++l) {
+        if (!oks[l]) {
+            ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
+            continue;
+        }
+        float lv = f[6][l];
+        int L0 = min((int)lv, top);            // lv >= 0: the truncation is the floor
+        if (L0 < args->first_level) continue;  // as ewa_sample_pyramid's *finer
+        float t = L0 < top ? lv - (float)L0 : 0.f;
+        float2 u = (float2)(f[0][l], f[1][l]);
+        int texels = 0;
+        float4 result = border;
+        bool hit;
+        if (lv == 0.f) {
+            hit = ewa_filter_normalised(levels, args, 0, u.x, u.y, f[2][l], f[3][l], f[4][l],
+                                        f[5][l], border, table, &result, &texels, 0);
+        } else {
+            float4 fine, coarse;
+            bool has_fine = ewa_sample_level(levels, args, L0, u, f[2][l], f[3][l], f[4][l], border,
+                                             table, &fine, &texels);
+            bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, f[2][l], f[3][l],
+                                                          f[4][l], border, table, &coarse, &texels);
+            hit = ewa_blend_levels(has_fine, fine, has_coarse, coarse, t, &result);
+        }
+#if COUNT_TEXELS
+        texel_counts[band_y * args->dst_cols + x0 + l] = texels;
+#endif
+#if BORDER == EWA_BORDER_TRANSPARENT
+        if (!hit) continue;  // a pixel with no weight keeps what dst held
+#endif
+        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                  ewa_encode_colour(result));
+    }
+}
+#endif
+
 // EWA_GATHER_LANES consecutive output pixels per work-item (docs/design.md section 5).
 __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
                          __global const float2* map, __global int* texel_counts,
@@ -1991,6 +2189,8 @@ __kernel void ewa_gather(__global const SRC_T* levels, __global DST_T* dst,
     if (x0 >= args.dst_cols || band_y >= args.band_rows) return;
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_GAUSSIAN
     ewa_gather_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y, 0);
+#elif MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_TABLE
+    ewa_table_lanes(levels, dst, map, texel_counts, &args, table, x0, band_y);
 #else
     int n = min(EWA_GATHER_LANES, args.dst_cols - x0);
     for (int l = 0; l < n; ++l) {
