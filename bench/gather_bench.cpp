@@ -71,14 +71,20 @@ void checkOutput(benchmark::State& state, const cv::Mat& out, const Problem& p) 
     }
 }
 
-void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
+// ewa with the given filter (the Gaussian, ewa's default; Robidoux and Lanczos as
+// ewa_robidoux and ewa_lanczos).
+void timeEwa(benchmark::State& state, int scene, cv::Size dsize, int type, ewa::Filter filter) {
     Problem p = makeProblem(scene, dsize, type);
+    ewa::Params params;
+    params.filter = filter;
     cv::Mat out;
-    ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border);
+    ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border, cv::Scalar(),
+                         params);
     checkOutput(state, out, p);
     double kernel_ms = 0, pyramid_ms = 0;
     for (auto _ : state) {
-        ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border);
+        ewa::warpPerspective(p.src, out, p.N, p.dsize, cv::WARP_INVERSE_MAP, p.border, cv::Scalar(),
+                             params);
         ewa::Timings t = ewa::lastCallTimings();
         kernel_ms += t.kernel_ms;
         pyramid_ms += t.pyramid_ms;
@@ -86,6 +92,18 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     setCounters(state, p);
     state.counters["kernel_ms"] = kernel_ms / state.iterations();
     state.counters["pyramid_ms"] = pyramid_ms / state.iterations();
+}
+
+void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    timeEwa(state, scene, dsize, type, ewa::Filter::Gaussian);
+}
+
+void BM_ewa_robidoux(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    timeEwa(state, scene, dsize, type, ewa::Filter::Robidoux);
+}
+
+void BM_ewa_lanczos(benchmark::State& state, int scene, cv::Size dsize, int type) {
+    timeEwa(state, scene, dsize, type, ewa::Filter::Lanczos);
 }
 
 // The same warp through an ewa::WarpPlan built once and applied three times (outside the
@@ -186,6 +204,17 @@ void registerAll() {
                                                  scene, size, type)
                         ->Unit(benchmark::kMillisecond)
                         ->UseRealTime();
+                }
+                if (size.width == 1280 && CV_MAT_DEPTH(type) == CV_8U && CV_MAT_CN(type) > 1) {
+                    // The sharp filters beside the Gaussian, on the 8-bit colour cases.
+                    const std::pair<const char*, Fn> sharp[] = {{"ewa_robidoux", BM_ewa_robidoux},
+                                                                {"ewa_lanczos", BM_ewa_lanczos}};
+                    for (const auto& impl : sharp) {
+                        benchmark::RegisterBenchmark((impl.first + ("/" + tag)).c_str(),
+                                                     impl.second, scene, size, type)
+                            ->Unit(benchmark::kMillisecond)
+                            ->UseRealTime();
+                    }
                 }
                 if (size.width == 1280) {
                     benchmark::RegisterBenchmark(("reference/" + tag).c_str(), BM_reference, scene,

@@ -2,7 +2,9 @@
 # Runs the speed benchmark and prints, per case, ewa end to end and kernel-only, ewa on
 # cv::UMat (zero copy),
 # cv::warpPerspective INTER_LINEAR on cv::Mat and cv::UMat, the C++ reference (1280x720
-# only), and ewa's time as a ratio to cv::Mat measured in the same run.
+# only), and ewa's time as a ratio to cv::Mat measured in the same run; then, where the run
+# has them (1280x720 8-bit colour), the Robidoux and Lanczos filters' times and their ratios
+# to ewa's Gaussian in the same run.
 # usage: bench/run_speed.sh [BUILD_DIR] [--benchmark_filter=REGEX ...]
 set -euo pipefail
 BUILD="${1:-build}"
@@ -29,5 +31,14 @@ for case, impls in rows.items():
     e, m, u, ref, eu = t('ewa'), t('cv_Mat'), t('cv_UMat'), t('reference'), t('ewa_UMat')
     k = float(impls['ewa'].get('kernel_ms') or 'nan') if 'ewa' in impls else float('nan')
     print(f"{case:44} {e:8.2f} {k:8.2f} {eu:8.2f} {m:8.2f} {u:8.2f} {ref:9.0f} {e / m:9.1f}")
+sharp = [(c, i) for c, i in rows.items() if 'ewa_robidoux' in i or 'ewa_lanczos' in i]
+if sharp:
+    print(f"\n{'case':44} {'Gauss ms':>8} {'Robid ms':>8} {'Lancz ms':>8} {'R/G':>6} {'L/G':>6}")
+    for case, impls in sharp:
+        def t(name):
+            r = impls.get(name)
+            return float(r['real_time']) if r and r['real_time'] and not r.get('error_occurred') == 'true' else float('nan')
+        g, rb, lz = t('ewa'), t('ewa_robidoux'), t('ewa_lanczos')
+        print(f"{case:44} {g:8.2f} {rb:8.2f} {lz:8.2f} {rb / g:6.2f} {lz / g:6.2f}")
 PY
 rm -f "$OUT"

@@ -752,17 +752,27 @@ inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
                 OP(OP((a).s4, (a).s5), OP((a).s6, (a).s7))), \
              0.f, 0.f, 0.f)
 #endif
+// The first four texels' elements alone: EWA_SUMS_FOLD where the last four were never added
+// to (their half of its tree is then 0, or the range's identity, so the same values).
+#if CN == 4
+#define EWA_SUMS_FOLD_FOUR(OP, a) OP(OP((a).s0123, (a).s4567), OP((a).s89ab, (a).scdef))
+#elif CN == 3
+#define EWA_SUMS_FOLD_FOUR(OP, a) (float4)(OP(OP((a).s012, (a).s345), OP((a).s678, (a).s9ab)), 0.f)
+#else
+#define EWA_SUMS_FOLD_FOUR(OP, a) EWA_SUMS_FOLD(OP, a, a)
+#endif
 #define EWA_ADD(x, y) ((x) + (y))
 
 // The sums folded over the lanes into ewa_filter_level's: the signed sum of the texels into
 // *sum, the positive and negative weights into *wsum and *wneg, the range into *low, *high.
-inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsum, float4* low,
-                                float4* high, float* wneg) {
+// eight: whether any row of eight texels was added (else only the first four texels' sums).
+inline void ewa_table_sums_fold(const ewa_table_sums* t, bool eight, float4* sum, float* wsum,
+                                float4* low, float4* high, float* wneg) {
     float4 p4 = t->wp.lo + t->wp.hi, n4 = t->wn.lo + t->wn.hi;
 #if CN == 1
     *sum += EWA_SUMS_FOLD(EWA_ADD, t->s, t->s);
 #else
-    *sum += EWA_SUMS_FOLD(EWA_ADD, t->s, t->s2);
+    *sum += eight ? EWA_SUMS_FOLD(EWA_ADD, t->s, t->s2) : EWA_SUMS_FOLD_FOUR(EWA_ADD, t->s);
 #endif
     *wsum += (p4.x + p4.y) + (p4.z + p4.w);
     *wneg += (n4.x + n4.y) + (n4.z + n4.w);
@@ -771,8 +781,9 @@ inline void ewa_table_sums_fold(const ewa_table_sums* t, float4* sum, float* wsu
     *low = fmin(*low, EWA_SUMS_FOLD(fmin, t->lo, t->lo));
     *high = fmax(*high, EWA_SUMS_FOLD(fmax, t->hi, t->hi));
 #else
-    *low = fmin(*low, EWA_SUMS_FOLD(fmin, t->lo, t->lo2));
-    *high = fmax(*high, EWA_SUMS_FOLD(fmax, t->hi, t->hi2));
+    *low = fmin(*low, eight ? EWA_SUMS_FOLD(fmin, t->lo, t->lo2) : EWA_SUMS_FOLD_FOUR(fmin, t->lo));
+    *high =
+        fmax(*high, eight ? EWA_SUMS_FOLD(fmax, t->hi, t->hi2) : EWA_SUMS_FOLD_FOUR(fmax, t->hi));
 #endif
 #endif
 }
@@ -839,7 +850,7 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
         }
         ewa_run_next(n_rows, &row, &dir);
     }
-    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);  // the border rows' weights too
+    ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);  // the border rows' weights too
     float4 b4 = wb.lo + wb.hi;
     *sum += ((b4.x + b4.y) + (b4.z + b4.w)) * border;
 #if ANTI_RINGING
@@ -850,10 +861,12 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
 #endif
 }
 
-// Rows [0, n) of ewa_table_window from p, eight (`eight`) or four texels each.
+// Rows [0, n) of ewa_table_window from p, eight (`eight`) or four texels each; with `second`,
+// eight more from p + 8 texels, their weights from adx2 and bdx2.
 inline __attribute__((always_inline)) void ewa_table_window_rows(__global const SRC_T* p, int step,
-                                                                 int n, bool eight, float dy,
-                                                                 float8 adx, float8 bdx, float c,
+                                                                 int n, bool eight, bool second,
+                                                                 float dy, float8 adx, float8 bdx,
+                                                                 float8 adx2, float8 bdx2, float c,
                                                                  int8 live, ewa_table_sums* t) {
     for (int r = 0; r < n; ++r, p += step, dy += 1.f) {
         float8 w = ewa_filter_weight8(adx + (bdx + c * dy) * dy);
@@ -861,32 +874,61 @@ inline __attribute__((always_inline)) void ewa_table_window_rows(__global const 
         t->wp += fmax(w, 0.f);
         t->wn += fmin(w, 0.f);
         ewa_table_sums_add(t, p, eight, w);
+        if (second) {
+            float8 w2 = ewa_filter_weight8(adx2 + (bdx2 + c * dy) * dy);
+            t->wp += fmax(w2, 0.f);
+            t->wn += fmin(w2, 0.f);
+            ewa_table_sums_add(t, p + 8 * CN, true, w2);
+        }
     }
 }
 
-// A table filter over the window of n rows from y0 and eight (`eight`) or four columns from x0
+// Whether ewa_table_window takes an ellipse of half-extents hx, hy (level texels), |V| = det
+// and cut-off r^2, whose window is `width` columns by n rows: up to 8 x 8 texels always, up
+// to 16 x 16 where the window is at most three times the ellipse's area (beyond that the
+// lines, which visit the ellipse's texels alone, cost less).
+inline bool ewa_table_window_fits(float hx, float hy, int width, int n, float det, float cutoff2) {
+    return hx <= 8.f && hy <= 8.f &&
+           ((hx <= 4.f && hy <= 4.f) || (float)(width * n) <= 3.f * M_PI_F * cutoff2 * sqrt(det));
+}
+
+// ewa_table_window_fits for eight ellipses.
+inline int8 ewa_table_window_fits8(float8 hx, float8 hy, int8 width, int8 n, float8 det,
+                                   float cutoff2) {
+    return (hx <= 8.f) & (hy <= 8.f) &
+           (((hx <= 4.f) & (hy <= 4.f)) |
+            (convert_float8(width * n) <= 3.f * M_PI_F * cutoff2 * sqrt(det)));
+}
+
+// A table filter over the window of n rows from y0 and `width` columns (4, 8 or 16) from x0
 // of a stored level (all inside it), with the ellipse q = (a dx + b2 dy) dx + c dy^2 around
-// (u, v): each row's weights ewa_filter_weight8 as one vector (0 beyond the support), its
-// texels summed as ewa_table_row's, and the sums folded once. ewa_filter_level's path for the
-// ellipses that fit (magnified and unwarped pixels: the clamp keeps the ellipse a texel wide,
-// so its support spans four to eight texels), with no per-line set-up and no fold per line.
+// (u, v): each row's weights ewa_filter_weight8 as one vector per eight texels (0 beyond the
+// support), its texels summed as ewa_table_row's, and the sums folded once. ewa_filter_level's
+// path for the ellipses that fit (magnified, unwarped and mildly minified pixels: the clamp
+// keeps the ellipse a texel wide, so its support spans four texels or more), with no per-line
+// set-up and no fold per line.
 inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int y0, int n,
-                             bool eight, float u, float v, float a, float b2, float c, float4* sum,
+                             int width, float u, float v, float a, float b2, float c, float4* sum,
                              float* wsum, float4* low, float4* high, float* wneg) {
     ewa_table_sums t;
     ewa_table_sums_init(&t);
     const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
-    float8 dx = ((float)x0 - u) + convert_float8(lane);
+    float8 dx = ((float)x0 - u) + convert_float8(lane), dx2 = dx + 8.f;
     float8 adx = a * dx * dx, bdx = b2 * dx;
     __global const SRC_T* p = level + y0 * step + x0 * CN;
     float dy = (float)y0 - v;
     // One loop per width, so that each keeps its sums in registers.
-    if (eight) {
-        ewa_table_window_rows(p, step, n, true, dy, adx, bdx, c, (int8)(-1), &t);
+    if (width == 16) {
+        ewa_table_window_rows(p, step, n, true, true, dy, adx, bdx, a * dx2 * dx2, b2 * dx2, c,
+                              (int8)(-1), &t);
+        ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);
+    } else if (width == 8) {
+        ewa_table_window_rows(p, step, n, true, false, dy, adx, bdx, adx, bdx, c, (int8)(-1), &t);
+        ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);
     } else {
-        ewa_table_window_rows(p, step, n, false, dy, adx, bdx, c, lane < 4, &t);
+        ewa_table_window_rows(p, step, n, false, false, dy, adx, bdx, adx, bdx, c, lane < 4, &t);
+        ewa_table_sums_fold(&t, false, sum, wsum, low, high, wneg);
     }
-    ewa_table_sums_fold(&t, sum, wsum, low, high, wneg);
 }
 
 // ewa_table_run along a stored row, forwards, eight texels at a time (the last four where
@@ -905,7 +947,7 @@ inline void ewa_table_row(__global const SRC_T* t, int n, float di, float a, flo
         s.wn += fmin(w, 0.f);
         ewa_table_sums_add(&s, t + c * CN, n - c > 4, w);
     }
-    ewa_table_sums_fold(&s, sum, wsum, low, high, wneg);
+    ewa_table_sums_fold(&s, true, sum, wsum, low, high, wneg);
 }
 #endif
 
@@ -1226,17 +1268,19 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
 #endif
 #if FILTER == EWA_FILTER_TABLE
     {
-        // An ellipse within 8 x 8 texels of the stored level (or 4 wide): ewa_table_window,
-        // unless the negative lobes' bound would bind (it does not inside a level).
+        // A small ellipse (ewa_table_window_fits) inside the stored level: ewa_table_window,
+        // unless the negative lobes' bound would bind (it does not inside a level). Its
+        // texels strictly inside the bounding box, as the weight is 0 from the support on: an
+        // unwarped pixel's circle of radius 2 (Robidoux) spans 3 x 3 texels, not 5 x 5.
         float hx = ewa_half_extent(cutoff2, V00), hy = ewa_half_extent(cutoff2, V11);
-        int x0 = ewa_ceil_int(u - hx), y0 = ewa_ceil_int(v - hy);
-        int nx = ewa_floor_int(u + hx) - x0 + 1, ny = ewa_floor_int(v + hy) - y0 + 1;
-        bool eight = nx > 4;
-        if (hx < 4.f && hy < 4.f && x0 >= 0 && y0 >= 0 && x0 + (eight ? 8 : 4) <= cols &&
-            y0 + ny <= rows) {
+        int x0 = ewa_floor_int(u - hx) + 1, y0 = ewa_floor_int(v - hy) + 1;
+        int nx = ewa_ceil_int(u + hx) - x0, ny = ewa_ceil_int(v + hy) - y0;
+        int width = nx > 8 ? 16 : nx > 4 ? 8 : 4;
+        if (ewa_table_window_fits(hx, hy, width, ny, det, cutoff2) && x0 >= 0 && y0 >= 0 &&
+            x0 + width <= cols && y0 + ny <= rows) {
             float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
             float wsum = 0.f, wneg = 0.f;
-            ewa_table_window(level, step, x0, y0, ny, eight, u, v, V11 * inv_det,
+            ewa_table_window(level, step, x0, y0, ny, width, u, v, V11 * inv_det,
                              -2.f * V01 * inv_det, V00 * inv_det, &sum, &wsum, &low, &high, &wneg);
             if (!(wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wsum / wneg < 1.f)) {
 #if COUNT_TEXELS
@@ -2133,9 +2177,31 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float8 level = fmax(0.5f * log2(lmin_c / aim), 0.f);
     int top = args->num_levels - 1;
     ok &= ~isgreater(level, (float8)((float)top));  // past the top: the general path shrinks
-    int oks[EWA_GATHER_LANES];
-    float f[7][EWA_GATHER_LANES];
+    // Level 0's small ellipses (ewa_filter_level's ewa_table_window, decided as it decides):
+    // the position folded onto the level, the window's first texel, rows and width, and the
+    // ellipse's coefficients.
+    float8 flip = (float8)(1.f);
+    float8 c0 = (float8)((float)args->level_cols[0]), r0 = (float8)((float)args->level_rows[0]);
+    float8 px = ewa_fold_level8(ux, c0, &flip), py = ewa_fold_level8(uy, r0, &flip);
+    float8 hx = sqrt(args->cutoff2 * V00), hy = sqrt(args->cutoff2 * V11);
+    int8 wx0 = ewa_floor_int8(px - hx) + 1, wy0 = ewa_floor_int8(py - hy) + 1;
+    int8 nx = ewa_ceil_int8(px + hx) - wx0, ny = ewa_ceil_int8(py + hy) - wy0;
+    int8 width = select(select((int8)(4), (int8)(8), nx > 4), (int8)(16), nx > 8);
+    // (Counting texels, the general path counts them.)
+    int8 fits = ok & (level == 0.f) & (args->first_level == 0) &
+                ewa_table_window_fits8(hx, hy, width, ny, detV, args->cutoff2) & (wx0 >= 0) &
+                (wy0 >= 0) & (convert_float8(wx0 + width) <= c0) &
+                (convert_float8(wy0 + ny) <= r0) & (int8)(COUNT_TEXELS ? 0 : -1);
+    float8 inv_det = 1.f / detV;
+    int oks[EWA_GATHER_LANES], fitss[EWA_GATHER_LANES], wxs[EWA_GATHER_LANES],
+        wys[EWA_GATHER_LANES], nys[EWA_GATHER_LANES], widths[EWA_GATHER_LANES];
+    float f[12][EWA_GATHER_LANES];
     vstore8(ok, 0, oks);
+    vstore8(fits, 0, fitss);
+    vstore8(wx0, 0, wxs);
+    vstore8(wy0, 0, wys);
+    vstore8(ny, 0, nys);
+    vstore8(width, 0, widths);
     vstore8(ux, 0, f[0]);
     vstore8(uy, 0, f[1]);
     vstore8(V00, 0, f[2]);
@@ -2143,11 +2209,36 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(V11, 0, f[4]);
     vstore8(detV, 0, f[5]);
     vstore8(level, 0, f[6]);
+    vstore8(px, 0, f[7]);
+    vstore8(py, 0, f[8]);
+    vstore8(V11 * inv_det, 0, f[9]);
+    vstore8(-2.f * (V01 * flip) * inv_det, 0, f[10]);
+    vstore8(V00 * inv_det, 0, f[11]);
     float4 border = vload4(0, args->border);
     for (int l = 0; l < n; ++l) {
         if (!oks[l]) {
             ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
             continue;
+        }
+        if (fitss[l]) {
+            float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
+            float wpos = 0.f, wneg = 0.f;
+            ewa_table_window(levels, args->level_step[0], wxs[l], wys[l], nys[l], widths[l],
+                             f[7][l], f[8][l], f[9][l], f[10][l], f[11][l], &sum, &wpos, &low,
+                             &high, &wneg);
+            // As ewa_filter_level and ewa_filter_normalised; where the negative lobes' bound
+            // binds, or nothing weighs, the general path below.
+            float wsum = wpos + wneg;
+            if (!(wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) && wsum > 0.f) {
+                float4 result = sum / wsum;
+#if ANTI_RINGING
+                result =
+                    clamp(result, low, high);  // lo <= hi: a positive sum has a positive weight
+#endif
+                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                          ewa_encode_colour(result));
+                continue;
+            }
         }
         float lv = f[6][l];
         int L0 = min((int)lv, top);            // lv >= 0: the truncation is the floor
