@@ -900,6 +900,26 @@ inline int8 ewa_table_window_fits8(float8 hx, float8 hy, int8 width, int8 n, flo
             (convert_float8(width * n) <= 3.f * M_PI_F * cutoff2 * sqrt(det)));
 }
 
+// Rows [0, n) of a four-wide ewa_table_window from p: two rows' weights as one float8 (lanes
+// 0-3 row r, 4-7 row r + 1), each texel's weight as ewa_table_window_rows computes it.
+inline __attribute__((always_inline)) void ewa_table_window_rows4(__global const SRC_T* p, int step,
+                                                                  int n, float dy, float8 adx,
+                                                                  float8 bdx, float c,
+                                                                  ewa_table_sums* t) {
+    const float8 pair = (float8)(0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f);
+    const int8 second = (int8)(0, 0, 0, 0, -1, -1, -1, -1);
+    for (int r = 0; r < n; r += 2, p += 2 * step, dy += 2.f) {
+        float8 d = dy + pair;
+        float8 w = ewa_filter_weight8(adx + (bdx + c * d) * d);
+        w = select(w, (float8)(0.f), second & (int8)(r + 1 >= n));  // no row r + 1
+        t->wp += fmax(w, 0.f);
+        t->wn += fmin(w, 0.f);
+        // Each row's four weights in lanes 0-3, none beyond (a four-wide add may read them).
+        ewa_table_sums_add(t, p, false, (float8)(w.lo, (float4)(0.f)));
+        if (r + 1 < n) ewa_table_sums_add(t, p + step, false, (float8)(w.hi, (float4)(0.f)));
+    }
+}
+
 // A table filter over the window of n rows from y0 and `width` columns (4, 8 or 16) from x0
 // of a stored level (all inside it), with the ellipse q = (a dx + b2 dy) dx + c dy^2 around
 // (u, v): each row's weights ewa_filter_weight8 as one vector per eight texels (0 beyond the
@@ -926,7 +946,9 @@ inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int 
         ewa_table_window_rows(p, step, n, true, false, dy, adx, bdx, adx, bdx, c, (int8)(-1), &t);
         ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);
     } else {
-        ewa_table_window_rows(p, step, n, false, false, dy, adx, bdx, adx, bdx, c, lane < 4, &t);
+        // Lanes 4-7 repeat columns 0-3, for the second row of each pair.
+        float8 dx4 = ((float)x0 - u) + convert_float8(lane & 3);
+        ewa_table_window_rows4(p, step, n, dy, a * dx4 * dx4, b2 * dx4, c, &t);
         ewa_table_sums_fold(&t, false, sum, wsum, low, high, wneg);
     }
 }
