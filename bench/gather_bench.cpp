@@ -98,14 +98,6 @@ void BM_ewa(benchmark::State& state, int scene, cv::Size dsize, int type) {
     timeEwa(state, scene, dsize, type, ewa::Filter::Gaussian);
 }
 
-void BM_ewa_robidoux(benchmark::State& state, int scene, cv::Size dsize, int type) {
-    timeEwa(state, scene, dsize, type, ewa::Filter::Robidoux);
-}
-
-void BM_ewa_lanczos(benchmark::State& state, int scene, cv::Size dsize, int type) {
-    timeEwa(state, scene, dsize, type, ewa::Filter::Lanczos);
-}
-
 // The same warp through an ewa::WarpPlan built once and applied three times (outside the
 // timing: its record of the gather's calls is made over the second and third): per image,
 // what a batch or a video pays.
@@ -207,11 +199,12 @@ void registerAll() {
                 }
                 if (size.width == 1280 && CV_MAT_DEPTH(type) == CV_8U && CV_MAT_CN(type) > 1) {
                     // The sharp filters beside the Gaussian, on the 8-bit colour cases.
-                    const std::pair<const char*, Fn> sharp[] = {{"ewa_robidoux", BM_ewa_robidoux},
-                                                                {"ewa_lanczos", BM_ewa_lanczos}};
-                    for (const auto& impl : sharp) {
-                        benchmark::RegisterBenchmark((impl.first + ("/" + tag)).c_str(),
-                                                     impl.second, scene, size, type)
+                    const std::pair<const char*, ewa::Filter> sharp[] = {
+                        {"ewa_robidoux", ewa::Filter::Robidoux},
+                        {"ewa_lanczos", ewa::Filter::Lanczos}};
+                    for (const auto& [name, filter] : sharp) {
+                        benchmark::RegisterBenchmark((name + ("/" + tag)).c_str(), timeEwa, scene,
+                                                     size, type, filter)
                             ->Unit(benchmark::kMillisecond)
                             ->UseRealTime();
                     }

@@ -23,11 +23,12 @@ for r in csv.DictReader(lines):
     impl, case = r['name'].split('/', 1)
     case = case.rsplit('/real_time', 1)[0].replace('/iterations:1', '')
     rows.setdefault(case, {})[impl] = r
+def time_of(impls, name):
+    r = impls.get(name)
+    return float(r['real_time']) if r and r['real_time'] and not r.get('error_occurred') == 'true' else float('nan')
 print(f"{'case':44} {'ewa ms':>8} {'kernel':>8} {'ewaUMat':>8} {'cv Mat':>8} {'cv UMat':>8} {'ref ms':>9} {'ewa/cvMat':>9}")
 for case, impls in rows.items():
-    def t(name):
-        r = impls.get(name)
-        return float(r['real_time']) if r and r['real_time'] and not r.get('error_occurred') == 'true' else float('nan')
+    t = lambda name: time_of(impls, name)
     e, m, u, ref, eu = t('ewa'), t('cv_Mat'), t('cv_UMat'), t('reference'), t('ewa_UMat')
     k = float(impls['ewa'].get('kernel_ms') or 'nan') if 'ewa' in impls else float('nan')
     print(f"{case:44} {e:8.2f} {k:8.2f} {eu:8.2f} {m:8.2f} {u:8.2f} {ref:9.0f} {e / m:9.1f}")
@@ -35,10 +36,7 @@ sharp = [(c, i) for c, i in rows.items() if 'ewa_robidoux' in i or 'ewa_lanczos'
 if sharp:
     print(f"\n{'case':44} {'Gauss ms':>8} {'Robid ms':>8} {'Lancz ms':>8} {'R/G':>6} {'L/G':>6}")
     for case, impls in sharp:
-        def t(name):
-            r = impls.get(name)
-            return float(r['real_time']) if r and r['real_time'] and not r.get('error_occurred') == 'true' else float('nan')
-        g, rb, lz = t('ewa'), t('ewa_robidoux'), t('ewa_lanczos')
+        g, rb, lz = (time_of(impls, n) for n in ('ewa', 'ewa_robidoux', 'ewa_lanczos'))
         print(f"{case:44} {g:8.2f} {rb:8.2f} {lz:8.2f} {rb / g:6.2f} {lz / g:6.2f}")
 PY
 rm -f "$OUT"

@@ -861,19 +861,18 @@ inline void ewa_table_columns(__global const SRC_T* col, int step, int n_rows, i
 #endif
 }
 
-// Rows [0, n) of ewa_table_window from p, eight (`eight`) or four texels each; with `second`,
-// eight more from p + 8 texels, their weights from adx2 and bdx2.
+// Rows [0, n) of ewa_table_window from p, eight texels each; with `second`, eight more from
+// p + 8 texels, their weights from adx2 and bdx2.
 inline __attribute__((always_inline)) void ewa_table_window_rows(__global const SRC_T* p, int step,
-                                                                 int n, bool eight, bool second,
-                                                                 float dy, float8 adx, float8 bdx,
+                                                                 int n, bool second, float dy,
+                                                                 float8 adx, float8 bdx,
                                                                  float8 adx2, float8 bdx2, float c,
-                                                                 int8 live, ewa_table_sums* t) {
+                                                                 ewa_table_sums* t) {
     for (int r = 0; r < n; ++r, p += step, dy += 1.f) {
         float8 w = ewa_filter_weight8(adx + (bdx + c * dy) * dy);
-        w = select((float8)(0.f), w, live);
         t->wp += fmax(w, 0.f);
         t->wn += fmin(w, 0.f);
-        ewa_table_sums_add(t, p, eight, w);
+        ewa_table_sums_add(t, p, true, w);
         if (second) {
             float8 w2 = ewa_filter_weight8(adx2 + (bdx2 + c * dy) * dy);
             t->wp += fmax(w2, 0.f);
@@ -939,11 +938,10 @@ inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int 
     float dy = (float)y0 - v;
     // One loop per width, so that each keeps its sums in registers.
     if (width == 16) {
-        ewa_table_window_rows(p, step, n, true, true, dy, adx, bdx, a * dx2 * dx2, b2 * dx2, c,
-                              (int8)(-1), &t);
+        ewa_table_window_rows(p, step, n, true, dy, adx, bdx, a * dx2 * dx2, b2 * dx2, c, &t);
         ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);
     } else if (width == 8) {
-        ewa_table_window_rows(p, step, n, true, false, dy, adx, bdx, adx, bdx, c, (int8)(-1), &t);
+        ewa_table_window_rows(p, step, n, false, dy, adx, bdx, adx, bdx, c, &t);
         ewa_table_sums_fold(&t, true, sum, wsum, low, high, wneg);
     } else {
         // Lanes 4-7 repeat columns 0-3, for the second row of each pair.
@@ -951,6 +949,24 @@ inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int 
         ewa_table_window_rows4(p, step, n, dy, a * dx4 * dx4, b2 * dx4, c, &t);
         ewa_table_sums_fold(&t, false, sum, wsum, low, high, wneg);
     }
+}
+
+// ewa_table_window's sums as ewa_filter_level returns them (the signed sum into *acc, the range
+// into *lo, *hi, the weight into *wsum), or false where the negative lobes' bound would bind
+// (it does not inside a level; the line path then applies it).
+inline bool ewa_table_window_level(__global const SRC_T* level, int step, int x0, int y0, int n,
+                                   int width, float u, float v, float a, float b2, float c,
+                                   float4* acc, float4* lo, float4* hi, float* wsum) {
+    float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
+    float wpos = 0.f, wneg = 0.f;
+    ewa_table_window(level, step, x0, y0, n, width, u, v, a, b2, c, &sum, &wpos, &low, &high,
+                     &wneg);
+    if (wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) return false;
+    *acc = sum;
+    *lo = low;
+    *hi = high;
+    *wsum = wpos + wneg;
+    return true;
 }
 
 // ewa_table_run along a stored row, forwards, eight texels at a time (the last four where
@@ -1298,21 +1314,15 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
         int x0 = ewa_floor_int(u - hx) + 1, y0 = ewa_floor_int(v - hy) + 1;
         int nx = ewa_ceil_int(u + hx) - x0, ny = ewa_ceil_int(v + hy) - y0;
         int width = nx > 8 ? 16 : nx > 4 ? 8 : 4;
+        float wsum;
         if (ewa_table_window_fits(hx, hy, width, ny, det, cutoff2) && x0 >= 0 && y0 >= 0 &&
-            x0 + width <= cols && y0 + ny <= rows) {
-            float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
-            float wsum = 0.f, wneg = 0.f;
-            ewa_table_window(level, step, x0, y0, ny, width, u, v, V11 * inv_det,
-                             -2.f * V01 * inv_det, V00 * inv_det, &sum, &wsum, &low, &high, &wneg);
-            if (!(wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wsum / wneg < 1.f)) {
+            x0 + width <= cols && y0 + ny <= rows &&
+            ewa_table_window_level(level, step, x0, y0, ny, width, u, v, V11 * inv_det,
+                                   -2.f * V01 * inv_det, V00 * inv_det, acc, lo, hi, &wsum)) {
 #if COUNT_TEXELS
-                *texels += nx * ny;
+            *texels += nx * ny;
 #endif
-                *acc = sum;
-                *lo = low;
-                *hi = high;
-                return wsum + wneg;
-            }
+            return wsum;
         }
     }
 #endif
@@ -1568,6 +1578,18 @@ inline float ewa_filter_level(__global const SRC_T* level, int rows, int cols, i
     return wsum;
 }
 
+// A level's sums normalised by their weight (with ANTI_RINGING, table filters, clamped to the
+// range lo..hi of the texels of positive weight): writes *out and returns true, or returns
+// false when no texel had weight.
+inline bool ewa_normalise(float4 acc, float wsum, float4 lo, float4 hi, float4* out) {
+    if (!(wsum > 0.f)) return false;
+    *out = acc / wsum;
+#if FILTER == EWA_FILTER_TABLE && ANTI_RINGING
+    *out = clamp(*out, lo, hi);  // lo <= hi: a positive sum has a positive weight
+#endif
+    return true;
+}
+
 // ewa_filter_level on level L at (u, v) in that level's texels, normalised by the weight:
 // writes *out and returns true, or returns false when no texel had weight.
 // With ANTI_RINGING (table filters) the result is clamped to the range of the texels of
@@ -1581,12 +1603,7 @@ inline bool ewa_filter_normalised(__global const SRC_T* levels, const ewa_gather
         ewa_filter_level(levels + args->level_offset[L], args->level_rows[L], args->level_cols[L],
                          args->level_step[L], u, v, V00, V01, V11, det, args->cutoff2, border,
                          table, args->table_scale, args->gauss_cut, &acc, &lo, &hi, texels, rec);
-    if (!(wsum > 0.f)) return false;
-    *out = acc / wsum;
-#if FILTER == EWA_FILTER_TABLE && ANTI_RINGING
-    *out = clamp(*out, lo, hi);  // lo <= hi: a positive sum has a positive weight
-#endif
-    return true;
+    return ewa_normalise(acc, wsum, lo, hi, out);
 }
 
 // Filters level L with V given in level-0 texels^2 (pyramid path): V_L = V / 4^L minus the
@@ -1617,6 +1634,28 @@ inline bool ewa_blend_levels(bool has_fine, float4 fine, bool has_coarse, float4
     return has_fine || has_coarse;
 }
 
+// The fractional level `level` (>= 0; L0 its floor, t the blend towards L0 + 1) filtered for a
+// pixel at u with V (and |V|, level-0 texels): level 0 as it is where there is no
+// minification, else levels L0 and (t > 0) L0 + 1 blended. Writes *result and returns true,
+// or returns false when no texel had weight.
+inline bool ewa_sample_levels(__global const SRC_T* levels, const ewa_gather_args* args, float2 u,
+                              float V00, float V01, float V11, float detV, float level, int L0,
+                              float t, float4 border, __global const float* table, float4* result,
+                              int* texels) {
+    if (level == 0.f) {
+        // No minification to speak of: level 0 as it is (its blur is 0 and V >= R there, so
+        // ewa_sample_level would change nothing), without the level set-up.
+        return ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
+                                     result, texels, 0);
+    }
+    float4 fine, coarse;
+    bool has_fine =
+        ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, table, &fine, texels);
+    bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, V00, V01, V11, border,
+                                                  table, &coarse, texels);
+    return ewa_blend_levels(has_fine, fine, has_coarse, coarse, t, result);
+}
+
 // The pyramid path (DESIGN.md 5) for one pixel with source-space variance V (and |V|):
 // anisotropy clamp, level choice, the two neighbouring levels blended (EWA_BLENDS_LEVELS;
 // else the finer alone). Writes *result and
@@ -1644,18 +1683,8 @@ inline bool ewa_sample_pyramid(__global const SRC_T* levels, const ewa_gather_ar
         V01 *= shrink;
         V11 *= shrink;
     }
-    if (level == 0.f) {
-        // No minification to speak of: level 0 as it is (its blur is 0 and V >= R there, so
-        // ewa_sample_level would change nothing), without the level set-up.
-        return ewa_filter_normalised(levels, args, 0, u.x, u.y, V00, V01, V11, detV, border, table,
-                                     result, texels, 0);
-    }
-    float4 fine, coarse;
-    bool has_fine =
-        ewa_sample_level(levels, args, L0, u, V00, V01, V11, border, table, &fine, texels);
-    bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, V00, V01, V11, border,
-                                                  table, &coarse, texels);
-    return ewa_blend_levels(has_fine, fine, has_coarse, coarse, t, result);
+    return ewa_sample_levels(levels, args, u, V00, V01, V11, detV, level, L0, t, border, table,
+                             result, texels);
 }
 
 // The filtered value back from the levels' colour space (pyramid.cl's ewa_pyr_convert):
@@ -2242,21 +2271,16 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
             ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
             continue;
         }
+        float4 result = border;
         if (fitss[l]) {
-            float4 sum = (float4)(0.f), low = (float4)(INFINITY), high = (float4)(-INFINITY);
-            float wpos = 0.f, wneg = 0.f;
-            ewa_table_window(levels, args->level_step[0], wxs[l], wys[l], nys[l], widths[l],
-                             f[7][l], f[8][l], f[9][l], f[10][l], f[11][l], &sum, &wpos, &low,
-                             &high, &wneg);
             // As ewa_filter_level and ewa_filter_normalised; where the negative lobes' bound
             // binds, or nothing weighs, the general path below.
-            float wsum = wpos + wneg;
-            if (!(wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) && wsum > 0.f) {
-                float4 result = sum / wsum;
-#if ANTI_RINGING
-                result =
-                    clamp(result, low, high);  // lo <= hi: a positive sum has a positive weight
-#endif
+            float4 sum, low, high;
+            float wsum;
+            if (ewa_table_window_level(levels, args->level_step[0], wxs[l], wys[l], nys[l],
+                                       widths[l], f[7][l], f[8][l], f[9][l], f[10][l], f[11][l],
+                                       &sum, &low, &high, &wsum) &&
+                ewa_normalise(sum, wsum, low, high, &result)) {
                 ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
                           ewa_encode_colour(result));
                 continue;
@@ -2265,22 +2289,10 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
         float lv = f[6][l];
         int L0 = min((int)lv, top);            // lv >= 0: the truncation is the floor
         if (L0 < args->first_level) continue;  // as ewa_sample_pyramid's *finer
-        float t = L0 < top ? lv - (float)L0 : 0.f;
-        float2 u = (float2)(f[0][l], f[1][l]);
         int texels = 0;
-        float4 result = border;
-        bool hit;
-        if (lv == 0.f) {
-            hit = ewa_filter_normalised(levels, args, 0, u.x, u.y, f[2][l], f[3][l], f[4][l],
-                                        f[5][l], border, table, &result, &texels, 0);
-        } else {
-            float4 fine, coarse;
-            bool has_fine = ewa_sample_level(levels, args, L0, u, f[2][l], f[3][l], f[4][l], border,
-                                             table, &fine, &texels);
-            bool has_coarse = t > 0.f && ewa_sample_level(levels, args, L0 + 1, u, f[2][l], f[3][l],
-                                                          f[4][l], border, table, &coarse, &texels);
-            hit = ewa_blend_levels(has_fine, fine, has_coarse, coarse, t, &result);
-        }
+        bool hit = ewa_sample_levels(levels, args, (float2)(f[0][l], f[1][l]), f[2][l], f[3][l],
+                                     f[4][l], f[5][l], lv, L0, L0 < top ? lv - (float)L0 : 0.f,
+                                     border, table, &result, &texels);
 #if COUNT_TEXELS
         texel_counts[band_y * args->dst_cols + x0 + l] = texels;
 #endif
