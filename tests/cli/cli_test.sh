@@ -383,6 +383,8 @@ if [ -n "$CRASH" ] && ! ldd "$BIN" | grep -q libasan; then
         [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]
     # A decoder that hangs (the same library with EWA_TEST_PNG_HANG): past --codec-timeout its
     # worker is killed; one image fails with a message naming the limit, and a batch goes on.
+    # The batch's limit also applies to its good files' decodes and encodes, so it is wide
+    # enough that a loaded machine's pause cannot make one of them time out.
     t0=$(date +%s)
     EWA_TEST_PNG_HANG=1 LD_PRELOAD="$CRASH" expect_error "a decoder that hangs" \
         "decoder did not finish on it within 0.5 s" "$WORK/hang.png" "$IN" "$WORK/hang.png" \
@@ -392,12 +394,12 @@ if [ -n "$CRASH" ] && ! ldd "$BIN" | grep -q libasan; then
     rc=0
     EWA_TEST_PNG_HANG=1 LD_PRELOAD="$CRASH" "$WORK/ewa-warp-own" "$WORK/crash_in/a.bmp" \
         "$WORK/crash_in/b.png" "$WORK/crash_in/c.bmp" --out-dir "$WORK/crash_out" \
-        --matrix "$ID" --quiet --codec-timeout 0.5 2>"$WORK/hang_err.txt" || rc=$?
+        --matrix "$ID" --quiet --codec-timeout 3 2>"$WORK/hang_err.txt" || rc=$?
     check "batch, a decoder that hangs: exit 2" [ "$rc" -eq 2 ]
     check "batch, a decoder that hangs: the file before and after written" \
         [ -s "$WORK/crash_out/a.bmp" -a -s "$WORK/crash_out/c.bmp" ]
     check "batch, a decoder that hangs: reported" \
-        grep -q "b.png: cannot read image .*decoder did not finish on it within 0.5 s" \
+        grep -q "b.png: cannot read image .*decoder did not finish on it within 3 s" \
         "$WORK/hang_err.txt"
     check "batch, a decoder that hangs: no worker outlives the tool" \
         [ -z "$(grep -las -- "$WORK/ewa-warp-ow[n]" /proc/[0-9]*/cmdline)" ]

@@ -145,8 +145,9 @@ TEST_F(VideoRun, BadVideosAreRefusedWithOneLineAndNothingWritten) {
 // A video decoder or encoder that crashes or hangs (video_crash.cpp, preloaded; from its
 // fifth call on) ends a worker of the codecs' helper, not the tool: the run fails with one
 // line naming the video, the frame and what happened, exit 2, nothing written, no temporary
-// left and no helper process outliving the tool. (Not under AddressSanitizer, whose runtime
-// must come first among the libraries.)
+// left and no helper process outliving the tool. The time limit also applies to the good
+// frames before, so it is wide enough for a loaded machine. (Not under AddressSanitizer, whose
+// runtime must come first among the libraries.)
 TEST_F(VideoRun, ACodecThatCrashesOrHangsFailsTheRunWithOneLineAndNothingWritten) {
 #if defined(__SANITIZE_ADDRESS__)
     GTEST_SKIP() << "a preloaded library cannot come before AddressSanitizer's runtime";
@@ -159,9 +160,9 @@ TEST_F(VideoRun, ACodecThatCrashesOrHangsFailsTheRunWithOneLineAndNothingWritten
         {"EWA_TEST_VIDEO_DECODER", "crash", "' at frame 3: the video decoder crashed (signal 6"},
         {"EWA_TEST_VIDEO_ENCODER", "crash", "' at frame 5: the video encoder crashed (signal 6"},
         {"EWA_TEST_VIDEO_DECODER", "hang",
-         "' at frame 3: the video decoder did not finish within 0.5 s (--codec-timeout)"},
+         "' at frame 3: the video decoder did not finish within 2 s (--codec-timeout)"},
         {"EWA_TEST_VIDEO_ENCODER", "hang",
-         "' at frame 5: the video encoder did not finish within 0.5 s (--codec-timeout)"},
+         "' at frame 5: the video encoder did not finish within 2 s (--codec-timeout)"},
     };
     int n = 0;
     for (const Case& c : cases) {
@@ -172,7 +173,7 @@ TEST_F(VideoRun, ACodecThatCrashesOrHangsFailsTheRunWithOneLineAndNothingWritten
             runTool(dir_,
                     std::string(c.variable) + "=" + c.how + " LD_PRELOAD=" + EWA_VIDEO_CRASH + " " +
                         EWA_WARP_BINARY + " " + in + " " + out + " --matrix " + kMatrix +
-                        " --codec-timeout 0.5 --quiet",
+                        " --codec-timeout 2 --quiet",
                     false);
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
