@@ -680,13 +680,16 @@ inline void ewa_table_sums_init(ewa_table_sums* t) {
     t->wp = t->wn = (float8)(0.f);
 }
 
-// The range of the texels f whose weights w are positive, into lo and hi. A comparison's
-// select rather than fmin and fmax, whose handling of NaN costs two more instructions per
-// vector on x86 (a NaN texel leaves the range as it is either way).
-#define EWA_RANGE_ADD(lo, hi, f, w)               \
-    do {                                          \
-        lo = select(lo, f, (f < lo) & (w > 0.f)); \
-        hi = select(hi, f, (f > hi) & (w > 0.f)); \
+// The range of the texels f (of vector type T) whose weights w are positive, into lo and hi.
+// The other texels are made NaN first, so that each bound is a plain comparison's select,
+// which x86 does in one instruction (minps, maxps keep the bound where the texel is NaN);
+// fmin and fmax add two instructions for their NaN rule, and a mask on the comparison adds
+// two. A NaN texel of positive weight leaves the range as it is too.
+#define EWA_RANGE_ADD(T, lo, hi, f, w)                \
+    do {                                              \
+        T masked_ = select((T)(NAN), (f), (w) > 0.f); \
+        lo = select(lo, masked_, masked_ < lo);       \
+        hi = select(hi, masked_, masked_ > hi);       \
     } while (0)
 
 // Adds the eight (or four) consecutive texels at p, lane l weighed by w[l] (signed; lanes past
@@ -700,7 +703,7 @@ inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
                      : (float8)(convert_float4(vload4(0, p)), (float4)(0.f));
     t->s += w * f;
 #if ANTI_RINGING
-    EWA_RANGE_ADD(t->lo, t->hi, f, w);
+    EWA_RANGE_ADD(float8, t->lo, t->hi, f, w);
 #endif
 #elif CN == 3
     float16 f, w0 = shuffle(w, EWA_SPREAD3_8_LO);
@@ -709,7 +712,7 @@ inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
         float8 f2 = convert_float8(vload8(0, p + 16)), w2 = shuffle(w, EWA_SPREAD3_8_HI);
         t->s2 += w2 * f2;
 #if ANTI_RINGING
-        EWA_RANGE_ADD(t->lo2, t->hi2, f2, w2);
+        EWA_RANGE_ADD(float8, t->lo2, t->hi2, f2, w2);
 #endif
     } else {
         f = (float16)(convert_float8(vload8(0, p)), convert_float4(vload4(0, p + 8)),
@@ -717,19 +720,19 @@ inline __attribute__((always_inline)) void ewa_table_sums_add(ewa_table_sums* t,
     }
     t->s += w0 * f;
 #if ANTI_RINGING
-    EWA_RANGE_ADD(t->lo, t->hi, f, w0);
+    EWA_RANGE_ADD(float16, t->lo, t->hi, f, w0);
 #endif
 #else
     float16 f = convert_float16(vload16(0, p)), w0 = shuffle(w.lo, EWA_SPREAD4);
     t->s += w0 * f;
 #if ANTI_RINGING
-    EWA_RANGE_ADD(t->lo, t->hi, f, w0);
+    EWA_RANGE_ADD(float16, t->lo, t->hi, f, w0);
 #endif
     if (eight) {
         float16 f2 = convert_float16(vload16(1, p)), w2 = shuffle(w.hi, EWA_SPREAD4);
         t->s2 += w2 * f2;
 #if ANTI_RINGING
-        EWA_RANGE_ADD(t->lo2, t->hi2, f2, w2);
+        EWA_RANGE_ADD(float16, t->lo2, t->hi2, f2, w2);
 #endif
     }
 #endif
