@@ -72,8 +72,10 @@
  * vector set-up. */
 #define EWA_GATHER_LANES 8
 
-/* Floats per level of ewa_gather_args.uniform_ellipse. */
+/* Floats per level of ewa_gather_args.uniform_ellipse; the table filters use the first
+ * EWA_UNIFORM_TABLE_FIELDS (V on level 0, |V| and the fractional level). */
 #define EWA_UNIFORM_FIELDS 11
+#define EWA_UNIFORM_TABLE_FIELDS 5
 
 /* Arguments of ewa_gather, passed by value as one struct. */
 typedef struct {
@@ -107,10 +109,11 @@ typedef struct {
     int level_step[EWA_MAX_LEVELS];   /* in elements of the source type */
     int level_offset[EWA_MAX_LEVELS]; /* in elements */
     int level_origin[EWA_MAX_LEVELS]; /* stored index of the level's texel 0 (its margin) */
-    /* 1 when every pixel has the same ellipse (an affine warp; the Gaussian on the pyramid),
-     * planned once on the host: the level L0 and, on it, the window's coefficients a, b2, c,
+    /* 1 when every pixel has the same ellipse (an affine warp on the pyramid), planned once
+     * on the host. The Gaussian: the level L0 and, on it, the window's coefficients a, b2, c,
      * half-extents hx, hy, the level's V00, V01, V11, |V|, and the level's scale 2^-L0 and
-     * texel origin. */
+     * texel origin. The table filters: V00, V01, V11 and |V| on level 0, and the fractional
+     * level. */
     int uniform;
     int uniform_level;
     float uniform_ellipse[EWA_UNIFORM_FIELDS];

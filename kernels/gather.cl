@@ -2206,31 +2206,45 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
 #endif
     float8 ux, uy;
     int8 ok = ewa_lanes_position(args, x, y, p2, p2_scale, &ux, &uy);
-    float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
-    float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
-    // K K^T with its eigenvalues raised to at least 1 (ewa_source_variance).
-    float8 V00 = K0 * K0 + K1 * K1, V01 = K0 * K2 + K1 * K3, V11 = K2 * K2 + K3 * K3;
-    float8 detK = K0 * K3 - K1 * K2;
-    float8 d = 0.5f * (V00 - V11);
-    ok &= fmax(fabs(d), fabs(V01)) < 1e18f;  // else ewa_max_eigenvalue's hypot
-    float8 l1 = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
-    float8 l2 = select((float8)(0.f), detK * detK / l1, l1 > 0.f);
-    float8 c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
-    float8 s = select((float8)(0.f), (c1 - c2) / (l1 - l2), l1 > l2);
-    V00 = c2 + s * (V00 - l2);
-    V01 = s * V01;
-    V11 = c2 + s * (V11 - l2);
-    float8 detV = c1 * c2;
-    ok &= isfinite(V00 + V11 + detV);
-    // The anisotropy clamp and the fractional level (ewa_sample_pyramid, ewa_pyramid_level).
-    float8 lmin;
-    float8 lmin_c =
-        ewa_clamp_anisotropy8(&V00, &V01, &V11, &detV, 0.5f * (V00 - V11), args->max_aniso2, &lmin);
-    float target = args->level_target;
-    float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
-    float8 level = fmax(0.5f * log2(lmin_c / aim), 0.f);
+    float8 V00, V01, V11, detV, level;
     int top = args->num_levels - 1;
-    ok &= ~isgreater(level, (float8)((float)top));  // past the top: the general path shrinks
+    if (args->uniform) {
+        // An affine warp: the ellipse and the level the host planned (setUniformEllipse).
+        const float* e = args->uniform_ellipse;
+        V00 = (float8)(e[0]);
+        V01 = (float8)(e[1]);
+        V11 = (float8)(e[2]);
+        detV = (float8)(e[3]);
+        level = (float8)(e[4]);
+    } else {
+        float8 K0 = (N[0] - ux * N[6]) / p2, K1 = (N[1] - ux * N[7]) / p2;
+        float8 K2 = (N[3] - uy * N[6]) / p2, K3 = (N[4] - uy * N[7]) / p2;
+        // K K^T with its eigenvalues raised to at least 1 (ewa_source_variance).
+        V00 = K0 * K0 + K1 * K1;
+        V01 = K0 * K2 + K1 * K3;
+        V11 = K2 * K2 + K3 * K3;
+        float8 detK = K0 * K3 - K1 * K2;
+        float8 d = 0.5f * (V00 - V11);
+        ok &= fmax(fabs(d), fabs(V01)) < 1e18f;  // else ewa_max_eigenvalue's hypot
+        float8 l1 = 0.5f * (V00 + V11) + sqrt(d * d + V01 * V01);
+        float8 l2 = select((float8)(0.f), detK * detK / l1, l1 > 0.f);
+        float8 c1 = fmax(l1, 1.f), c2 = fmax(l2, 1.f);
+        float8 s = select((float8)(0.f), (c1 - c2) / (l1 - l2), l1 > l2);
+        V00 = c2 + s * (V00 - l2);
+        V01 = s * V01;
+        V11 = c2 + s * (V11 - l2);
+        detV = c1 * c2;
+        ok &= isfinite(V00 + V11 + detV);
+        // The anisotropy clamp and the fractional level (ewa_sample_pyramid,
+        // ewa_pyramid_level).
+        float8 lmin;
+        float8 lmin_c = ewa_clamp_anisotropy8(&V00, &V01, &V11, &detV, 0.5f * (V00 - V11),
+                                              args->max_aniso2, &lmin);
+        float target = args->level_target;
+        float8 aim = fmax(target * (lmin / lmin_c), fmin(EWA_LEVEL_TARGET_MIN, target));
+        level = fmax(0.5f * log2(lmin_c / aim), 0.f);
+        ok &= ~isgreater(level, (float8)((float)top));  // past the top: the general path shrinks
+    }
     // Level 0's small ellipses (ewa_filter_level's ewa_table_window, decided as it decides):
     // the position folded onto the level, the window's first texel, rows and width, and the
     // ellipse's coefficients.

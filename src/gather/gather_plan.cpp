@@ -144,13 +144,13 @@ std::string pyramidOptions(const GatherPlan& plan) {
 }
 
 // An affine warp's ellipse, the same at every pixel (ewa_gather_args.uniform), planned once in
-// double as the kernel's lanes derive it per pixel (ewa_gather_lanes, ewa_level_ellipse8),
-// for the Gaussian on the pyramid. Leaves args.uniform 0 for other warps and filters, and
-// where the lanes would hand every pixel to the general path (past the top level).
+// double as the kernel's lanes derive it per pixel (ewa_gather_lanes, ewa_level_ellipse8;
+// ewa_table_lanes), for every filter on the pyramid. Leaves args.uniform 0 for other warps,
+// and where the lanes would hand every pixel to the general path (past the top level).
 void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
     args.uniform = 0;
     const cv::Matx33d& N = plan.N;
-    if (!plan.homography || !plan.pyramid || plan.filter.kind != EWA_FILTER_GAUSSIAN) return;
+    if (!plan.homography || !plan.pyramid) return;
     // Affine: the map's denominator does not vary over the destination.
     if (!(N(2, 2) > 0) ||
         std::abs(N(2, 0)) * plan.dsize.width + std::abs(N(2, 1)) * plan.dsize.height >
@@ -161,13 +161,23 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
                          N(1, 1) / N(2, 2)};
     const GatherFilter& f = plan.filter;
     double V00, V01, V11, detV;
-    ewa_gaussian_variance(K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV);
-    if (!std::isfinite(V00 + V11 + detV)) return;
+    if (!ewa_source_variance(f.kind, K, f.sigma_h2, f.sigma_r2, &V00, &V01, &V11, &detV)) return;
     double lmin;
     const double lmin_c = ewa_clamp_anisotropy(&V00, &V01, &V11, &detV, f.max_aniso2, &lmin);
     const int top = args.num_levels - 1;
     const double level = std::max(ewa_pyramid_level(lmin, lmin_c, f.level_target), 0.0);
     if (!(level <= top)) return;
+    if (f.kind == EWA_FILTER_TABLE) {
+        // The table filters' lanes take V on level 0 and the fractional level: each pixel's
+        // one or two levels then go as ewa_sample_levels filters them.
+        const double e[EWA_UNIFORM_TABLE_FIELDS] = {V00, V01, V11, detV, level};
+        for (int i = 0; i < EWA_UNIFORM_TABLE_FIELDS; ++i) {
+            args.uniform_ellipse[i] = static_cast<float>(e[i]);
+        }
+        args.uniform_level = 0;
+        args.uniform = 1;
+        return;
+    }
     // The Gaussian filters one level, the finer (EWA_BLENDS_LEVELS), as the lanes do.
     const int L0 = std::min(static_cast<int>(std::floor(level)), top);
     double v00 = V00, v01 = V01, v11 = V11, det = detV;  // level 0 keeps V as it is
