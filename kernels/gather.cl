@@ -2283,25 +2283,31 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(-2.f * (V01 * flip) * inv_det, 0, f[10]);
     vstore8(V00 * inv_det, 0, f[11]);
     float4 border = vload4(0, args->border);
+    // Level 0's windows first (as ewa_filter_level and ewa_filter_normalised), their sums
+    // kept: each is normalised and stored after all of them, so that no pixel's chain from
+    // the window's last sum to its store holds up the next window.
+    float4 sums[EWA_GATHER_LANES], lows[EWA_GATHER_LANES], highs[EWA_GATHER_LANES];
+    float wsums[EWA_GATHER_LANES];
+    int summed = 0;  // bit l: lane l's window summed (the negative lobes' bound did not bind)
+    for (int l = 0; l < n; ++l) {
+        if (oks[l] && fitss[l] &&
+            ewa_table_window_level(levels, args->level_step[0], wxs[l], wys[l], nys[l], widths[l],
+                                   f[7][l], f[8][l], f[9][l], f[10][l], f[11][l], &sums[l],
+                                   &lows[l], &highs[l], &wsums[l])) {
+            summed |= 1 << l;
+        }
+    }
     for (int l = 0; l < n; ++l) {
         if (!oks[l]) {
             ewa_gather_pixel(levels, dst, map, texel_counts, args, table, x0 + l, band_y);
             continue;
         }
         float4 result = border;
-        if (fitss[l]) {
-            // As ewa_filter_level and ewa_filter_normalised; where the negative lobes' bound
-            // binds, or nothing weighs, the general path below.
-            float4 sum, low, high;
-            float wsum;
-            if (ewa_table_window_level(levels, args->level_step[0], wxs[l], wys[l], nys[l],
-                                       widths[l], f[7][l], f[8][l], f[9][l], f[10][l], f[11][l],
-                                       &sum, &low, &high, &wsum) &&
-                ewa_normalise(sum, wsum, low, high, &result)) {
-                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                          ewa_encode_colour(result));
-                continue;
-            }
+        // Where the window's bound bound, or nothing weighed, the general path below.
+        if ((summed >> l & 1) && ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result)) {
+            ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                      ewa_encode_colour(result));
+            continue;
         }
         float lv = f[6][l];
         int L0 = min((int)lv, top);            // lv >= 0: the truncation is the floor
