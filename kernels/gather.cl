@@ -2303,7 +2303,7 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
             continue;
         }
         float4 result = border;
-        // Where the window's bound bound, or nothing weighed, the general path below.
+        // Where the negative lobes' bound binds, or nothing weighs, the general path below.
         if ((summed >> l & 1) && ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result)) {
             ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
                       ewa_encode_colour(result));
