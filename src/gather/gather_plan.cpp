@@ -169,12 +169,12 @@ void setUniformEllipse(const GatherPlan& plan, ewa_gather_args& args) {
     if (!(level <= top)) return;
     if (f.kind == EWA_FILTER_TABLE) {
         // The table filters' lanes take V on level 0 and the fractional level: each pixel's
-        // one or two levels then go as ewa_sample_levels filters them.
+        // one or two levels then go as ewa_sample_levels filters them (uniform_level unused).
+        static_assert(EWA_UNIFORM_TABLE_FIELDS <= EWA_UNIFORM_FIELDS, "the fields must fit");
         const double e[EWA_UNIFORM_TABLE_FIELDS] = {V00, V01, V11, detV, level};
         for (int i = 0; i < EWA_UNIFORM_TABLE_FIELDS; ++i) {
             args.uniform_ellipse[i] = static_cast<float>(e[i]);
         }
-        args.uniform_level = 0;
         args.uniform = 1;
         return;
     }
