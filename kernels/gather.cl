@@ -1106,6 +1106,15 @@ inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int 
     return (w4.x + w4.y) + (w4.z + w4.w);
 }
 
+// Which of two alternating weights (0 or 1) each element of run j of eight elements weighs
+// with, where a run's texels alternate k = 2 taps (element e belongs to texel (8 j + e) / CN);
+// all 0 for k = 1.
+inline __attribute__((always_inline)) uint8 ewa_run_parity(int j, int k) {
+    return (uint8)((8 * j) / CN, (8 * j + 1) / CN, (8 * j + 2) / CN, (8 * j + 3) / CN,
+                   (8 * j + 4) / CN, (8 * j + 5) / CN, (8 * j + 6) / CN, (8 * j + 7) / CN) &
+           (uint8)((uint)(k - 1));
+}
+
 // Where the eight lanes' 4 x 4 windows have the same sixteen weights w (an unrotated affine
 // warp whose lanes sit at the same fraction of a texel: the identity, integer shifts, exact
 // halvings) and lie k = 1 or 2 texels apart on one row: lane l's window starts at texel k l
@@ -1114,35 +1123,32 @@ inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int 
 // two at texels 2 l and 2 l + 1, folded at the end. Each row is read as runs of eight
 // elements (vload8) and summed with one weight, or two alternating, per element; sums[l]
 // gets lane l's weighted sum (the weights' sum is w's, the same for every lane).
-#define EWA_WINDOW_LANES(NAME, K)                                                                \
-    inline void NAME(__global const SRC_T* p, int step, float16 w, float4* sums) {               \
-        float8 acc[K * CN];                                                                      \
-        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) acc[j] = (float8)(0.f);               \
-        float wr[16];                                                                            \
-        vstore16(w, 0, wr);                                                                      \
-        _Pragma("unroll") for (int r = 0; r < 4; ++r) {                                          \
-            _Pragma("unroll") for (int m = 0; m < 4 / K; ++m) {                                  \
-                __global const SRC_T* run = p + r * step + m * K * CN;                           \
-                float2 pair = (float2)(wr[4 * r + m * K], wr[4 * r + m * K + K - 1]);            \
-                /* Element e of run j of eight belongs to texel (8 j + e) / CN. */               \
-                _Pragma("unroll") for (int j = 0; j < K * CN; ++j) {                             \
-                    uint8 parity = (uint8)((8 * j) / CN, (8 * j + 1) / CN, (8 * j + 2) / CN,     \
-                                           (8 * j + 3) / CN, (8 * j + 4) / CN, (8 * j + 5) / CN, \
-                                           (8 * j + 6) / CN, (8 * j + 7) / CN) &                 \
-                                   (uint8)(1u);                                                  \
-                    acc[j] += shuffle(pair, parity) * convert_float8(vload8(j, run));            \
-                }                                                                                \
-            }                                                                                    \
-        }                                                                                        \
-        float s[K * 8 * CN];                                                                     \
-        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) vstore8(acc[j], j, s);                \
-        _Pragma("unroll") for (int l = 0; l < EWA_GATHER_LANES; ++l) {                           \
-            float4 sum = (float4)(0.f);                                                          \
-            _Pragma("unroll") for (int t = 0; t < K; ++t) {                                      \
-                sum += ewa_lane_texel(s + (K * l + t) * CN);                                     \
-            }                                                                                    \
-            sums[l] = sum;                                                                       \
-        }                                                                                        \
+#define EWA_WINDOW_LANES(NAME, K)                                                             \
+    inline void NAME(__global const SRC_T* p, int step, float16 w, float4* sums) {            \
+        float8 acc[K * CN];                                                                   \
+        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) acc[j] = (float8)(0.f);            \
+        float wr[16];                                                                         \
+        vstore16(w, 0, wr);                                                                   \
+        _Pragma("unroll") for (int r = 0; r < 4; ++r) {                                       \
+            _Pragma("unroll") for (int m = 0; m < 4 / K; ++m) {                               \
+                __global const SRC_T* run = p + r * step + m * K * CN;                        \
+                float2 pair = (float2)(wr[4 * r + m * K], wr[4 * r + m * K + K - 1]);         \
+                /* Element e of run j of eight belongs to texel (8 j + e) / CN. */            \
+                _Pragma("unroll") for (int j = 0; j < K * CN; ++j) {                          \
+                    acc[j] +=                                                                 \
+                        shuffle(pair, ewa_run_parity(j, K)) * convert_float8(vload8(j, run)); \
+                }                                                                             \
+            }                                                                                 \
+        }                                                                                     \
+        float s[K * 8 * CN];                                                                  \
+        _Pragma("unroll") for (int j = 0; j < K * CN; ++j) vstore8(acc[j], j, s);             \
+        _Pragma("unroll") for (int l = 0; l < EWA_GATHER_LANES; ++l) {                        \
+            float4 sum = (float4)(0.f);                                                       \
+            _Pragma("unroll") for (int t = 0; t < K; ++t) {                                   \
+                sum += ewa_lane_texel(s + (K * l + t) * CN);                                  \
+            }                                                                                 \
+            sums[l] = sum;                                                                    \
+        }                                                                                     \
     }
 // A texel's CN floats from private memory, as float4 (channels beyond CN zero).
 inline float4 ewa_lane_texel(const float* e) {
@@ -1156,6 +1162,110 @@ inline float4 ewa_lane_texel(const float* e) {
 }
 EWA_WINDOW_LANES(ewa_window_lanes1, 1)
 EWA_WINDOW_LANES(ewa_window_lanes2, 2)
+
+#if FILTER == EWA_FILTER_TABLE
+
+// Where the eight lanes' windows (ewa_table_window: n rows by `width` columns, one ellipse
+// q = (a dx + b2 dy) dx + c dy^2) lie on one row at one fraction of a texel, k = 1 or 2
+// texels apart (an affine warp's identity, integer shifts, exact halvings), they have the same
+// weights, and tap (r, c) of the eight lanes is a run of texels along row r: lane l's window
+// starts at texel k l from p, and (dx0, dy0) is the first tap's offset from each lane's centre.
+// The weights are computed once, as ewa_table_window computes them; then, for each group of
+// 8 / k lanes (the eight texels of one run of eight), each row's taps are summed as runs of
+// eight texels, tap c weighing texel e of the run where e % k = c % k (k = 2: two alternating
+// weights, lane l's pair at texels 2 l and 2 l + 1, added at the end). Writes each lane's
+// signed sum and range of positively weighted texels (sums, lows, highs) and the weight sum
+// shared by all; false where the negative lobes' bound would bind or nothing weighs
+// (ewa_table_window_level's test), with nothing written.
+inline __attribute__((always_inline)) bool ewa_table_window_lanes(
+    __global const SRC_T* p, int step, int n, int width, int k, float dx0, float dy0, float a,
+    float b2, float c, float4* sums, float4* lows, float4* highs, float* wsum) {
+    const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    float8 dx = dx0 + convert_float8(lane), dx2 = dx + 8.f;
+    float8 adx = a * dx * dx, bdx = b2 * dx, adx2 = a * dx2 * dx2, bdx2 = b2 * dx2;
+    int8 in = lane < (int8)(width);  // a four-wide window's columns
+    float wt[16 * 16];
+    float8 wp = (float8)(0.f), wn = (float8)(0.f);
+    float dy = dy0;
+    for (int r = 0; r < n; ++r, dy += 1.f) {
+        float8 w = select((float8)(0.f), ewa_filter_weight8(adx + (bdx + c * dy) * dy), in);
+        vstore8(w, 2 * r, wt);
+        wp += fmax(w, 0.f);
+        wn += fmin(w, 0.f);
+        if (width == 16) {
+            float8 w2 = ewa_filter_weight8(adx2 + (bdx2 + c * dy) * dy);
+            vstore8(w2, 2 * r + 1, wt);
+            wp += fmax(w2, 0.f);
+            wn += fmin(w2, 0.f);
+        }
+    }
+    float4 p4 = wp.lo + wp.hi, n4 = wn.lo + wn.hi;
+    float wpos = (p4.x + p4.y) + (p4.z + p4.w), wneg = (n4.x + n4.y) + (n4.z + n4.w);
+    if (wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) return false;
+    *wsum = wpos + wneg;
+    if (!(*wsum > 0.f)) return false;
+    for (int g = 0; g < k; ++g) {  // lanes 8 g / k on: texels 8 g of each run on
+        float8 acc[CN], lo[CN], hi[CN];
+#pragma unroll
+        for (int j = 0; j < CN; ++j) {
+            acc[j] = (float8)(0.f);
+            lo[j] = (float8)(INFINITY);
+            hi[j] = (float8)(-INFINITY);
+        }
+        __global const SRC_T* row = p + 8 * g * CN;
+        for (int r = 0; r < n; ++r, row += step) {
+            const float* wr = wt + 16 * r;
+            for (int t = 0; t < width; t += k) {
+                float2 pair = (float2)(wr[t], wr[t + k - 1]);
+                if (pair.x == 0.f && pair.y == 0.f) continue;  // past the support
+                __global const SRC_T* run = row + t * CN;
+#if ANTI_RINGING
+                if (pair.x > 0.f && pair.y > 0.f) {  // every texel in the range: plain bounds
+#pragma unroll
+                    for (int j = 0; j < CN; ++j) {
+                        float8 f = convert_float8(vload8(j, run));
+                        acc[j] += shuffle(pair, ewa_run_parity(j, k)) * f;
+                        lo[j] = select(lo[j], f, f < lo[j]);
+                        hi[j] = select(hi[j], f, f > hi[j]);
+                    }
+                    continue;
+                }
+#endif
+#pragma unroll
+                for (int j = 0; j < CN; ++j) {
+                    float8 f = convert_float8(vload8(j, run)),
+                           w = shuffle(pair, ewa_run_parity(j, k));
+                    acc[j] += w * f;
+#if ANTI_RINGING
+                    EWA_RANGE_ADD(float8, lo[j], hi[j], f, w);
+#endif
+                }
+            }
+        }
+        float s[8 * CN], sl[8 * CN], sh[8 * CN];
+#pragma unroll
+        for (int j = 0; j < CN; ++j) {
+            vstore8(acc[j], j, s);
+            vstore8(lo[j], j, sl);
+            vstore8(hi[j], j, sh);
+        }
+        for (int i = 0; i < 8 / k; ++i) {
+            int l = 8 * g / k + i, e = k * i * CN;
+            float4 sum = ewa_lane_texel(s + e), low = ewa_lane_texel(sl + e),
+                   high = ewa_lane_texel(sh + e);
+            if (k == 2) {
+                sum += ewa_lane_texel(s + e + CN);
+                low = fmin(low, ewa_lane_texel(sl + e + CN));
+                high = fmax(high, ewa_lane_texel(sh + e + CN));
+            }
+            sums[l] = sum;
+            lows[l] = low;
+            highs[l] = high;
+        }
+    }
+    return true;
+}
+#endif
 
 // The Gaussian over the 4 x 4 texels of a stored level from (x0, y0) (all inside it, and each
 // row's EWA_WINDOW_READ texels from x0 too), with the ellipse
@@ -2283,11 +2393,42 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     vstore8(-2.f * (V01 * flip) * inv_det, 0, f[10]);
     vstore8(V00 * inv_det, 0, f[11]);
     float4 border = vload4(0, args->border);
+    float4 sums[EWA_GATHER_LANES], lows[EWA_GATHER_LANES], highs[EWA_GATHER_LANES];
+    float wsums[EWA_GATHER_LANES];
+#if !COUNT_TEXELS
+    // An affine warp whose eight lanes fit their windows on one row, at one fraction of a
+    // texel and one or two texels apart (the identity, integer shifts, exact halvings): one
+    // set of weights for every lane, the rows read as runs of texels (ewa_table_window_lanes).
+    int8 apart = wx0 - (int8)(wx0.s0);
+    int k = apart.s1;
+    if (args->uniform && n == EWA_GATHER_LANES && all(fits != 0) && (k == 1 || k == 2) &&
+        all(apart == k * (int8)(0, 1, 2, 3, 4, 5, 6, 7)) && all(wy0 == (int8)(wy0.s0)) &&
+        all(ny == (int8)(ny.s0)) && all(width == (int8)(width.s0)) &&
+        all(flip == (float8)(flip.s0)) &&
+        all(convert_float8(wx0) - px == (float8)((float)wx0.s0 - px.s0)) &&
+        all(convert_float8(wy0) - py == (float8)((float)wy0.s0 - py.s0))) {
+        int step = args->level_step[0];
+        float wsum;
+        __global const SRC_T* p = levels + wy0.s0 * step + wx0.s0 * CN;
+        float dx0 = (float)wx0.s0 - px.s0, dy0 = (float)wy0.s0 - py.s0;
+        // One call per k, so that each run's weights are a shuffle by a constant mask.
+        if (k == 1 ? ewa_table_window_lanes(p, step, ny.s0, width.s0, 1, dx0, dy0, f[9][0],
+                                            f[10][0], f[11][0], sums, lows, highs, &wsum)
+                   : ewa_table_window_lanes(p, step, ny.s0, width.s0, 2, dx0, dy0, f[9][0],
+                                            f[10][0], f[11][0], sums, lows, highs, &wsum)) {
+            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+                float4 result = border;
+                ewa_normalise(sums[l], wsum, lows[l], highs[l], &result);  // wsum > 0
+                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                          ewa_encode_colour(result));
+            }
+            return;
+        }
+    }
+#endif
     // Level 0's windows first (as ewa_filter_level and ewa_filter_normalised), their sums
     // kept: each is normalised and stored after all of them, so that no pixel's chain from
     // the window's last sum to its store holds up the next window.
-    float4 sums[EWA_GATHER_LANES], lows[EWA_GATHER_LANES], highs[EWA_GATHER_LANES];
-    float wsums[EWA_GATHER_LANES];
     int summed = 0;  // bit l: lane l's window summed (the negative lobes' bound did not bind)
     for (int l = 0; l < n; ++l) {
         if (oks[l] && fitss[l] &&

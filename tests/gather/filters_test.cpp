@@ -97,6 +97,51 @@ INSTANTIATE_TEST_SUITE_P(All, FilterVsReference,
                                             ::testing::Values(0, 1, 2, 3, 4, 5)),
                          filterCaseName);
 
+// Affine warps whose eight lanes of a work-item sit at one fraction of a texel, one or two
+// texels apart (the identity, an integer shift, an exact halving), where the kernel weighs
+// the eight windows with one set of weights (ewa_table_window_lanes): against the reference
+// for every channel count, with and without anti-ringing, as FilterVsReference.
+TEST_F(Filters, LanesSharingAWindowMatchTheReference) {
+    const cv::Size size(61, 37);
+    struct Shared {
+        const char* name;
+        cv::Matx33d M;
+        cv::Size src_size;
+    };
+    const Shared warps[] = {
+        {"identity", cv::Matx33d::eye(), size},
+        {"shift", cv::Matx33d(1, 0, 3, 0, 1, -2, 0, 0, 1), size},
+        {"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1), cv::Size(122, 74)},
+    };
+    for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
+        for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_32FC1}) {
+            for (const Shared& warp : warps) {
+                cv::Mat src = ewa_test::randomImage(warp.src_size, type, 31 + type);
+                cv::GaussianBlur(src, src, cv::Size(), 1.0, 1.0, cv::BORDER_REFLECT);
+                for (bool anti_ringing : {false, true}) {
+                    ewa::Params params;
+                    params.filter = f;
+                    params.anti_ringing = anti_ringing;
+                    cv::Mat got, want;
+                    ewa::warpPerspective(src, got, warp.M, size, cv::WARP_INVERSE_MAP,
+                                         cv::BORDER_REFLECT_101, cv::Scalar(), params);
+                    params.backend = ewa::Backend::Reference;
+                    ewa::warpPerspective(src, want, warp.M, size, cv::WARP_INVERSE_MAP,
+                                         cv::BORDER_REFLECT_101, cv::Scalar(), params);
+                    double tol = CV_MAT_DEPTH(type) == CV_32F ? 0.05 : 1.0;
+                    std::string what = cv::format("%s %s type %d anti_ringing=%d", filterName(f),
+                                                  warp.name, type, anti_ringing);
+                    if (!anti_ringing) {
+                        EXPECT_TRUE(imagesNear(got, want, tol, what));
+                    } else {
+                        EXPECT_LE(countDifferent(got, want, tol), 0.002 * got.total() + 1) << what;
+                    }
+                }
+            }
+        }
+    }
+}
+
 TEST_F(Filters, ConstantImageStaysConstant) {
     // The weights are normalised, negative lobes included: a flat image stays flat.
     cv::Size size(61, 47);
