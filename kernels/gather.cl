@@ -954,6 +954,14 @@ inline void ewa_table_window(__global const SRC_T* level, int step, int x0, int 
     }
 }
 
+// Whether a window's positive and negative weights wpos, wneg leave the negative lobes' bound
+// unbound (it does not bind inside a level; the line path applies it): their sum into *wsum.
+inline bool ewa_table_window_bound(float wpos, float wneg, float* wsum) {
+    if (wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) return false;
+    *wsum = wpos + wneg;
+    return true;
+}
+
 // ewa_table_window's sums as ewa_filter_level returns them (the signed sum into *acc, the range
 // into *lo, *hi, the weight into *wsum), or false where the negative lobes' bound would bind
 // (it does not inside a level; the line path then applies it).
@@ -964,11 +972,10 @@ inline bool ewa_table_window_level(__global const SRC_T* level, int step, int x0
     float wpos = 0.f, wneg = 0.f;
     ewa_table_window(level, step, x0, y0, n, width, u, v, a, b2, c, &sum, &wpos, &low, &high,
                      &wneg);
-    if (wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) return false;
+    if (!ewa_table_window_bound(wpos, wneg, wsum)) return false;
     *acc = sum;
     *lo = low;
     *hi = high;
-    *wsum = wpos + wneg;
     return true;
 }
 
@@ -1106,13 +1113,16 @@ inline float ewa_window4_sum(__global const SRC_T* level, int step, int x0, int 
     return (w4.x + w4.y) + (w4.z + w4.w);
 }
 
-// Which of two alternating weights (0 or 1) each element of run j of eight elements weighs
-// with, where a run's texels alternate k = 2 taps (element e belongs to texel (8 j + e) / CN);
-// all 0 for k = 1.
-inline __attribute__((always_inline)) uint8 ewa_run_parity(int j, int k) {
+// The texel (0 to 7) of each element of elements 8 j to 8 j + 7 of a run of eight texels.
+inline __attribute__((always_inline)) uint8 ewa_run_texel(int j) {
     return (uint8)((8 * j) / CN, (8 * j + 1) / CN, (8 * j + 2) / CN, (8 * j + 3) / CN,
-                   (8 * j + 4) / CN, (8 * j + 5) / CN, (8 * j + 6) / CN, (8 * j + 7) / CN) &
-           (uint8)((uint)(k - 1));
+                   (8 * j + 4) / CN, (8 * j + 5) / CN, (8 * j + 6) / CN, (8 * j + 7) / CN);
+}
+
+// Which of two alternating weights (0 or 1) each element of run j of eight elements weighs
+// with, where a run's texels alternate k = 2 taps; all 0 for k = 1.
+inline __attribute__((always_inline)) uint8 ewa_run_parity(int j, int k) {
+    return ewa_run_texel(j) & (uint8)((uint)(k - 1));
 }
 
 // Where the eight lanes' 4 x 4 windows have the same sixteen weights w (an unrotated affine
@@ -1165,26 +1175,18 @@ EWA_WINDOW_LANES(ewa_window_lanes2, 2)
 
 #if FILTER == EWA_FILTER_TABLE
 
-// Where the eight lanes' windows (ewa_table_window: n rows by `width` columns, one ellipse
-// q = (a dx + b2 dy) dx + c dy^2) lie on one row at one fraction of a texel, k = 1 or 2
-// texels apart (an affine warp's identity, integer shifts, exact halvings), they have the same
-// weights, and tap (r, c) of the eight lanes is a run of texels along row r: lane l's window
-// starts at texel k l from p, and (dx0, dy0) is the first tap's offset from each lane's centre.
-// The weights are computed once, as ewa_table_window computes them; then, for each group of
-// 8 / k lanes (the eight texels of one run of eight), each row's taps are summed as runs of
-// eight texels, tap c weighing texel e of the run where e % k = c % k (k = 2: two alternating
-// weights, lane l's pair at texels 2 l and 2 l + 1, added at the end). Writes each lane's
-// signed sum and range of positively weighted texels (sums, lows, highs) and the weight sum
-// shared by all; false where the negative lobes' bound would bind or nothing weighs
-// (ewa_table_window_level's test), with nothing written.
-inline __attribute__((always_inline)) bool ewa_table_window_lanes(
-    __global const SRC_T* p, int step, int n, int width, int k, float dx0, float dy0, float a,
-    float b2, float c, float4* sums, float4* lows, float4* highs, float* wsum) {
+// A window's weights (ewa_table_window: n rows by `width` columns, the ellipse
+// q = (a dx + b2 dy) dx + c dy^2, (dx0, dy0) the first tap's offset from the centre) as
+// ewa_table_window computes them, row r's at wt + 16 r (0 past `width`), and their positive
+// and negative sums.
+inline __attribute__((always_inline)) void ewa_table_window_weights(int n, int width, float dx0,
+                                                                    float dy0, float a, float b2,
+                                                                    float c, float* wt, float* wpos,
+                                                                    float* wneg) {
     const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
     float8 dx = dx0 + convert_float8(lane), dx2 = dx + 8.f;
     float8 adx = a * dx * dx, bdx = b2 * dx, adx2 = a * dx2 * dx2, bdx2 = b2 * dx2;
     int8 in = lane < (int8)(width);  // a four-wide window's columns
-    float wt[16 * 16];
     float8 wp = (float8)(0.f), wn = (float8)(0.f);
     float dy = dy0;
     for (int r = 0; r < n; ++r, dy += 1.f) {
@@ -1200,10 +1202,48 @@ inline __attribute__((always_inline)) bool ewa_table_window_lanes(
         }
     }
     float4 p4 = wp.lo + wp.hi, n4 = wn.lo + wn.hi;
-    float wpos = (p4.x + p4.y) + (p4.z + p4.w), wneg = (n4.x + n4.y) + (n4.z + n4.w);
-    if (wneg < 0.f && -EWA_MAX_NEGATIVE_SHARE * wpos / wneg < 1.f) return false;
-    *wsum = wpos + wneg;
-    if (!(*wsum > 0.f)) return false;
+    *wpos = (p4.x + p4.y) + (p4.z + p4.w);
+    *wneg = (n4.x + n4.y) + (n4.z + n4.w);
+}
+
+// Elements 8 j to 8 j + 7 of a run of eight texels whose first four start at a, the last four
+// at b.
+inline __attribute__((always_inline)) float8 ewa_split_run(__global const SRC_T* a,
+                                                           __global const SRC_T* b, int j) {
+    int e = 8 * j, four = 4 * CN;  // the first four texels' elements
+    if (e + 8 <= four) return convert_float8(vload8(0, a + e));
+    if (e >= four) return convert_float8(vload8(0, b + e - four));
+    // Odd CN: the first four texels end, and the last four start, half-way through.
+    return (float8)(convert_float4(vload4(0, a + e)), convert_float4(vload4(0, b)));
+}
+
+// Where the eight lanes' windows (ewa_table_window: n rows by `width` columns, one ellipse
+// q = (a dx + b2 dy) dx + c dy^2) lie on one row and fall into sets that share their weights,
+// the eight lanes' taps (r, c) are runs of texels along row r, summed with one weight per set
+// (an affine warp's identity, integer shifts and exact halvings and doublings):
+// - phases 1: every lane at one fraction of a texel, k = 1 or 2 texels apart; lane l's window
+//   starts at texel k l from p, and (dx0, dy0) is its first tap's offset from its centre. Each
+//   tap's eight lanes are one run of eight texels (k = 2: two passes of four lanes, taps c
+//   and c + 1 alternating, lane l's pair at the run's texels 2 l and 2 l + 1, added at the
+//   end).
+// - phases 2 (k = 1): the even lanes at one fraction, one texel apart from p, and the odd
+//   lanes at another, one texel apart from p2 (dx1 their offset): each tap's run is the even
+//   lanes' four texels, then the odd lanes' four, each four with its set's weight.
+// Each set's weights are computed once, as ewa_table_window computes them; a tap past the
+// support (its weights 0) is skipped, and where a tap's weights are positive every texel of
+// its run joins the anti-ringing range by a plain compare-select. Writes each lane's signed
+// sum and range of positively weighted texels (sums, lows, highs) and its set's weight sum;
+// false where the negative lobes' bound would bind or nothing weighs in a set (with nothing
+// written: the lanes then go one by one).
+inline __attribute__((always_inline)) bool ewa_table_window_lanes(
+    __global const SRC_T* p, __global const SRC_T* p2, int step, int n, int width, int k,
+    int phases, float dx0, float dx1, float dy0, float a, float b2, float c, float4* sums,
+    float4* lows, float4* highs, float* wsums) {
+    float wt[2][16 * 16], wsum[2], wpos, wneg;
+    for (int f = 0; f < phases; ++f) {
+        ewa_table_window_weights(n, width, f ? dx1 : dx0, dy0, a, b2, c, wt[f], &wpos, &wneg);
+        if (!ewa_table_window_bound(wpos, wneg, &wsum[f]) || !(wsum[f] > 0.f)) return false;
+    }
     for (int g = 0; g < k; ++g) {  // lanes 8 g / k on: texels 8 g of each run on
         float8 acc[CN], lo[CN], hi[CN];
 #pragma unroll
@@ -1213,18 +1253,25 @@ inline __attribute__((always_inline)) bool ewa_table_window_lanes(
             hi[j] = (float8)(-INFINITY);
         }
         __global const SRC_T* row = p + 8 * g * CN;
-        for (int r = 0; r < n; ++r, row += step) {
-            const float* wr = wt + 16 * r;
+        __global const SRC_T* row2 = p2;
+        for (int r = 0; r < n; ++r, row += step, row2 += step) {
+            const float* wr = wt[0] + 16 * r;
+            const float* wr2 = wt[phases - 1] + 16 * r;
             for (int t = 0; t < width; t += k) {
-                float2 pair = (float2)(wr[t], wr[t + k - 1]);
+                // The run's two weights: alternating taps (phases 1), or the two sets'.
+                float2 pair = (float2)(wr[t], phases == 2 ? wr2[t] : wr[t + k - 1]);
                 if (pair.x == 0.f && pair.y == 0.f) continue;  // past the support
                 __global const SRC_T* run = row + t * CN;
+                __global const SRC_T* run2 = row2 + t * CN;
 #if ANTI_RINGING
                 if (pair.x > 0.f && pair.y > 0.f) {  // every texel in the range: plain bounds
 #pragma unroll
                     for (int j = 0; j < CN; ++j) {
-                        float8 f = convert_float8(vload8(j, run));
-                        acc[j] += shuffle(pair, ewa_run_parity(j, k)) * f;
+                        float8 f = phases == 2 ? ewa_split_run(run, run2, j)
+                                               : convert_float8(vload8(j, run));
+                        acc[j] += shuffle(pair, phases == 2 ? ewa_run_texel(j) >> 2
+                                                            : ewa_run_parity(j, k)) *
+                                  f;
                         lo[j] = select(lo[j], f, f < lo[j]);
                         hi[j] = select(hi[j], f, f > hi[j]);
                     }
@@ -1233,8 +1280,10 @@ inline __attribute__((always_inline)) bool ewa_table_window_lanes(
 #endif
 #pragma unroll
                 for (int j = 0; j < CN; ++j) {
-                    float8 f = convert_float8(vload8(j, run)),
-                           w = shuffle(pair, ewa_run_parity(j, k));
+                    float8 f = phases == 2 ? ewa_split_run(run, run2, j)
+                                           : convert_float8(vload8(j, run)),
+                           w = shuffle(pair,
+                                       phases == 2 ? ewa_run_texel(j) >> 2 : ewa_run_parity(j, k));
                     acc[j] += w * f;
 #if ANTI_RINGING
                     EWA_RANGE_ADD(float8, lo[j], hi[j], f, w);
@@ -1250,7 +1299,10 @@ inline __attribute__((always_inline)) bool ewa_table_window_lanes(
             vstore8(hi[j], j, sh);
         }
         for (int i = 0; i < 8 / k; ++i) {
-            int l = 8 * g / k + i, e = k * i * CN;
+            // Lane l's texels in the run: k of them from texel k i (phases 1), or one (phases
+            // 2: the even lanes' first, then the odd lanes').
+            int l = phases == 2 ? (i < 4 ? 2 * i : 2 * (i - 4) + 1) : 8 * g / k + i;
+            int e = k * i * CN;
             float4 sum = ewa_lane_texel(s + e), low = ewa_lane_texel(sl + e),
                    high = ewa_lane_texel(sh + e);
             if (k == 2) {
@@ -1261,6 +1313,7 @@ inline __attribute__((always_inline)) bool ewa_table_window_lanes(
             sums[l] = sum;
             lows[l] = low;
             highs[l] = high;
+            wsums[l] = wsum[phases == 2 ? l & 1 : 0];
         }
     }
     return true;
@@ -2396,29 +2449,42 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float4 sums[EWA_GATHER_LANES], lows[EWA_GATHER_LANES], highs[EWA_GATHER_LANES];
     float wsums[EWA_GATHER_LANES];
 #if !COUNT_TEXELS
-    // An affine warp whose eight lanes fit their windows on one row, at one fraction of a
-    // texel and one or two texels apart (the identity, integer shifts, exact halvings): one
-    // set of weights for every lane, the rows read as runs of texels (ewa_table_window_lanes).
+    // An affine warp whose eight lanes fit their windows on one row in sets that share their
+    // weights: the rows read as runs of texels (ewa_table_window_lanes).
     int8 apart = wx0 - (int8)(wx0.s0);
     int k = apart.s1;
-    if (args->uniform && n == EWA_GATHER_LANES && all(fits != 0) && (k == 1 || k == 2) &&
-        all(apart == k * (int8)(0, 1, 2, 3, 4, 5, 6, 7)) && all(wy0 == (int8)(wy0.s0)) &&
-        all(ny == (int8)(ny.s0)) && all(width == (int8)(width.s0)) &&
-        all(flip == (float8)(flip.s0)) &&
-        all(convert_float8(wx0) - px == (float8)((float)wx0.s0 - px.s0)) &&
-        all(convert_float8(wy0) - py == (float8)((float)wy0.s0 - py.s0))) {
+    const int8 lane8 = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    float8 wdx = convert_float8(wx0) - px, wdy = convert_float8(wy0) - py;
+    bool one_row = args->uniform && n == EWA_GATHER_LANES && all(fits != 0) &&
+                   all(wy0 == (int8)(wy0.s0)) && all(ny == (int8)(ny.s0)) &&
+                   all(width == (int8)(width.s0)) && all(flip == (float8)(flip.s0)) &&
+                   all(wdy == (float8)(wdy.s0));
+    // Every lane at one fraction of a texel, one or two texels apart (the identity, integer
+    // shifts, exact halvings), or the even and the odd lanes each at theirs, one texel apart
+    // (exact doublings).
+    bool one_phase =
+        one_row && (k == 1 || k == 2) && all(apart == k * lane8) && all(wdx == (float8)(wdx.s0));
+    int4 even = wx0.even - (int4)(wx0.s0), odd = wx0.odd - (int4)(wx0.s1);
+    bool two_phases = one_row && !one_phase && all(even == lane8.lo) && all(odd == lane8.lo) &&
+                      all(wdx.even == (float4)(wdx.s0)) && all(wdx.odd == (float4)(wdx.s1));
+    if (one_phase || two_phases) {
         int step = args->level_step[0];
-        float wsum;
         __global const SRC_T* p = levels + wy0.s0 * step + wx0.s0 * CN;
-        float dx0 = (float)wx0.s0 - px.s0, dy0 = (float)wy0.s0 - py.s0;
-        // One call per k, so that each run's weights are a shuffle by a constant mask.
-        if (k == 1 ? ewa_table_window_lanes(p, step, ny.s0, width.s0, 1, dx0, dy0, f[9][0],
-                                            f[10][0], f[11][0], sums, lows, highs, &wsum)
-                   : ewa_table_window_lanes(p, step, ny.s0, width.s0, 2, dx0, dy0, f[9][0],
-                                            f[10][0], f[11][0], sums, lows, highs, &wsum)) {
+        __global const SRC_T* p2 = levels + wy0.s0 * step + wx0.s1 * CN;
+        // One call per kind, so that each run's weights are a shuffle by a constant mask.
+        bool done =
+            one_phase && k == 1
+                ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 1, wdx.s0, wdx.s1, wdy.s0,
+                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums)
+            : one_phase
+                ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 2, 1, wdx.s0, wdx.s1, wdy.s0,
+                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums)
+                : ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 2, wdx.s0, wdx.s1, wdy.s0,
+                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums);
+        if (done) {
             for (int l = 0; l < EWA_GATHER_LANES; ++l) {
                 float4 result = border;
-                ewa_normalise(sums[l], wsum, lows[l], highs[l], &result);  // wsum > 0
+                ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);  // wsums[l] > 0
                 ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
                           ewa_encode_colour(result));
             }

@@ -98,9 +98,10 @@ INSTANTIATE_TEST_SUITE_P(All, FilterVsReference,
                          filterCaseName);
 
 // Affine warps whose eight lanes of a work-item sit at one fraction of a texel, one or two
-// texels apart (the identity, an integer shift, an exact halving), where the kernel weighs
-// the eight windows with one set of weights (ewa_table_window_lanes): against the reference
-// for every channel count, with and without anti-ringing, as FilterVsReference.
+// texels apart (the identity, an integer shift, an exact halving), or whose even and odd
+// lanes sit at one fraction each (an exact doubling), where the kernel weighs the eight
+// windows with one set of weights per fraction (ewa_table_window_lanes): against the
+// reference for every channel count, with and without anti-ringing, as FilterVsReference.
 TEST_F(Filters, LanesSharingAWindowMatchTheReference) {
     const cv::Size size(61, 37);
     struct Shared {
@@ -112,6 +113,7 @@ TEST_F(Filters, LanesSharingAWindowMatchTheReference) {
         {"identity", cv::Matx33d::eye(), size},
         {"shift", cv::Matx33d(1, 0, 3, 0, 1, -2, 0, 0, 1), size},
         {"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1), cv::Size(122, 74)},
+        {"double", cv::Matx33d(0.5, 0, -0.25, 0, 0.5, -0.25, 0, 0, 1), cv::Size(31, 19)},
     };
     for (ewa::Filter f : {ewa::Filter::Robidoux, ewa::Filter::Lanczos}) {
         for (int type : {CV_8UC1, CV_8UC3, CV_8UC4, CV_32FC1}) {
