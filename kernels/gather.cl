@@ -1125,6 +1125,17 @@ inline __attribute__((always_inline)) uint8 ewa_run_parity(int j, int k) {
     return ewa_run_texel(j) & (uint8)((uint)(k - 1));
 }
 
+// Elements 8 j to 8 j + 7 of a run of eight texels whose first four start at a, the last four
+// at b.
+inline __attribute__((always_inline)) float8 ewa_split_run(__global const SRC_T* a,
+                                                           __global const SRC_T* b, int j) {
+    int e = 8 * j, four = 4 * CN;  // the first four texels' elements
+    if (e + 8 <= four) return convert_float8(vload8(0, a + e));
+    if (e >= four) return convert_float8(vload8(0, b + e - four));
+    // Odd CN: the first four texels end, and the last four start, half-way through.
+    return (float8)(convert_float4(vload4(0, a + e)), convert_float4(vload4(0, b)));
+}
+
 // Where the eight lanes' 4 x 4 windows have the same sixteen weights w (an unrotated affine
 // warp whose lanes sit at the same fraction of a texel: the identity, integer shifts, exact
 // halvings) and lie k = 1 or 2 texels apart on one row: lane l's window starts at texel k l
@@ -1173,6 +1184,37 @@ inline float4 ewa_lane_texel(const float* e) {
 EWA_WINDOW_LANES(ewa_window_lanes1, 1)
 EWA_WINDOW_LANES(ewa_window_lanes2, 2)
 
+// ewa_window_lanes for an exact doubling: the even lanes' 4 x 4 windows have the weights we
+// and lie one texel apart from pe, the odd lanes' have wo, one texel apart from po (all on one
+// row). Tap (r, c) of the eight lanes is the even lanes' run of four texels, then the odd
+// lanes' (ewa_split_run), each four with its set's weight; sums[l] gets lane l's weighted sum.
+inline void ewa_window_lanes_split(__global const SRC_T* pe, __global const SRC_T* po, int step,
+                                   float16 we, float16 wo, float4* sums) {
+    float8 acc[CN];
+#pragma unroll
+    for (int j = 0; j < CN; ++j) acc[j] = (float8)(0.f);
+    float wr[2][16];
+    vstore16(we, 0, wr[0]);
+    vstore16(wo, 0, wr[1]);
+#pragma unroll
+    for (int r = 0; r < 4; ++r) {
+#pragma unroll
+        for (int c = 0; c < 4; ++c) {
+            float2 pair = (float2)(wr[0][4 * r + c], wr[1][4 * r + c]);
+#pragma unroll
+            for (int j = 0; j < CN; ++j) {
+                acc[j] += shuffle(pair, ewa_run_texel(j) >> 2) *
+                          ewa_split_run(pe + r * step + c * CN, po + r * step + c * CN, j);
+            }
+        }
+    }
+    float s[8 * CN];
+#pragma unroll
+    for (int j = 0; j < CN; ++j) vstore8(acc[j], j, s);
+#pragma unroll
+    for (int i = 0; i < 8; ++i) sums[i < 4 ? 2 * i : 2 * (i - 4) + 1] = ewa_lane_texel(s + i * CN);
+}
+
 #if FILTER == EWA_FILTER_TABLE
 
 // A window's weights (ewa_table_window: n rows by `width` columns, the ellipse
@@ -1204,17 +1246,6 @@ inline __attribute__((always_inline)) void ewa_table_window_weights(int n, int w
     float4 p4 = wp.lo + wp.hi, n4 = wn.lo + wn.hi;
     *wpos = (p4.x + p4.y) + (p4.z + p4.w);
     *wneg = (n4.x + n4.y) + (n4.z + n4.w);
-}
-
-// Elements 8 j to 8 j + 7 of a run of eight texels whose first four start at a, the last four
-// at b.
-inline __attribute__((always_inline)) float8 ewa_split_run(__global const SRC_T* a,
-                                                           __global const SRC_T* b, int j) {
-    int e = 8 * j, four = 4 * CN;  // the first four texels' elements
-    if (e + 8 <= four) return convert_float8(vload8(0, a + e));
-    if (e >= four) return convert_float8(vload8(0, b + e - four));
-    // Odd CN: the first four texels end, and the last four start, half-way through.
-    return (float8)(convert_float4(vload4(0, a + e)), convert_float4(vload4(0, b)));
 }
 
 // Where the eight lanes' windows (ewa_table_window: n rows by `width` columns, one ellipse
@@ -2205,6 +2236,41 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
             for (int l = 0; l < EWA_GATHER_LANES; ++l) {
                 ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
                           ewa_encode_colour(sums[l] * inv));
+            }
+            return;
+        }
+    }
+    // The same for an exact doubling: the even lanes at one fraction, the odd at another, each
+    // set one texel apart (ewa_window_lanes_split), a set of sixteen weights for each.
+    int4 even = fx0.even - (int4)(fx0.s0), odd = fx0.odd - (int4)(fx0.s1);
+    float8 fdx = convert_float8(fx0) - fpx;
+    if (args->uniform && args->uniform_ellipse[1] == 0.f && n == EWA_GATHER_LANES &&
+        all(ok & fits) && L0.s0 >= args->first_level && all(even == (int4)(0, 1, 2, 3)) &&
+        all(odd == (int4)(0, 1, 2, 3)) && all(fy0 == (int8)(fy0.s0)) &&
+        all(fpy == (float8)(fpy.s0)) && all(fdx.even == (float4)(fdx.s0)) &&
+        all(fdx.odd == (float4)(fdx.s1))) {
+        const float4 tap = (float4)(0.f, 1.f, 2.f, 3.f);
+        float4 dy = ((float)fy0.s0 - fpy.s0) + tap;
+        float16 row = shuffle(exp(-0.5f * args->uniform_ellipse[2] * dy * dy), EWA_SPREAD4);
+        float16 w[2];
+        float wsum[2];
+        for (int e = 0; e < 2; ++e) {
+            float4 dx = (e ? fdx.s1 : fdx.s0) + tap;
+            float4 col = exp(-0.5f * args->uniform_ellipse[0] * dx * dx);
+            w[e] = fmax(shuffle(col, EWA_REPEAT4) * row - args->gauss_cut, 0.f);
+            float8 w8 = w[e].lo + w[e].hi;
+            float4 w4 = w8.lo + w8.hi;
+            wsum[e] = (w4.x + w4.y) + (w4.z + w4.w);
+        }
+        if (wsum[0] > 0.f && wsum[1] > 0.f) {
+            int L = L0.s0, step = args->level_step[L];
+            __global const SRC_T* p = levels + args->level_offset[L] + fy0.s0 * step;
+            float4 sums[EWA_GATHER_LANES];
+            ewa_window_lanes_split(p + fx0.s0 * CN, p + fx0.s1 * CN, step, w[0], w[1], sums);
+            float inv[2] = {1.f / wsum[0], 1.f / wsum[1]};
+            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                          ewa_encode_colour(sums[l] * inv[l & 1]));
             }
             return;
         }

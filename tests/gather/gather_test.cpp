@@ -30,6 +30,10 @@ TEST_P(GatherVsReference, MatchesReference) {
         // texel, as the identity's sit one apart (ewa_window_lanes2 and 1).
         warps.push_back(
             {"halve", cv::Matx33d(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1), cv::WARP_INVERSE_MAP, false});
+        // An exact doubling: the even lanes at one fraction of a texel, the odd ones at
+        // another, each set one texel apart (ewa_window_lanes_split).
+        warps.push_back({"double", cv::Matx33d(0.5, 0, -0.25, 0, 0.5, -0.25, 0, 0, 1),
+                         cv::WARP_INVERSE_MAP, false});
         for (const ewa_test::Warp& warp : warps) {
             for (bool pyramid : {true, false}) {
                 // The exact filter near a horizon is unbounded in cost; keep it to small sizes.
