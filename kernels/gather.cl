@@ -1184,6 +1184,37 @@ inline float4 ewa_lane_texel(const float* e) {
 EWA_WINDOW_LANES(ewa_window_lanes1, 1)
 EWA_WINDOW_LANES(ewa_window_lanes2, 2)
 
+// An affine warp's sixteen weights of a 4 x 4 window without a cross term, exp(-a dx^2 / 2)
+// exp(-c dy^2 / 2) - gauss_cut (0 below), for the columns' offsets dx from the centre and the
+// rows' factors `row` (spread over the columns), and their sum into *wsum.
+inline float16 ewa_separable_weights(const ewa_gather_args* args, float4 dx, float16 row,
+                                     float* wsum) {
+    float4 col = exp(-0.5f * args->uniform_ellipse[0] * dx * dx);
+    float16 w = fmax(shuffle(col, EWA_REPEAT4) * row - args->gauss_cut, 0.f);
+    float8 w8 = w.lo + w.hi;
+    float4 w4 = w8.lo + w8.hi;
+    *wsum = (w4.x + w4.y) + (w4.z + w4.w);
+    return w;
+}
+
+// How eight lanes' windows on one row, starting at texels x0, at offsets dx from their
+// lanes' centres, share their weights: EWA_SHARE_ONE_APART or EWA_SHARE_TWO_APART where every
+// lane sits at one fraction of a texel, one or two texels apart (the identity, integer
+// shifts, exact halvings); EWA_SHARE_TWO where the even lanes sit at one fraction and the odd
+// lanes at another, each set one texel apart (exact doublings); 0 otherwise.
+enum { EWA_SHARE_ONE_APART = 1, EWA_SHARE_TWO_APART = 2, EWA_SHARE_TWO = 3 };
+inline int ewa_lanes_share(int8 x0, float8 dx) {
+    const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    int8 apart = x0 - (int8)(x0.s0);
+    int k = apart.s1;
+    if ((k == 1 || k == 2) && all(apart == k * lane) && all(dx == (float8)(dx.s0))) return k;
+    if (all(x0.even - (int4)(x0.s0) == lane.lo) && all(x0.odd - (int4)(x0.s1) == lane.lo) &&
+        all(dx.even == (float4)(dx.s0)) && all(dx.odd == (float4)(dx.s1))) {
+        return EWA_SHARE_TWO;
+    }
+    return 0;
+}
+
 // ewa_window_lanes for an exact doubling: the even lanes' 4 x 4 windows have the weights we
 // and lie one texel apart from pe, the odd lanes' have wo, one texel apart from po (all on one
 // row). Tap (r, c) of the eight lanes is the even lanes' run of four texels, then the odd
@@ -2203,76 +2234,40 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float8 fu = fpx, fv = fpy;  // before the window's fold, for the line path
     int8 fits = ewa_window_fits8(args, L0, fhx, fhy, &fpx, &fpy, &fb, &fx0, &fy0, &tall);
 #if !COUNT_TEXELS
-    // An affine warp without a cross term whose eight lanes fit their windows on one row, at
-    // one fraction of a texel and one or two texels apart (the identity, integer shifts,
-    // exact halvings): one set of sixteen weights for every lane, the rows read as runs of
-    // texels (ewa_window_lanes1, ewa_window_lanes2).
-    int8 apart = fx0 - (int8)(fx0.s0);
-    int k = apart.s1;
-    if (args->uniform && args->uniform_ellipse[1] == 0.f && n == EWA_GATHER_LANES &&
-        all(ok & fits) && L0.s0 >= args->first_level && (k == 1 || k == 2) &&
-        all(apart == k * (int8)(0, 1, 2, 3, 4, 5, 6, 7)) && all(fy0 == (int8)(fy0.s0)) &&
-        all(fpy == (float8)(fpy.s0)) &&
-        all(convert_float8(fx0) - fpx == (float8)((float)fx0.s0 - fpx.s0))) {
-        const float4 tap = (float4)(0.f, 1.f, 2.f, 3.f);
-        float4 dx = ((float)fx0.s0 - fpx.s0) + tap, dy = ((float)fy0.s0 - fpy.s0) + tap;
-        float4 col = exp(-0.5f * args->uniform_ellipse[0] * dx * dx);
-        float4 row = exp(-0.5f * args->uniform_ellipse[2] * dy * dy);
-        float16 w =
-            fmax(shuffle(col, EWA_REPEAT4) * shuffle(row, EWA_SPREAD4) - args->gauss_cut, 0.f);
-        float8 w8 = w.lo + w.hi;
-        float4 w4 = w8.lo + w8.hi;
-        float wsum = (w4.x + w4.y) + (w4.z + w4.w);
-        if (wsum > 0.f) {
-            int L = L0.s0, step = args->level_step[L];
-            __global const SRC_T* p = levels + args->level_offset[L] + fy0.s0 * step + fx0.s0 * CN;
-            float4 sums[EWA_GATHER_LANES];
-            if (k == 1) {
-                ewa_window_lanes1(p, step, w, sums);
-            } else {
-                ewa_window_lanes2(p, step, w, sums);
+    // An affine warp without a cross term whose eight lanes fit their windows on one row in
+    // sets that share their weights (ewa_lanes_share: the identity, integer shifts, exact
+    // halvings and doublings): a set of sixteen weights for each set, the rows read as runs of
+    // texels (ewa_window_lanes1, ewa_window_lanes2, ewa_window_lanes_split).
+    if (args->uniform && args->uniform_ellipse[1] == 0.f && n == EWA_GATHER_LANES) {
+        float8 fdx = convert_float8(fx0) - fpx;
+        int share = ewa_lanes_share(fx0, fdx);
+        if (share && all(ok & fits) && L0.s0 >= args->first_level && all(fy0 == (int8)(fy0.s0)) &&
+            all(fpy == (float8)(fpy.s0))) {
+            const float4 tap = (float4)(0.f, 1.f, 2.f, 3.f);
+            float4 dy = ((float)fy0.s0 - fpy.s0) + tap;
+            float16 row = shuffle(exp(-0.5f * args->uniform_ellipse[2] * dy * dy), EWA_SPREAD4);
+            float wsum0, wsum1;
+            float16 w0 = ewa_separable_weights(args, fdx.s0 + tap, row, &wsum0), w1 = w0;
+            wsum1 = wsum0;
+            if (share == EWA_SHARE_TWO) w1 = ewa_separable_weights(args, fdx.s1 + tap, row, &wsum1);
+            if (wsum0 > 0.f && wsum1 > 0.f) {
+                int L = L0.s0, step = args->level_step[L];
+                __global const SRC_T* p = levels + args->level_offset[L] + fy0.s0 * step;
+                float4 sums[EWA_GATHER_LANES];
+                if (share == EWA_SHARE_ONE_APART) {
+                    ewa_window_lanes1(p + fx0.s0 * CN, step, w0, sums);
+                } else if (share == EWA_SHARE_TWO_APART) {
+                    ewa_window_lanes2(p + fx0.s0 * CN, step, w0, sums);
+                } else {
+                    ewa_window_lanes_split(p + fx0.s0 * CN, p + fx0.s1 * CN, step, w0, w1, sums);
+                }
+                float inv0 = 1.f / wsum0, inv1 = share == EWA_SHARE_TWO ? 1.f / wsum1 : inv0;
+                for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+                    ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                              ewa_encode_colour(sums[l] * (l & 1 ? inv1 : inv0)));
+                }
+                return;
             }
-            float inv = 1.f / wsum;
-            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                          ewa_encode_colour(sums[l] * inv));
-            }
-            return;
-        }
-    }
-    // The same for an exact doubling: the even lanes at one fraction, the odd at another, each
-    // set one texel apart (ewa_window_lanes_split), a set of sixteen weights for each.
-    int4 even = fx0.even - (int4)(fx0.s0), odd = fx0.odd - (int4)(fx0.s1);
-    float8 fdx = convert_float8(fx0) - fpx;
-    if (args->uniform && args->uniform_ellipse[1] == 0.f && n == EWA_GATHER_LANES &&
-        all(ok & fits) && L0.s0 >= args->first_level && all(even == (int4)(0, 1, 2, 3)) &&
-        all(odd == (int4)(0, 1, 2, 3)) && all(fy0 == (int8)(fy0.s0)) &&
-        all(fpy == (float8)(fpy.s0)) && all(fdx.even == (float4)(fdx.s0)) &&
-        all(fdx.odd == (float4)(fdx.s1))) {
-        const float4 tap = (float4)(0.f, 1.f, 2.f, 3.f);
-        float4 dy = ((float)fy0.s0 - fpy.s0) + tap;
-        float16 row = shuffle(exp(-0.5f * args->uniform_ellipse[2] * dy * dy), EWA_SPREAD4);
-        float16 w[2];
-        float wsum[2];
-        for (int e = 0; e < 2; ++e) {
-            float4 dx = (e ? fdx.s1 : fdx.s0) + tap;
-            float4 col = exp(-0.5f * args->uniform_ellipse[0] * dx * dx);
-            w[e] = fmax(shuffle(col, EWA_REPEAT4) * row - args->gauss_cut, 0.f);
-            float8 w8 = w[e].lo + w[e].hi;
-            float4 w4 = w8.lo + w8.hi;
-            wsum[e] = (w4.x + w4.y) + (w4.z + w4.w);
-        }
-        if (wsum[0] > 0.f && wsum[1] > 0.f) {
-            int L = L0.s0, step = args->level_step[L];
-            __global const SRC_T* p = levels + args->level_offset[L] + fy0.s0 * step;
-            float4 sums[EWA_GATHER_LANES];
-            ewa_window_lanes_split(p + fx0.s0 * CN, p + fx0.s1 * CN, step, w[0], w[1], sums);
-            float inv[2] = {1.f / wsum[0], 1.f / wsum[1]};
-            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                          ewa_encode_colour(sums[l] * inv[l & 1]));
-            }
-            return;
         }
     }
 #endif
@@ -2516,45 +2511,38 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
     float wsums[EWA_GATHER_LANES];
 #if !COUNT_TEXELS
     // An affine warp whose eight lanes fit their windows on one row in sets that share their
-    // weights: the rows read as runs of texels (ewa_table_window_lanes).
-    int8 apart = wx0 - (int8)(wx0.s0);
-    int k = apart.s1;
-    const int8 lane8 = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
-    float8 wdx = convert_float8(wx0) - px, wdy = convert_float8(wy0) - py;
-    bool one_row = args->uniform && n == EWA_GATHER_LANES && all(fits != 0) &&
-                   all(wy0 == (int8)(wy0.s0)) && all(ny == (int8)(ny.s0)) &&
-                   all(width == (int8)(width.s0)) && all(flip == (float8)(flip.s0)) &&
-                   all(wdy == (float8)(wdy.s0));
-    // Every lane at one fraction of a texel, one or two texels apart (the identity, integer
-    // shifts, exact halvings), or the even and the odd lanes each at theirs, one texel apart
-    // (exact doublings).
-    bool one_phase =
-        one_row && (k == 1 || k == 2) && all(apart == k * lane8) && all(wdx == (float8)(wdx.s0));
-    int4 even = wx0.even - (int4)(wx0.s0), odd = wx0.odd - (int4)(wx0.s1);
-    bool two_phases = one_row && !one_phase && all(even == lane8.lo) && all(odd == lane8.lo) &&
-                      all(wdx.even == (float4)(wdx.s0)) && all(wdx.odd == (float4)(wdx.s1));
-    if (one_phase || two_phases) {
-        int step = args->level_step[0];
-        __global const SRC_T* p = levels + wy0.s0 * step + wx0.s0 * CN;
-        __global const SRC_T* p2 = levels + wy0.s0 * step + wx0.s1 * CN;
-        // One call per kind, so that each run's weights are a shuffle by a constant mask.
-        bool done =
-            one_phase && k == 1
-                ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 1, wdx.s0, wdx.s1, wdy.s0,
-                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums)
-            : one_phase
-                ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 2, 1, wdx.s0, wdx.s1, wdy.s0,
-                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums)
-                : ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 2, wdx.s0, wdx.s1, wdy.s0,
-                                         f[9][0], f[10][0], f[11][0], sums, lows, highs, wsums);
-        if (done) {
-            for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-                float4 result = border;
-                ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);  // wsums[l] > 0
-                ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                          ewa_encode_colour(result));
+    // weights (ewa_lanes_share): the rows read as runs of texels (ewa_table_window_lanes).
+    if (args->uniform && n == EWA_GATHER_LANES) {
+        float8 wdx = convert_float8(wx0) - px, wdy = convert_float8(wy0) - py;
+        int share = ewa_lanes_share(wx0, wdx);
+        if (share && all(fits != 0) && all(wy0 == (int8)(wy0.s0)) && all(ny == (int8)(ny.s0)) &&
+            all(width == (int8)(width.s0)) && all(flip == (float8)(flip.s0)) &&
+            all(wdy == (float8)(wdy.s0))) {
+            int step = args->level_step[0];
+            __global const SRC_T* p = levels + wy0.s0 * step + wx0.s0 * CN;
+            __global const SRC_T* p2 = levels + wy0.s0 * step + wx0.s1 * CN;
+            // The ellipse's coefficients, as the lane-by-lane windows take them (below).
+            float a = (V11 * inv_det).s0, b2 = (-2.f * (V01 * flip) * inv_det).s0,
+                  c = (V00 * inv_det).s0;
+            // One call per kind, so that each run's weights are a shuffle by a constant mask.
+            bool done =
+                share == EWA_SHARE_ONE_APART
+                    ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 1, wdx.s0, wdx.s1,
+                                             wdy.s0, a, b2, c, sums, lows, highs, wsums)
+                : share == EWA_SHARE_TWO_APART
+                    ? ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 2, 1, wdx.s0, wdx.s1,
+                                             wdy.s0, a, b2, c, sums, lows, highs, wsums)
+                    : ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 2, wdx.s0, wdx.s1,
+                                             wdy.s0, a, b2, c, sums, lows, highs, wsums);
+            if (done) {
+                for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+                    float4 result = border;
+                    ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);  // wsums[l] > 0
+                    ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
+                              ewa_encode_colour(result));
+                }
+                return;
             }
-            return;
         }
     }
 #endif
