@@ -320,22 +320,28 @@ inline float ewa_table_weight(__global const float* table, float table_scale, in
 #define EWA_WHOLE(f) convert_int(f)
 #define EWA_WHOLE3(f) convert_int3(f)
 #define EWA_WHOLE4(f) convert_int4(f)
+// Integer destinations: clamped into [0, DST_MAX] (NaN to 0), rounded to nearest, ties to
+// even, by adding and subtracting 1.5 * 2^23 (exact below 2^22, in the default rounding
+// mode), to be converted as whole numbers through int: the same results as the _sat_rte
+// conversions from float, which PoCL (like its rint) emulates in about twenty instructions
+// per vector.
+#define EWA_ROUND_DST(f)                   \
+    do {                                   \
+        f = fmin(fmax(f, 0.f), DST_MAX);   \
+        f = (f + 12582912.f) - 12582912.f; \
+    } while (0)
 #else
 #define EWA_WHOLE(f) (f)
 #define EWA_WHOLE3(f) (f)
 #define EWA_WHOLE4(f) (f)
+#define EWA_ROUND_DST(f) \
+    do {                 \
+    } while (0)
 #endif
+// A pixel's colour f into dst at idx, its channels converted and stored together (the same
+// saturating rounding as one by one).
 inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
-    // The channels converted and stored together (the same saturating rounding as one by one).
-    // Integer destinations: clamped into [0, DST_MAX] (NaN to 0), rounded to nearest, ties to
-    // even, by adding and subtracting 1.5 * 2^23 (exact below 2^22, in the default rounding
-    // mode), and converted as whole numbers through int: the same results as the _sat_rte
-    // conversions from float, which PoCL (like its rint) emulates in about twenty instructions
-    // per vector.
-#ifdef DST_MAX
-    f = fmin(fmax(f, 0.f), DST_MAX);
-    f = (f + 12582912.f) - 12582912.f;
-#endif
+    EWA_ROUND_DST(f);
 #if CN == 4
     vstore4(CONVERT_DST4(EWA_WHOLE4(f)), 0, dst + idx);
 #elif CN == 3
@@ -344,4 +350,46 @@ inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
     dst[idx] = CONVERT_DST(EWA_WHOLE(f.x));
 #endif
 }
+
+// Four consecutive elements f of a run into p, rounded as ewa_store rounds them.
+inline __attribute__((always_inline)) void ewa_store_four(__global DST_T* p, float4 f) {
+    EWA_ROUND_DST(f);
+    vstore4(CONVERT_DST4(EWA_WHOLE4(f)), 0, p);
+}
+
+// Eight consecutive pixels' colours c0 to c7 into dst from idx on, each element rounded as
+// ewa_store rounds it, four elements a store: a pixel's with four channels, else the run's 8 CN
+// elements four at a time, where a three-element store takes several instructions and eight
+// one-element stores take eight conversions. (A store of eight or sixteen 8-bit elements
+// PoCL writes byte by byte; one of four is one instruction.)
+inline __attribute__((always_inline)) void ewa_store8(__global DST_T* dst, int idx, float4 c0,
+                                                      float4 c1, float4 c2, float4 c3, float4 c4,
+                                                      float4 c5, float4 c6, float4 c7) {
+    __global DST_T* p = dst + idx;
+#if CN == 4
+    ewa_store_four(p, c0);
+    ewa_store_four(p + 4, c1);
+    ewa_store_four(p + 8, c2);
+    ewa_store_four(p + 12, c3);
+    ewa_store_four(p + 16, c4);
+    ewa_store_four(p + 20, c5);
+    ewa_store_four(p + 24, c6);
+    ewa_store_four(p + 28, c7);
+#elif CN == 3
+    ewa_store_four(p, (float4)(c0.xyz, c1.x));
+    ewa_store_four(p + 4, (float4)(c1.yz, c2.xy));
+    ewa_store_four(p + 8, (float4)(c2.z, c3.xyz));
+    ewa_store_four(p + 12, (float4)(c4.xyz, c5.x));
+    ewa_store_four(p + 16, (float4)(c5.yz, c6.xy));
+    ewa_store_four(p + 20, (float4)(c6.z, c7.xyz));
+#else
+    ewa_store_four(p, (float4)(c0.x, c1.x, c2.x, c3.x));
+    ewa_store_four(p + 4, (float4)(c4.x, c5.x, c6.x, c7.x));
+#endif
+}
+
+// ewa_store8 of the colours c[0] to c[7]. The loops that compute them are unrolled, so that
+// they stay in registers: a vector read of an array that was written four floats at a time
+// waits for those writes to reach the cache.
+#define EWA_STORE8(dst, idx, c) ewa_store8(dst, idx, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7])
 #endif

@@ -2011,9 +2011,15 @@ inline bool ewa_lanes_sky(__global DST_T* dst, const ewa_gather_args* args, int 
                           int n, float8 p2, float8 p2_scale) {
     if (!all(p2 < -EWA_SKY_MARGIN * p2_scale)) return false;
 #if BORDER != EWA_BORDER_TRANSPARENT
-    float4 sky = ewa_encode_colour(vload4(0, args->border));
-    for (int l = 0; l < n; ++l) {
-        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN, sky);
+    float4 sky[EWA_GATHER_LANES];
+    sky[0] = ewa_encode_colour(vload4(0, args->border));
+    int idx = args->dst_offset + band_y * args->dst_step + x0 * CN;
+    if (n == EWA_GATHER_LANES) {
+#pragma unroll
+        for (int l = 1; l < EWA_GATHER_LANES; ++l) sky[l] = sky[0];
+        EWA_STORE8(dst, idx, sky);
+    } else {
+        for (int l = 0; l < n; ++l) ewa_store(dst, idx + l * CN, sky[0]);
     }
 #endif
     return true;
@@ -2156,10 +2162,18 @@ inline int8 ewa_window_fits8(const ewa_gather_args* args, int8 L, float8 hx, flo
 // (ewa_gather_lanes, after its other pixels; a plan's replay the same).
 inline void ewa_store_windowed(__global DST_T* dst, const ewa_gather_args* args, int x0, int band_y,
                                int windowed, const float4* sums, const float* weights) {
+    int idx = args->dst_offset + band_y * args->dst_step + x0 * CN;
+    if (windowed == (1 << EWA_GATHER_LANES) - 1) {  // every lane: one run of pixels
+        float4 c[EWA_GATHER_LANES];
+#pragma unroll
+        for (int l = 0; l < EWA_GATHER_LANES; ++l) c[l] = ewa_encode_colour(sums[l] / weights[l]);
+        EWA_STORE8(dst, idx, c);
+        return;
+    }
     for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-        if (!(windowed & (1 << l))) continue;
-        ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                  ewa_encode_colour(sums[l] / weights[l]));
+        if (windowed & (1 << l)) {
+            ewa_store(dst, idx + l * CN, ewa_encode_colour(sums[l] / weights[l]));
+        }
     }
 }
 
@@ -2262,10 +2276,12 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
                     ewa_window_lanes_split(p + fx0.s0 * CN, p + fx0.s1 * CN, step, w0, w1, sums);
                 }
                 float inv0 = 1.f / wsum0, inv1 = share == EWA_SHARE_TWO ? 1.f / wsum1 : inv0;
+                float4 c[EWA_GATHER_LANES];
+#pragma unroll
                 for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-                    ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                              ewa_encode_colour(sums[l] * (l & 1 ? inv1 : inv0)));
+                    c[l] = ewa_encode_colour(sums[l] * (l & 1 ? inv1 : inv0));
                 }
+                EWA_STORE8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, c);
                 return;
             }
         }
@@ -2535,12 +2551,14 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
                     : ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 2, wdx.s0, wdx.s1,
                                              wdy.s0, a, b2, c, sums, lows, highs, wsums);
             if (done) {
+                float4 c[EWA_GATHER_LANES];
+#pragma unroll
                 for (int l = 0; l < EWA_GATHER_LANES; ++l) {
                     float4 result = border;
                     ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);  // wsums[l] > 0
-                    ewa_store(dst, args->dst_offset + band_y * args->dst_step + (x0 + l) * CN,
-                              ewa_encode_colour(result));
+                    c[l] = ewa_encode_colour(result);
                 }
+                EWA_STORE8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, c);
                 return;
             }
         }
@@ -2556,6 +2574,20 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
                                    f[7][l], f[8][l], f[9][l], f[10][l], f[11][l], &sums[l],
                                    &lows[l], &highs[l], &wsums[l])) {
             summed |= 1 << l;
+        }
+    }
+    if (summed == (1 << EWA_GATHER_LANES) - 1) {  // every lane: one run of pixels
+        float4 c[EWA_GATHER_LANES];
+        bool normalised = true;
+#pragma unroll
+        for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+            float4 result = border;
+            normalised &= ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);
+            c[l] = ewa_encode_colour(result);
+        }
+        if (normalised) {
+            EWA_STORE8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, c);
+            return;
         }
     }
     for (int l = 0; l < n; ++l) {
