@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -128,9 +129,12 @@ cv::Mat groundTruth(const Scene& s, double rate, cv::Mat* valid, cv::Mat* far) {
     valid->create(s.dsize, CV_8U);
     far->create(s.dsize, CV_8U);
     cv::parallel_for_(cv::Range(0, s.dsize.height), [&](const cv::Range& rows) {
-        cv::RNG rng(1234 + rows.start);
         std::vector<double> acc(cn), f(cn);
         for (int y = rows.start; y < rows.end; ++y) {
+            // Seeded by the row and the rate: the truth does not depend on how parallel_for_
+            // splits the rows among its threads, and the check at twice the rate draws other
+            // jitter.
+            cv::RNG rng(1234 + y + 1000003ull * static_cast<uint64_t>(rate * 16));
             for (int x = 0; x < s.dsize.width; ++x) {
                 bool vis_corners = true;
                 double scale = 0;
