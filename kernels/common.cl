@@ -338,28 +338,29 @@ inline float ewa_table_weight(__global const float* table, float table_scale, in
     do {                 \
     } while (0)
 #endif
-// A pixel's colour f into dst at idx, its channels converted and stored together (the same
-// saturating rounding as one by one).
-inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
-    EWA_ROUND_DST(f);
-#if CN == 4
-    vstore4(CONVERT_DST4(EWA_WHOLE4(f)), 0, dst + idx);
-#elif CN == 3
-    vstore3(CONVERT_DST3(EWA_WHOLE3(f.xyz)), 0, dst + idx);
-#else
-    dst[idx] = CONVERT_DST(EWA_WHOLE(f.x));
-#endif
-}
-
-// Four consecutive elements f of a run into p, rounded as ewa_store rounds them.
+// Four consecutive elements f into p, rounded and converted together (the same saturating
+// rounding as one by one).
 inline __attribute__((always_inline)) void ewa_store_four(__global DST_T* p, float4 f) {
     EWA_ROUND_DST(f);
     vstore4(CONVERT_DST4(EWA_WHOLE4(f)), 0, p);
 }
 
+// A pixel's colour f into dst at idx, its channels rounded as ewa_store_four rounds them.
+inline void ewa_store(__global DST_T* dst, int idx, float4 f) {
+#if CN == 4
+    ewa_store_four(dst + idx, f);
+#elif CN == 3
+    EWA_ROUND_DST(f);
+    vstore3(CONVERT_DST3(EWA_WHOLE3(f.xyz)), 0, dst + idx);
+#else
+    EWA_ROUND_DST(f);
+    dst[idx] = CONVERT_DST(EWA_WHOLE(f.x));
+#endif
+}
+
 // Eight consecutive pixels' colours c0 to c7 into dst from idx on, each element rounded as
-// ewa_store rounds it, four elements a store: a pixel's with four channels, else the run's 8 CN
-// elements four at a time, where a three-element store takes several instructions and eight
+// ewa_store_four rounds it, four elements a store: a pixel's with four channels, else the run's 8
+// CN elements four at a time, where a three-element store takes several instructions and eight
 // one-element stores take eight conversions. (A store of eight or sixteen 8-bit elements
 // PoCL writes byte by byte; one of four is one instruction.)
 inline __attribute__((always_inline)) void ewa_store8(__global DST_T* dst, int idx, float4 c0,

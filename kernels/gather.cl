@@ -2011,15 +2011,12 @@ inline bool ewa_lanes_sky(__global DST_T* dst, const ewa_gather_args* args, int 
                           int n, float8 p2, float8 p2_scale) {
     if (!all(p2 < -EWA_SKY_MARGIN * p2_scale)) return false;
 #if BORDER != EWA_BORDER_TRANSPARENT
-    float4 sky[EWA_GATHER_LANES];
-    sky[0] = ewa_encode_colour(vload4(0, args->border));
+    float4 sky = ewa_encode_colour(vload4(0, args->border));
     int idx = args->dst_offset + band_y * args->dst_step + x0 * CN;
     if (n == EWA_GATHER_LANES) {
-#pragma unroll
-        for (int l = 1; l < EWA_GATHER_LANES; ++l) sky[l] = sky[0];
-        EWA_STORE8(dst, idx, sky);
+        ewa_store8(dst, idx, sky, sky, sky, sky, sky, sky, sky, sky);
     } else {
-        for (int l = 0; l < n; ++l) ewa_store(dst, idx + l * CN, sky[0]);
+        for (int l = 0; l < n; ++l) ewa_store(dst, idx + l * CN, sky);
     }
 #endif
     return true;
@@ -2425,6 +2422,26 @@ inline void ewa_gather_lanes(__global const SRC_T* levels, __global DST_T* dst,
 #endif
 
 #if MAP_KIND == EWA_MAP_HOMOGRAPHY && PYRAMID && FILTER == EWA_FILTER_TABLE
+// A table filter's eight lanes from dst index idx on, each normalised from its sums
+// (ewa_normalise) and stored as one run (ewa_store8), or nothing stored and false where a
+// lane has no weight.
+inline __attribute__((always_inline)) bool ewa_store_normalised8(__global DST_T* dst, int idx,
+                                                                 float4 border, const float4* sums,
+                                                                 const float* wsums,
+                                                                 const float4* lows,
+                                                                 const float4* highs) {
+    float4 c[EWA_GATHER_LANES];
+    bool normalised = true;
+#pragma unroll
+    for (int l = 0; l < EWA_GATHER_LANES; ++l) {
+        float4 result = border;
+        normalised &= ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);
+        c[l] = ewa_encode_colour(result);
+    }
+    if (normalised) EWA_STORE8(dst, idx, c);
+    return normalised;
+}
+
 // EWA_GATHER_LANES consecutive pixels from x0 on (a table filter on the pyramid, homography):
 // the per-pixel set-up of ewa_gather_pixel and ewa_sample_pyramid (map, the table filters'
 // ellipse, anisotropy clamp, fractional level) as vectors, one pixel per lane, where a chain
@@ -2550,15 +2567,10 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
                                              wdy.s0, a, b2, c, sums, lows, highs, wsums)
                     : ewa_table_window_lanes(p, p2, step, ny.s0, width.s0, 1, 2, wdx.s0, wdx.s1,
                                              wdy.s0, a, b2, c, sums, lows, highs, wsums);
-            if (done) {
-                float4 c[EWA_GATHER_LANES];
-#pragma unroll
-                for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-                    float4 result = border;
-                    ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);  // wsums[l] > 0
-                    c[l] = ewa_encode_colour(result);
-                }
-                EWA_STORE8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, c);
+            // wsums[l] > 0 in every lane: the eight are normalised and stored.
+            if (done &&
+                ewa_store_normalised8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN,
+                                      border, sums, wsums, lows, highs)) {
                 return;
             }
         }
@@ -2576,19 +2588,10 @@ inline void ewa_table_lanes(__global const SRC_T* levels, __global DST_T* dst,
             summed |= 1 << l;
         }
     }
-    if (summed == (1 << EWA_GATHER_LANES) - 1) {  // every lane: one run of pixels
-        float4 c[EWA_GATHER_LANES];
-        bool normalised = true;
-#pragma unroll
-        for (int l = 0; l < EWA_GATHER_LANES; ++l) {
-            float4 result = border;
-            normalised &= ewa_normalise(sums[l], wsums[l], lows[l], highs[l], &result);
-            c[l] = ewa_encode_colour(result);
-        }
-        if (normalised) {
-            EWA_STORE8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, c);
-            return;
-        }
+    if (summed == (1 << EWA_GATHER_LANES) - 1 &&  // every lane: one run of pixels
+        ewa_store_normalised8(dst, args->dst_offset + band_y * args->dst_step + x0 * CN, border,
+                              sums, wsums, lows, highs)) {
+        return;
     }
     for (int l = 0; l < n; ++l) {
         if (!oks[l]) {
